@@ -1,0 +1,51 @@
+# uavpath — common tasks.  `make run` does the main job, `make test` checks everything.
+VENV   ?= .venv
+PYTHON ?= python3
+TORCH  ?= torch==2.13.0
+PY     := $(VENV)/bin/python
+PIP    := $(PY) -m pip
+STAMP  := $(VENV)/.installed
+
+.DEFAULT_GOAL := help
+.PHONY: help venv test lint run bench clean distclean
+
+help:
+	@echo "make venv       create $(VENV) and install the project (torch CPU build first)"
+	@echo "make run        the main job"
+	@echo "make test       ruff check, then pytest"
+	@echo "make lint       ruff check only"
+	@echo "make bench      run the benchmark scripts in benchmarks/"
+	@echo "make clean      remove caches and build outputs (distclean also removes $(VENV))"
+
+venv: $(STAMP)
+
+# Re-runs whenever pyproject.toml changes; does nothing otherwise.
+$(STAMP): pyproject.toml
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PIP) install '$(TORCH)'
+	$(PIP) install -e '.[dev]'
+	touch $(STAMP)
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check .
+
+test: lint
+	$(VENV)/bin/pytest
+
+run: $(STAMP)
+	$(PY) -m uavpath_env.demo
+
+bench: $(STAMP)
+	@set -e; found=0; \
+	for f in benchmarks/bench_*.py; do \
+	  [ -e "$$f" ] || continue; found=1; \
+	  echo "== $$f"; $(PY) "$$f"; \
+	done; \
+	[ $$found -eq 1 ] || { echo "no benchmarks/bench_*.py found" >&2; exit 1; }
+
+clean:
+	rm -rf build dist .eggs *.egg-info .pytest_cache .ruff_cache .hypothesis
+	find . -path ./$(VENV) -prune -o -type d -name __pycache__ -prune -exec rm -rf {} +
+
+distclean: clean
+	rm -rf $(VENV)

@@ -1,0 +1,44 @@
+"""uavpath_env: 3-D UAV path planning over terrain (Oz, Topcuoglu & Ermis, 2012).
+
+The problem model (terrain, scenarios, B-spline paths, the cost of SPEC §4)
+and, on top of it, the ``UAVPath-v0`` Gymnasium environment whose actions are
+the paper's twelve low-level heuristics.
+"""
+
+from uavpath_env.cost import TERM_NAMES, BatchCost, Cost, CostDetail, CostModel, population_normalized
+from uavpath_env.datasets import DATA_DIR, benchmark_scenarios, data_path, default_scenario
+from uavpath_env.paths import curve, design_matrix, initial_path
+from uavpath_env.scenario import (
+    WEIGHT_PRESETS,
+    Scenario,
+    ScenarioSet,
+    Threat,
+    load_scenario_set,
+    random_scenario,
+)
+from uavpath_env.terrain import Terrain
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "DATA_DIR",
+    "benchmark_scenarios",
+    "data_path",
+    "default_scenario",
+    "TERM_NAMES",
+    "WEIGHT_PRESETS",
+    "BatchCost",
+    "Cost",
+    "CostDetail",
+    "CostModel",
+    "Scenario",
+    "ScenarioSet",
+    "Terrain",
+    "Threat",
+    "curve",
+    "design_matrix",
+    "initial_path",
+    "load_scenario_set",
+    "population_normalized",
+    "random_scenario",
+]

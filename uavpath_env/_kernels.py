@@ -1,0 +1,302 @@
+"""Compiled kernels (numba) behind the validating API.
+
+These are plain array functions that trust their inputs: shapes, dtypes and
+finiteness are checked once by :mod:`uavpath_env.terrain`,
+:mod:`uavpath_env.scenario` and :mod:`uavpath_env.cost`.  Results are written
+into preallocated outputs.
+
+Layout of a result row ``res`` (float64, length :data:`RES_LEN`):
+
+=========  ===============================================
+index      content
+=========  ===============================================
+0 .. 5     raw terms f1 .. f6 (SPEC §4)
+6 .. 11    normalized terms 1 .. 6
+12         total cost ``weights . normalized``
+13         1.0 when feasible, else 0.0
+=========  ===============================================
+
+Per-sample output ``terms`` (m, 6): the share of sample ``i`` in each
+normalized term (unweighted); column 4 (length) is always 0.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+RES_LEN = 14
+
+# Threat rows: (cx, cy, cz, radius, is_cylinder)
+THREAT_COLS = 5
+
+_jit = nb.njit(cache=True, nogil=True)
+
+
+@_jit
+def _bilinear1(H, cell, x, y):
+    ny, nx = H.shape
+    fx = x / cell
+    fy = y / cell
+    if fx < 0.0:
+        fx = 0.0
+    elif fx > nx - 1:
+        fx = float(nx - 1)
+    if fy < 0.0:
+        fy = 0.0
+    elif fy > ny - 1:
+        fy = float(ny - 1)
+    i0 = int(math.floor(fx))
+    j0 = int(math.floor(fy))
+    if i0 > nx - 2:
+        i0 = nx - 2
+    if j0 > ny - 2:
+        j0 = ny - 2
+    tx = fx - i0
+    ty = fy - j0
+    return ((1.0 - tx) * (1.0 - ty) * H[j0, i0] + tx * (1.0 - ty) * H[j0, i0 + 1]
+            + (1.0 - tx) * ty * H[j0 + 1, i0] + tx * ty * H[j0 + 1, i0 + 1])
+
+
+@_jit
+def bilinear(H, cell, xs, ys, out):
+    """Bilinear, border-clamped interpolation of grid ``H`` at ``(xs, ys)``."""
+    for k in range(xs.shape[0]):
+        out[k] = _bilinear1(H, cell, xs[k], ys[k])
+
+
+@_jit
+def _rint(v):
+    """Round half to even, as ``numpy.rint``."""
+    f = math.floor(v)
+    d = v - f
+    if d > 0.5:
+        return int(f) + 1
+    if d < 0.5:
+        return int(f)
+    fi = int(f)
+    return fi + 1 if fi % 2 != 0 else fi
+
+
+@_jit
+def _samples(P, B, S):
+    m, n = B.shape
+    for i in range(m):
+        sx = 0.0
+        sy = 0.0
+        sz = 0.0
+        for j in range(n):
+            b = B[i, j]
+            if b != 0.0:
+                sx += b * P[j, 0]
+                sy += b * P[j, 1]
+                sz += b * P[j, 2]
+        S[i, 0] = sx
+        S[i, 1] = sy
+        S[i, 2] = sz
+
+
+@_jit
+def _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0,
+           terms, clear, res):
+    """Cost terms of one sampled curve ``S`` (m, 3); see the module docstring."""
+    m = S.shape[0]
+    ny, nx = H.shape
+    dmin2 = d_min * d_min
+    f1 = 0.0
+    f21 = 0.0
+    f22 = 0.0
+    f3 = 0.0
+    f4 = 0.0
+    f5 = 0.0
+    f6 = 0.0
+    s2 = 0.0
+    s4 = 0.0
+    feasible = True
+    n_thr = threats.shape[0]
+    inv_m = 1.0 / m
+    inv_m2 = 1.0 / (m - 2) if m >= 3 else 0.0
+    for i in range(m):
+        x = S[i, 0]
+        y = S[i, 1]
+        z = S[i, 2]
+        h = _bilinear1(H, cell, x, y)
+        d = z - h
+        clear[i] = d
+        # f1: collision
+        c1 = 1.0 if d <= 0.0 else 0.0
+        f1 += c1
+        if d < d_min or d > d_max:
+            feasible = False
+        # f2,1: safety distance over the 3 x 3 node neighbourhood
+        ri = _rint(x / cell)
+        rj = _rint(y / cell)
+        p21 = 0.0
+        for b in range(rj - 1, rj + 2):
+            if b < 0 or b >= ny:
+                continue
+            qy = b * cell
+            for a in range(ri - 1, ri + 2):
+                if a < 0 or a >= nx:
+                    continue
+                hq = H[b, a]
+                dx = x - a * cell
+                dy = y - qy
+                dz = z - hq
+                r2 = dx * dx + dy * dy + dz * dz
+                if z >= hq:
+                    if r2 >= dmin2:
+                        continue
+                    s = math.sqrt(r2)
+                else:
+                    s = -math.sqrt(r2)
+                v = (d_min - s) / d_min
+                if v > p21:
+                    p21 = v
+        f21 += p21
+        # f2,2: maximum distance
+        p22 = (d - d_max) / d_max
+        if p22 < 0.0:
+            p22 = 0.0
+        f22 += p22
+        q2 = p21 + p22
+        if q2 > 1.0:
+            q2 = 1.0
+        s2 += q2
+        # f4: threats
+        p4 = 0.0
+        for t in range(n_thr):
+            dx = x - threats[t, 0]
+            dy = y - threats[t, 1]
+            if threats[t, 4] != 0.0:
+                dist = math.sqrt(dx * dx + dy * dy)
+            else:
+                dz = z - threats[t, 2]
+                dist = math.sqrt(dx * dx + dy * dy + dz * dz)
+            r = threats[t, 3]
+            if dist < r:
+                p4 += (r - dist) / r
+        f4 += p4
+        q4 = p4 if p4 < 1.0 else 1.0
+        s4 += q4
+        # f6: line of sight
+        hid = 0.0
+        if use_los:
+            if z < _bilinear1(V, cell, x, y):
+                hid = 1.0
+        f6 += hid
+        # f5: length
+        if i + 1 < m:
+            ex = S[i + 1, 0] - x
+            ey = S[i + 1, 1] - y
+            ez = S[i + 1, 2] - z
+            f5 += math.sqrt(ex * ex + ey * ey + ez * ez)
+        terms[i, 0] = c1 * inv_m
+        terms[i, 1] = q2 * inv_m
+        terms[i, 2] = 0.0
+        terms[i, 3] = q4 * inv_m
+        terms[i, 4] = 0.0
+        terms[i, 5] = hid * inv_m
+    # f3: curvature at interior samples
+    for i in range(1, m - 1):
+        ax = S[i - 1, 0] - S[i, 0]
+        ay = S[i - 1, 1] - S[i, 1]
+        az = S[i - 1, 2] - S[i, 2]
+        bx = S[i + 1, 0] - S[i, 0]
+        by = S[i + 1, 1] - S[i, 1]
+        bz = S[i + 1, 2] - S[i, 2]
+        na = math.sqrt(ax * ax + ay * ay + az * az)
+        nb_ = math.sqrt(bx * bx + by * by + bz * bz)
+        if na == 0.0 or nb_ == 0.0:
+            theta = 180.0
+        else:
+            cs = (ax * bx + ay * by + az * bz) / (na * nb_)
+            if cs > 1.0:
+                cs = 1.0
+            elif cs < -1.0:
+                cs = -1.0
+            theta = math.degrees(math.acos(cs))
+        p3 = (theta_min - theta) / theta_min
+        if p3 > 0.0:
+            f3 += p3
+            terms[i, 2] = p3 * inv_m2
+    if f4 > 0.0:
+        feasible = False
+    res[0] = f1
+    res[1] = f21 + f22
+    res[2] = f3
+    res[3] = f4
+    res[4] = f5
+    res[5] = f6
+    res[6] = f1 * inv_m
+    res[7] = s2 * inv_m
+    res[8] = f3 * inv_m2
+    res[9] = s4 * inv_m
+    n5 = 0.0
+    if f5 > 0.0:
+        n5 = 1.0 - L0 / f5
+        if n5 < 0.0:
+            n5 = 0.0
+    res[10] = n5
+    res[11] = f6 * inv_m
+    tot = 0.0
+    for q in range(6):
+        tot += weights[q] * res[6 + q]
+    res[12] = tot
+    res[13] = 1.0 if feasible else 0.0
+
+
+@_jit
+def evaluate_one(P, B, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0,
+                 S, terms, clear, res):
+    """Sample the B-spline of ``P`` (n, 3) with design matrix ``B`` (m, n) and
+    write its cost into ``res`` (RES_LEN,), per-sample shares into ``terms``
+    (m, 6), clearances into ``clear`` (m,) and samples into ``S`` (m, 3)."""
+    _samples(P, B, S)
+    _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0,
+           terms, clear, res)
+
+
+@_jit
+def evaluate_many(Ps, B, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0,
+                  out):
+    """Cost of each path ``Ps[k]`` (N, n, 3) into ``out[k]`` (N, RES_LEN)."""
+    m = B.shape[0]
+    S = np.empty((m, 3))
+    terms = np.empty((m, 6))
+    clear = np.empty(m)
+    for k in range(Ps.shape[0]):
+        _samples(Ps[k], B, S)
+        _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0,
+               terms, clear, out[k])
+
+
+@nb.njit(cache=True, nogil=True, parallel=True)
+def visibility_raster(H, cell, ox, oy, oz, V):
+    """Minimum visible height above each node from observer ``(ox, oy, oz)``.
+
+    SPEC §4 f6: ``K = max(2, ceil(|g - O|_xy / (0.5 cell)))``, ray samples
+    ``q_j = O + (j/K)(g - O)`` for ``j = 1..K-1`` and
+    ``V = max(heights, max_j O_z + (h(q_j) - O_z) * K / j)``.
+    """
+    ny, nx = H.shape
+    half = 0.5 * cell
+    for b in nb.prange(ny):
+        gy = b * cell
+        for a in range(nx):
+            gx = a * cell
+            ddx = gx - ox
+            ddy = gy - oy
+            K = int(math.ceil(math.sqrt(ddx * ddx + ddy * ddy) / half))
+            if K < 2:
+                K = 2
+            best = H[b, a]
+            for j in range(1, K):
+                t = j / K
+                hq = _bilinear1(H, cell, ox + t * ddx, oy + t * ddy)
+                v = oz + (hq - oz) * K / j
+                if v > best:
+                    best = v
+            V[b, a] = best

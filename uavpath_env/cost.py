@@ -1,0 +1,283 @@
+"""The cost model of SPEC §4 (paper §3.1, Eqs. 1–10) and the §5 attributions.
+
+``CostModel(scenario).evaluate(P)`` samples the B-spline of the control points
+``P`` (n, 3) at ``m = scenario.n_samples`` parameters and returns a
+:class:`Cost`:
+
+- ``raw`` (6,): f1 collisions (count), f2 clearance penalty, f3 curvature
+  penalty, f4 threat penalty, f5 length (metres), f6 hidden samples (count);
+- ``normalized`` (6,): the fixed-scale normalized terms of SPEC §4, each in
+  [0, 1];
+- ``total``: ``weights . normalized``;
+- ``feasible``: no collision, no threat, every sample inside
+  ``[d_min, d_max]`` above the ground.
+
+The work is done by compiled kernels in :mod:`uavpath_env._kernels`; this
+module validates once and dispatches.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from uavpath_env import _kernels
+from uavpath_env.paths import as_control_points, design_matrix, sample_segments
+from uavpath_env.scenario import Scenario
+
+__all__ = ["BatchCost", "Cost", "CostDetail", "CostModel", "TERM_NAMES",
+           "population_normalized"]
+
+#: Short names of the six cost terms, in order.
+TERM_NAMES = ("collision", "clearance", "curvature", "threat", "length", "line_of_sight")
+
+_EMPTY_V = np.zeros((2, 2))
+
+
+@dataclass(frozen=True, slots=True)
+class Cost:
+    """Cost of one path (SPEC §9).
+
+    Attributes
+    ----------
+    raw : (6,) float64
+        f1..f6 as SPEC §4 defines them.
+    normalized : (6,) float64
+        The six normalized terms, each in [0, 1].
+    total : float
+        ``weights . normalized``.
+    feasible : bool
+    """
+
+    raw: np.ndarray
+    normalized: np.ndarray
+    total: float
+    feasible: bool
+
+    @classmethod
+    def _from_row(cls, res: np.ndarray) -> Cost:
+        return cls(res[0:6], res[6:12], float(res[12]), bool(res[13] != 0.0))
+
+    def as_dict(self) -> dict[str, float | bool]:
+        """Flat mapping ``{"total", "feasible", "f1".."f6", "n1".."n6"}``."""
+        d: dict[str, float | bool] = {"total": self.total, "feasible": self.feasible}
+        for q in range(6):
+            d[f"f{q + 1}"] = float(self.raw[q])
+        for q in range(6):
+            d[f"n{q + 1}"] = float(self.normalized[q])
+        return d
+
+
+@dataclass(frozen=True)
+class CostDetail:
+    """Cost of one path with the per-sample, per-segment and per-point shares (SPEC §5).
+
+    Attributes
+    ----------
+    cost : Cost
+    control_points : (n, 3) float64
+    samples : (m, 3) float64
+        Curve samples, metres.
+    clearance : (m,) float64
+        ``z_i - h(x_i, y_i)``, metres.
+    sample_terms : (m, 6) float64
+        Share of each sample in each normalized term (unweighted); column 4
+        (length) is 0, as the paper leaves length out of segment costs.
+    sample_penalty : (m,) float64
+        ``sample_terms @ weights``.
+    segment_cost : (n - 1,) float64
+        Sum of ``sample_penalty`` over the samples of each segment.
+    point_cost : (n,) float64
+        For an interior control point the sum of its two segments; 0 at the
+        endpoints, which no operator moves.
+    """
+
+    cost: Cost
+    control_points: np.ndarray
+    samples: np.ndarray
+    clearance: np.ndarray
+    sample_terms: np.ndarray
+    sample_penalty: np.ndarray
+    segment_cost: np.ndarray
+    point_cost: np.ndarray
+
+
+@dataclass(frozen=True)
+class BatchCost:
+    """Costs of ``N`` paths.
+
+    Attributes
+    ----------
+    raw, normalized : (N, 6) float64
+    total : (N,) float64
+    feasible : (N,) bool
+    """
+
+    raw: np.ndarray
+    normalized: np.ndarray
+    total: np.ndarray
+    feasible: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.total.shape[0])
+
+    def __getitem__(self, i: int) -> Cost:
+        return Cost(self.raw[i], self.normalized[i], float(self.total[i]),
+                    bool(self.feasible[i]))
+
+
+def population_normalized(raw: ArrayLike) -> np.ndarray:
+    """The paper's population-relative normalization (Eq. 10).
+
+    Each raw term divided by its maximum over the population (minimum taken
+    as 0, as the paper does); a column whose maximum is 0 stays 0.
+
+    Parameters
+    ----------
+    raw : (N, 6) array_like
+        Raw terms of a population.
+
+    Returns
+    -------
+    (N, 6) float64 ndarray in [0, 1]
+    """
+    r = np.asarray(raw, dtype=np.float64)
+    if r.ndim != 2 or r.shape[1] != 6:
+        raise ValueError(f"raw must have shape (N, 6), got {r.shape}")
+    mx = r.max(axis=0) if r.shape[0] else np.zeros(6)
+    out = np.zeros_like(r)
+    np.divide(r, mx, out=out, where=mx > 0)
+    return out
+
+
+class CostModel:
+    """Evaluates paths on one scenario.
+
+    Parameters
+    ----------
+    scenario : Scenario
+
+    Attributes
+    ----------
+    n_evaluations : int
+        Paths evaluated so far (``evaluate`` and ``evaluate_detailed`` count
+        one, ``evaluate_batch`` one per path).
+
+    Notes
+    -----
+    The line-of-sight raster of the scenario is computed on construction
+    when ``w6 > 0`` (once per scenario; it is cached there).
+    """
+
+    def __init__(self, scenario: Scenario) -> None:
+        if not isinstance(scenario, Scenario):
+            raise ValueError(f"scenario must be a uavpath_env.Scenario, got {type(scenario)}")
+        s = scenario
+        self.scenario = s
+        self.weights = s.weights
+        self.n_evaluations = 0
+        t = s.terrain
+        self._use_los = bool(s.weights[5] > 0.0)
+        V = s.visibility if self._use_los else _EMPTY_V
+        m = s.n_samples
+        self._args = (t.heights, t.cell_size, s.d_min, s.d_max, s.theta_min,
+                      np.ascontiguousarray(s.weights), s.threat_array, V, self._use_los,
+                      s.straight_length)
+        self._S = np.empty((m, 3))
+        self._terms = np.empty((m, 6))
+        self._clear = np.empty(m)
+        self._B: dict[int, np.ndarray] = {}
+
+    def _design(self, n: int) -> np.ndarray:
+        B = self._B.get(n)
+        if B is None:
+            B = self._B[n] = design_matrix(n, self.scenario.n_samples)
+        return B
+
+    # ------------------------------------------------------------------ one
+    def evaluate(self, control_points: ArrayLike) -> Cost:
+        """Cost of one path.
+
+        Parameters
+        ----------
+        control_points : (n, 3) array_like
+            World metres, ``n >= 2``, finite.
+        """
+        return self._evaluate(as_control_points(control_points))
+
+    def _evaluate(self, P: np.ndarray) -> Cost:
+        """Fast path for callers holding a valid C-contiguous float64 ``(n, 3)``."""
+        res = np.empty(_kernels.RES_LEN)
+        _kernels.evaluate_one(P, self._design(P.shape[0]), *self._args, self._S, self._terms,
+                              self._clear, res)
+        self.n_evaluations += 1
+        return Cost._from_row(res)
+
+    def evaluate_detailed(self, control_points: ArrayLike) -> CostDetail:
+        """Cost of one path with per-sample, per-segment and per-point shares."""
+        return self._evaluate_detailed(as_control_points(control_points))
+
+    def _evaluate_detailed(self, P: np.ndarray) -> CostDetail:
+        n = P.shape[0]
+        m = self.scenario.n_samples
+        S = np.empty((m, 3))
+        terms = np.empty((m, 6))
+        clear = np.empty(m)
+        res = np.empty(_kernels.RES_LEN)
+        _kernels.evaluate_one(P, self._design(n), *self._args, S, terms, clear, res)
+        self.n_evaluations += 1
+        pen = terms @ self.weights
+        seg = np.bincount(sample_segments(n, m), weights=pen, minlength=n - 1)
+        pt = np.zeros(n)
+        pt[1:-1] = seg[:-1] + seg[1:]
+        return CostDetail(Cost._from_row(res), P, S, clear, terms, pen, seg, pt)
+
+    # ---------------------------------------------------------------- batch
+    def evaluate_batch(self, paths: ArrayLike | Sequence[ArrayLike]) -> BatchCost:
+        """Costs of many paths at once.
+
+        Parameters
+        ----------
+        paths : (N, n, 3) array_like, or a sequence of (n_i, 3) arrays
+            Paths with the same or with different numbers of control points.
+
+        Returns
+        -------
+        BatchCost
+        """
+        if isinstance(paths, np.ndarray) and paths.ndim == 3:
+            arr = np.ascontiguousarray(paths, dtype=np.float64)
+            if arr.shape[2] != 3 or arr.shape[1] < 2:
+                raise ValueError(f"paths must have shape (N, n >= 2, 3), got {arr.shape}")
+            if not np.isfinite(arr).all():
+                raise ValueError("paths must be finite (found NaN or inf)")
+            return self._batch_same(arr)
+        items = [as_control_points(p, f"paths[{i}]") for i, p in enumerate(paths)]
+        return self._batch_list(items)
+
+    def _batch_same(self, arr: np.ndarray) -> BatchCost:
+        out = np.empty((arr.shape[0], _kernels.RES_LEN))
+        if arr.shape[0]:
+            _kernels.evaluate_many(arr, self._design(arr.shape[1]), *self._args, out)
+        self.n_evaluations += arr.shape[0]
+        return _batch_from(out)
+
+    def _batch_list(self, items: list[np.ndarray]) -> BatchCost:
+        out = np.empty((len(items), _kernels.RES_LEN))
+        by_n: dict[int, list[int]] = {}
+        for i, p in enumerate(items):
+            by_n.setdefault(p.shape[0], []).append(i)
+        for n, idx in by_n.items():
+            stack = np.stack([items[i] for i in idx])
+            sub = np.empty((len(idx), _kernels.RES_LEN))
+            _kernels.evaluate_many(stack, self._design(n), *self._args, sub)
+            out[idx] = sub
+        self.n_evaluations += len(items)
+        return _batch_from(out)
+
+
+def _batch_from(out: np.ndarray) -> BatchCost:
+    return BatchCost(out[:, 0:6], out[:, 6:12], out[:, 12].copy(), out[:, 13] != 0.0)
