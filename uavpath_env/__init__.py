@@ -5,7 +5,14 @@ and, on top of it, the ``UAVPath-v0`` Gymnasium environment whose actions are
 the paper's twelve low-level heuristics.
 """
 
-from uavpath_env.cost import TERM_NAMES, BatchCost, Cost, CostDetail, CostModel, population_normalized
+from uavpath_env.cost import (
+    TERM_NAMES,
+    BatchCost,
+    Cost,
+    CostDetail,
+    CostModel,
+    population_normalized,
+)
 from uavpath_env.datasets import DATA_DIR, benchmark_scenarios, data_path, default_scenario
 from uavpath_env.paths import curve, design_matrix, initial_path
 from uavpath_env.scenario import (
@@ -19,6 +26,12 @@ from uavpath_env.scenario import (
 from uavpath_env.terrain import Terrain
 
 __version__ = "0.1.0"
+
+import gymnasium as _gym  # noqa: E402
+
+if "UAVPath-v0" not in _gym.registry:
+    _gym.register(id="UAVPath-v0", entry_point="uavpath_env.env:UAVPathEnv",
+                  max_episode_steps=1000)
 
 __all__ = [
     "DATA_DIR",

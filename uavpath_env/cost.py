@@ -34,8 +34,6 @@ __all__ = ["BatchCost", "Cost", "CostDetail", "CostModel", "TERM_NAMES",
 #: Short names of the six cost terms, in order.
 TERM_NAMES = ("collision", "clearance", "curvature", "threat", "length", "line_of_sight")
 
-_EMPTY_V = np.zeros((2, 2))
-
 
 @dataclass(frozen=True, slots=True)
 class Cost:
@@ -169,7 +167,8 @@ class CostModel:
     Notes
     -----
     The line-of-sight raster of the scenario is computed on construction
-    when ``w6 > 0`` (once per scenario; it is cached there).
+    (once per scenario; it is cached there): f6 is always counted, whatever
+    ``w6``.
     """
 
     def __init__(self, scenario: Scenario) -> None:
@@ -180,8 +179,8 @@ class CostModel:
         self.weights = s.weights
         self.n_evaluations = 0
         t = s.terrain
-        self._use_los = bool(s.weights[5] > 0.0)
-        V = s.visibility if self._use_los else _EMPTY_V
+        self._use_los = True
+        V = s.visibility
         m = s.n_samples
         self._args = (t.heights, t.cell_size, s.d_min, s.d_max, s.theta_min,
                       np.ascontiguousarray(s.weights), s.threat_array, V, self._use_los,
@@ -215,6 +214,14 @@ class CostModel:
                               self._clear, res)
         self.n_evaluations += 1
         return Cost._from_row(res)
+
+    def _evaluate_terms(self, P: np.ndarray) -> tuple[Cost, np.ndarray]:
+        """Fast path: the cost and a copy of the per-sample shares ``(m, 6)``."""
+        res = np.empty(_kernels.RES_LEN)
+        _kernels.evaluate_one(P, self._design(P.shape[0]), *self._args, self._S, self._terms,
+                              self._clear, res)
+        self.n_evaluations += 1
+        return Cost._from_row(res), self._terms.copy()
 
     def evaluate_detailed(self, control_points: ArrayLike) -> CostDetail:
         """Cost of one path with per-sample, per-segment and per-point shares."""

@@ -255,16 +255,13 @@ class Scenario:
     def visibility(self) -> np.ndarray:
         """Minimum visible height raster ``V`` (ny, nx), metres (SPEC §4, f6).
 
-        Computed once, on first use, and cached with the scenario.
+        Computed once, on first use, and cached with the scenario.  Rasters
+        of large terrains (more than 65,536 nodes) are also cached on disk,
+        in ``$UAVPATH_CACHE`` (default ``~/.cache/uavpath``), keyed by a hash
+        of the heights, cell size and observer.
         """
         if "visibility" not in self._cache:
-            t = self.terrain
-            o = self.observer_point
-            V = np.empty(t.shape)
-            _kernels.visibility_raster(t.heights, t.cell_size, float(o[0]), float(o[1]),
-                                       float(o[2]), V)
-            V.setflags(write=False)
-            self._cache["visibility"] = V
+            self._cache["visibility"] = _visibility(self.terrain, self.observer_point)
         return self._cache["visibility"]
 
     def with_(self, **changes: Any) -> Scenario:
@@ -357,6 +354,35 @@ class Scenario:
 
 _FIELDS = ("terrain", "source", "destination", "threats", "observer", "d_min", "d_max",
            "theta_min", "n_samples", "weights", "n_min", "n_max", "name")
+
+
+def _visibility(t: Terrain, o: np.ndarray) -> np.ndarray:
+    big = t.heights.size > 65536
+    path = None
+    if big:
+        import hashlib
+
+        h = hashlib.sha1(t.heights.tobytes())
+        h.update(np.array([t.cell_size, *o], dtype=np.float64).tobytes())
+        root = Path(os.environ.get("UAVPATH_CACHE", Path.home() / ".cache" / "uavpath"))
+        path = root / f"visibility-{t.ny}x{t.nx}-{h.hexdigest()[:20]}.npy"
+        if path.is_file():
+            try:
+                V = np.load(path, allow_pickle=False)
+                if V.shape == t.shape and V.dtype == np.float64:
+                    V.setflags(write=False)
+                    return V
+            except (OSError, ValueError):
+                pass
+    V = np.empty(t.shape)
+    _kernels.visibility_raster(t.heights, t.cell_size, float(o[0]), float(o[1]), float(o[2]), V)
+    V.setflags(write=False)
+    if path is not None:
+        try:
+            _atomic_write_bytes(path, lambda f: np.save(f, V))
+        except OSError:
+            pass  # a read-only cache is no error
+    return V
 
 
 def _weights(w: Any) -> np.ndarray:

@@ -1,0 +1,366 @@
+"""A naive, independent reference implementation of SPEC §3–§5.
+
+Written from ``SPEC.md`` alone, sample by sample, for clarity rather than
+speed: the library's vectorised / compiled cost model is checked against it.
+Nothing here imports ``uavpath_env``.
+
+- §3: clamped uniform B-spline of degree ``k = min(3, n - 1)``, evaluated with
+  a hand-written Cox–de Boor recursion (no scipy).
+- §4: the six raw terms, the normalized terms, the total and feasibility;
+  bilinear ``h`` clamped to the extent; the f2 neighbourhood with
+  ``numpy.rint`` rounding and border handling; the f6 visibility raster.
+- §5: Greville abscissae, the segment of each sample, per-sample penalties,
+  segment and control-point costs.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+# ----------------------------------------------------------------------------
+# §3 Path
+# ----------------------------------------------------------------------------
+
+
+def degree(n: int) -> int:
+    """Spline degree for ``n`` control points."""
+    return min(3, n - 1)
+
+
+def knot_vector(n: int) -> np.ndarray:
+    """``k+1`` zeros, interior knots ``1/(n-k), 2/(n-k), ...``, ``k+1`` ones."""
+    k = degree(n)
+    interior = [j / (n - k) for j in range(1, n - k)]
+    return np.array([0.0] * (k + 1) + interior + [1.0] * (k + 1), dtype=float)
+
+
+def basis(j: int, p: int, u: float, t: np.ndarray) -> float:
+    """Cox–de Boor ``N_{j,p}(u)`` on knots ``t`` (0/0 taken as 0).
+
+    Degree-0 functions use half-open intervals ``[t_j, t_{j+1})`` except at
+    the right end of the knot vector, where the last non-empty interval is
+    closed so that the clamped curve ends at the last control point.
+    """
+    if p == 0:
+        if t[j] <= u < t[j + 1]:
+            return 1.0
+        if u == t[-1] and t[j] < t[j + 1] and t[j + 1] == t[-1]:
+            return 1.0
+        return 0.0
+    left = 0.0
+    if t[j + p] != t[j]:
+        left = (u - t[j]) / (t[j + p] - t[j]) * basis(j, p - 1, u, t)
+    right = 0.0
+    if t[j + p + 1] != t[j + 1]:
+        right = (t[j + p + 1] - u) / (t[j + p + 1] - t[j + 1]) * basis(j + 1, p - 1, u, t)
+    return left + right
+
+
+def sample_parameters(m: int) -> list[float]:
+    """``u_i = i / (m - 1)``."""
+    return [i / (m - 1) for i in range(m)]
+
+
+def design_matrix(n: int, m: int) -> np.ndarray:
+    """``B[i, j] = N_{j,k}(u_i)``."""
+    k = degree(n)
+    t = knot_vector(n)
+    B = np.zeros((m, n))
+    for i, u in enumerate(sample_parameters(m)):
+        for j in range(n):
+            B[i, j] = basis(j, k, u, t)
+    return B
+
+
+def curve(P, m: int) -> np.ndarray:
+    """``c_i = sum_j N_{j,k}(u_i) P_j`` as an ``(m, 3)`` array."""
+    P = np.asarray(P, dtype=float)
+    n = P.shape[0]
+    B = design_matrix(n, m)
+    c = np.zeros((m, 3))
+    for i in range(m):
+        for j in range(n):
+            c[i] += B[i, j] * P[j]
+    return c
+
+
+# ----------------------------------------------------------------------------
+# §5 Greville abscissae and segments
+# ----------------------------------------------------------------------------
+
+
+def greville(n: int) -> np.ndarray:
+    """``xi_j = (t_{j+1} + ... + t_{j+k}) / k``."""
+    k = degree(n)
+    t = knot_vector(n)
+    return np.array([sum(t[j + 1 : j + k + 1]) / k for j in range(n)])
+
+
+def sample_segments(n: int, m: int) -> np.ndarray:
+    """Segment ``s`` holds ``xi_s <= u_i < xi_{s+1}``; the last sample is in ``n-2``."""
+    xi = greville(n)
+    seg = np.zeros(m, dtype=np.int64)
+    for i, u in enumerate(sample_parameters(m)):
+        if i == m - 1:
+            seg[i] = n - 2
+            continue
+        found = None
+        for s in range(n - 1):
+            if xi[s] <= u < xi[s + 1]:
+                found = s
+                break
+        assert found is not None, (n, m, i, u)
+        seg[i] = found
+    return seg
+
+
+# ----------------------------------------------------------------------------
+# §1 Terrain interpolation
+# ----------------------------------------------------------------------------
+
+
+def bilinear(grid: np.ndarray, cell: float, x: float, y: float) -> float:
+    """Bilinear interpolation of a node raster, queries clamped to the extent."""
+    ny, nx = grid.shape
+    x = min(max(float(x), 0.0), (nx - 1) * cell)
+    y = min(max(float(y), 0.0), (ny - 1) * cell)
+    fx = x / cell
+    fy = y / cell
+    i0 = min(int(math.floor(fx)), nx - 2)
+    j0 = min(int(math.floor(fy)), ny - 2)
+    tx = fx - i0
+    ty = fy - j0
+    return (
+        (1 - tx) * (1 - ty) * grid[j0, i0]
+        + tx * (1 - ty) * grid[j0, i0 + 1]
+        + (1 - tx) * ty * grid[j0 + 1, i0]
+        + tx * ty * grid[j0 + 1, i0 + 1]
+    )
+
+
+def visibility(heights: np.ndarray, cell: float, observer) -> tuple[np.ndarray, np.ndarray]:
+    """``(V_raw, V)`` of SPEC §4 f6, node by node, ray sample by ray sample."""
+    ox, oy, oz = (float(v) for v in observer)
+    ny, nx = heights.shape
+    v_raw = np.zeros((ny, nx))
+    for b in range(ny):
+        for a in range(nx):
+            gx, gy = a * cell, b * cell
+            dist = math.hypot(gx - ox, gy - oy)
+            K = max(2, math.ceil(dist / (0.5 * cell)))
+            best = -math.inf
+            for j in range(1, K):
+                qx = ox + (j / K) * (gx - ox)
+                qy = oy + (j / K) * (gy - oy)
+                hq = bilinear(heights, cell, qx, qy)
+                best = max(best, oz + (hq - oz) * K / j)
+            v_raw[b, a] = best
+    return v_raw, np.maximum(v_raw, heights)
+
+
+# ----------------------------------------------------------------------------
+# §4 Cost
+# ----------------------------------------------------------------------------
+
+
+@dataclass
+class RefThreat:
+    centre: tuple[float, float, float]
+    radius: float
+    shape: str = "sphere"
+
+
+@dataclass
+class RefScenario:
+    heights: np.ndarray
+    cell: float
+    source: np.ndarray
+    destination: np.ndarray
+    threats: list[RefThreat] = field(default_factory=list)
+    observer: np.ndarray | None = None
+    d_min: float = 5.0
+    d_max: float = 40.0
+    theta_min: float = 50.0
+    m: int = 50
+    weights: np.ndarray = field(default_factory=lambda: np.array([0.2] * 5 + [0.0]))
+    _V: np.ndarray | None = None
+
+    @property
+    def observer_point(self) -> np.ndarray:
+        src = self.source if self.observer is None else self.observer
+        return np.asarray(src, dtype=float)
+
+    @property
+    def V(self) -> np.ndarray:
+        if self._V is None:
+            self._V = visibility(self.heights, self.cell, self.observer_point)[1]
+        return self._V
+
+    def h(self, x: float, y: float) -> float:
+        return bilinear(self.heights, self.cell, x, y)
+
+
+def f2_neighbourhood_penalty(sc: RefScenario, x: float, y: float, z: float) -> float:
+    """``max_{q in N(i)} max(0, (d_min - s_iq) / d_min)`` (0 for an empty N(i))."""
+    H = sc.heights
+    ny, nx = H.shape
+    ia = int(np.rint(x / sc.cell))
+    ib = int(np.rint(y / sc.cell))
+    best = 0.0
+    for a in range(ia - 1, ia + 2):
+        if not 0 <= a < nx:
+            continue
+        for b in range(ib - 1, ib + 2):
+            if not 0 <= b < ny:
+                continue
+            qx, qy, qz = a * sc.cell, b * sc.cell, H[b, a]
+            dist = math.sqrt((x - qx) ** 2 + (y - qy) ** 2 + (z - qz) ** 2)
+            s = dist if z >= qz else -dist
+            best = max(best, max(0.0, (sc.d_min - s) / sc.d_min))
+    return best
+
+
+def angle_deg(c_prev, c, c_next) -> float:
+    """Angle at ``c`` between ``c_prev - c`` and ``c_next - c`` (180 for a zero vector)."""
+    a = [c_prev[0] - c[0], c_prev[1] - c[1], c_prev[2] - c[2]]
+    b = [c_next[0] - c[0], c_next[1] - c[1], c_next[2] - c[2]]
+    na = math.sqrt(a[0] ** 2 + a[1] ** 2 + a[2] ** 2)
+    nb = math.sqrt(b[0] ** 2 + b[1] ** 2 + b[2] ** 2)
+    if na == 0.0 or nb == 0.0:
+        return 180.0
+    cross = [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+    ncross = math.sqrt(cross[0] ** 2 + cross[1] ** 2 + cross[2] ** 2)
+    dot = a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+    return math.degrees(math.atan2(ncross, dot))
+
+
+def threat_penalty(th: RefThreat, x: float, y: float, z: float) -> float:
+    cx, cy, cz = th.centre
+    if th.shape == "cylinder":
+        dist = math.hypot(x - cx, y - cy)
+    else:
+        dist = math.sqrt((x - cx) ** 2 + (y - cy) ** 2 + (z - cz) ** 2)
+    return max(0.0, (th.radius - dist) / th.radius)
+
+
+@dataclass
+class RefResult:
+    raw: np.ndarray
+    normalized: np.ndarray
+    total: float
+    feasible: bool
+    samples: np.ndarray
+    clearance: np.ndarray
+    sample_terms: np.ndarray
+    sample_penalty: np.ndarray
+    segment_cost: np.ndarray
+    point_cost: np.ndarray
+    hidden: np.ndarray
+    p21: np.ndarray
+    p22: np.ndarray
+    p3: np.ndarray
+    p4: np.ndarray
+
+
+def evaluate(sc: RefScenario, P) -> RefResult:
+    P = np.asarray(P, dtype=float)
+    n = P.shape[0]
+    m = sc.m
+    c = curve(P, m)
+
+    d = np.zeros(m)
+    p21 = np.zeros(m)
+    p22 = np.zeros(m)
+    p3 = np.zeros(m)
+    p4 = np.zeros(m)
+    hidden = np.zeros(m, dtype=bool)
+    for i in range(m):
+        x, y, z = c[i]
+        d[i] = z - sc.h(x, y)
+        p21[i] = f2_neighbourhood_penalty(sc, x, y, z)
+        p22[i] = max(0.0, (d[i] - sc.d_max) / sc.d_max)
+        for th in sc.threats:
+            p4[i] += threat_penalty(th, x, y, z)
+        hidden[i] = z < bilinear(sc.V, sc.cell, x, y)
+    for i in range(1, m - 1):
+        theta = angle_deg(c[i - 1], c[i], c[i + 1])
+        p3[i] = max(0.0, (sc.theta_min - theta) / sc.theta_min)
+
+    f1 = float(sum(1 for i in range(m) if d[i] <= 0))
+    f2 = float(sum(p21[i] + p22[i] for i in range(m)))
+    f3 = float(sum(p3))
+    f4 = float(sum(p4))
+    f5 = 0.0
+    for i in range(m - 1):
+        f5 += math.sqrt(sum((c[i + 1][q] - c[i][q]) ** 2 for q in range(3)))
+    f6 = float(sum(hidden))
+    raw = np.array([f1, f2, f3, f4, f5, f6])
+
+    L0 = math.sqrt(sum((sc.destination[q] - sc.source[q]) ** 2 for q in range(3)))
+    normalized = np.array(
+        [
+            f1 / m,
+            sum(min(1.0, p21[i] + p22[i]) for i in range(m)) / m,
+            f3 / (m - 2) if m >= 3 else 0.0,
+            sum(min(1.0, p4[i]) for i in range(m)) / m,
+            1.0 - L0 / f5 if f5 > 0 else 0.0,
+            f6 / m,
+        ]
+    )
+    w = np.asarray(sc.weights, dtype=float)
+    total = float(sum(w[q] * normalized[q] for q in range(6)))
+    feasible = bool(f1 == 0 and f4 == 0 and all(sc.d_min <= d[i] <= sc.d_max for i in range(m)))
+
+    # §5: per-sample shares of normalized terms 1, 2, 3, 4, 6 (length left out).
+    terms = np.zeros((m, 6))
+    for i in range(m):
+        terms[i, 0] = (1.0 if d[i] <= 0 else 0.0) / m
+        terms[i, 1] = min(1.0, p21[i] + p22[i]) / m
+        terms[i, 2] = p3[i] / (m - 2) if m >= 3 else 0.0
+        terms[i, 3] = min(1.0, p4[i]) / m
+        terms[i, 5] = (1.0 if hidden[i] else 0.0) / m
+    penalty = np.array([sum(w[q] * terms[i, q] for q in range(6)) for i in range(m)])
+    seg = sample_segments(n, m)
+    segment_cost = np.zeros(n - 1)
+    for i in range(m):
+        segment_cost[seg[i]] += penalty[i]
+    point_cost = np.zeros(n)
+    for j in range(1, n - 1):
+        point_cost[j] = segment_cost[j - 1] + segment_cost[j]
+
+    return RefResult(
+        raw=raw,
+        normalized=normalized,
+        total=total,
+        feasible=feasible,
+        samples=c,
+        clearance=d,
+        sample_terms=terms,
+        sample_penalty=penalty,
+        segment_cost=segment_cost,
+        point_cost=point_cost,
+        hidden=hidden,
+        p21=p21,
+        p22=p22,
+        p3=p3,
+        p4=p4,
+    )
+
+
+def population_normalized(raw) -> np.ndarray:
+    """Paper Eq. 10: each column divided by its population maximum (0 where that is 0)."""
+    raw = np.asarray(raw, dtype=float)
+    out = np.zeros_like(raw)
+    for q in range(raw.shape[1]):
+        mx = max(raw[:, q])
+        if mx != 0:
+            for r in range(raw.shape[0]):
+                out[r, q] = raw[r, q] / mx
+    return out

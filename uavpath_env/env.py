@@ -1,0 +1,488 @@
+"""``UAVPath-v0``: the hyper-heuristic improvement loop as a Gymnasium environment."""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Sequence
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from uavpath_env.cost import CostModel
+from uavpath_env.datasets import default_scenario
+from uavpath_env.heuristics import (
+    HEURISTIC_NAMES,
+    N_HEURISTICS,
+    HeuristicContext,
+    Move,
+    Solution,
+    apply_heuristic,
+    can_act,
+)
+from uavpath_env.paths import initial_path
+from uavpath_env.scenario import Scenario, ScenarioSet, load_scenario_set, random_scenario
+
+__all__ = ["ACCEPTANCE", "OBS_NAMES", "REWARDS", "UAVPathEnv"]
+
+#: Acceptance criteria: all moves, only improving, improving or equal.
+ACCEPTANCE = ("AM", "OI", "IE")
+#: Reward definitions selectable by name.
+REWARDS = ("best_improvement", "current_improvement", "log_best")
+SELECTION = ("random", "round_robin")
+
+_EMA = 0.1            # weight of the newest step in the per-heuristic statistics
+_STALL_SCALE = math.log1p(1000.0)
+
+
+def _obs_layout() -> tuple[list[str], np.ndarray, np.ndarray]:
+    names: list[str] = []
+    lo: list[float] = []
+    hi: list[float] = []
+
+    def add(name: str, a: float, b: float) -> None:
+        names.append(name)
+        lo.append(a)
+        hi.append(b)
+
+    for who in ("current", "best"):
+        for q in range(1, 7):
+            add(f"{who}_n{q}", 0.0, 1.0)
+    add("current_rel", 0.0, 2.0)
+    add("best_rel", 0.0, 1.0)
+    add("last_delta", -1.0, 1.0)
+    add("accepted", 0.0, 1.0)
+    add("improved_best", 0.0, 1.0)
+    add("stall", 0.0, 1.0)
+    add("budget_used", 0.0, 1.0)
+    add("n_points", 0.0, 1.0)
+    add("feasible", 0.0, 1.0)
+    for h in HEURISTIC_NAMES:
+        add(f"last_{h}", 0.0, 1.0)
+    for h in HEURISTIC_NAMES:
+        add(f"success_{h}", 0.0, 1.0)
+    for h in HEURISTIC_NAMES:
+        add(f"gain_{h}", -1.0, 1.0)
+    return names, np.array(lo, np.float32), np.array(hi, np.float32)
+
+
+#: Names of the observation entries, in order.
+OBS_NAMES, _OBS_LO, _OBS_HI = _obs_layout()
+OBS_NAMES = tuple(OBS_NAMES)
+_I_CUR, _I_BEST, _I_REL = 0, 6, 12
+_I_LAST = OBS_NAMES.index("last_K1")
+_I_SUCC = OBS_NAMES.index("success_K1")
+_I_GAIN = OBS_NAMES.index("gain_K1")
+
+
+class UAVPathEnv(gym.Env):
+    """The improvement loop of the paper's hyper-heuristic (§5.2), one heuristic a step.
+
+    ## Description
+
+    An episode improves one B-spline path over a 3-D terrain (Oz, Topcuoglu &
+    Ermis 2012).  It starts from the paper's random initial solution (§5.1.1);
+    each step applies one of the twelve low-level heuristics K1–K6, R1–R6
+    (SPEC §6) to the current solution, evaluates the candidate with the cost
+    model of SPEC §4, and keeps it according to the acceptance criterion.
+    A selector — classic or learned — chooses the heuristic.
+
+    ## Action Space
+
+    ``Discrete(12)``: 0 K1 knowledge-based update, 1 K2 insert, 2 K3 delete,
+    3 K4 insert–delete, 4 K5 insert–delete–update, 5 K6 threshold, 6 R1
+    random update, 7 R2 random insert, 8 R3 random delete, 9 R4 random
+    insert–delete, 10 R5 random insert–delete–update, 11 R6 random threshold.
+    :meth:`action_masks` tells which can act on the current solution; one
+    that cannot leaves the solution unchanged and costs no evaluation.
+
+    ## Observation Space
+
+    ``Box(57,)`` float32, problem-independent search state (``OBS_NAMES``):
+
+    =======  ====================  =====  ====  ==========================================
+    index    name                  min    max   meaning
+    =======  ====================  =====  ====  ==========================================
+    0–5      current_n1..n6        0      1     normalized cost terms of the current path
+    6–11     best_n1..n6           0      1     normalized cost terms of the best path
+    12       current_rel           0      2     current total / initial total (clipped)
+    13       best_rel              0      1     best total / initial total
+    14       last_delta            -1     1     last step's (candidate - current) / initial
+    15       accepted              0      1     last candidate accepted
+    16       improved_best         0      1     last step improved the best
+    17       stall                 0      1     log1p(steps since best improved) / log1p(1000)
+    18       budget_used           0      1     evaluations (or steps) used / budget
+    19       n_points              0      1     control points / cap (n_samples)
+    20       feasible              0      1     current path is feasible
+    21–32    last_K1..last_R6      0      1     one-hot of the last action
+    33–44    success_K1..R6        0      1     per-heuristic EMA (0.1) of "improved current"
+    45–56    gain_K1..R6           -1     1     per-heuristic EMA of -delta / initial total
+    =======  ====================  =====  ====  ==========================================
+
+    ## Rewards
+
+    ``"best_improvement"`` (default): ``(best_before - best_after) /
+    initial_total`` — non-negative, and an episode's return is the relative
+    improvement of the best total cost, ``1 - best_final / initial``.
+    ``"current_improvement"``: the same for the current solution (may be
+    negative under AM).  ``"log_best"``: ``log(best_before / best_after)``,
+    so the return is ``log(initial / best_final)``.
+
+    ## Starting State
+
+    A scenario (fixed, drawn from a set, or generated) and ``n_control_points``
+    random control points at feasible heights, drawn from the env's
+    generator; the first evaluation counts against the budget.
+
+    ## Episode End
+
+    Never terminated (there is no goal state).  Truncated when ``budget``
+    cost evaluations have been spent, or by ``TimeLimit``
+    (``max_episode_steps=1000`` for ``UAVPath-v0``, the paper's iterations).
+
+    ## Arguments
+
+    :param scenario: a :class:`Scenario`, a :class:`ScenarioSet`, a path to a
+        scenario(-set) file, ``"random"`` (a new seeded random scenario each
+        episode) or ``None`` (the shipped default, benchmark A-smooth).
+    :param acceptance: ``"AM"``, ``"OI"`` or ``"IE"`` (default).
+    :param n_control_points: initial control points, or ``"auto"``: 5 on
+        smooth terrain and 7 on rough (terrain roughness statistic >= 1), the
+        paper's choice for its hyper-heuristic.
+    :param budget: cost evaluations per episode (``None``: no limit but the
+        ``TimeLimit``).
+    :param reward: one of :data:`REWARDS`.
+    :param scenario_selection: ``"random"`` (seeded) or ``"round_robin"`` over a set.
+    :param render_mode: ``None`` or ``"rgb_array"``.
+
+    ## Version History
+
+    * v0: initial version.
+
+    ## Example
+
+    >>> import gymnasium as gym, uavpath_env
+    >>> env = gym.make("UAVPath-v0", acceptance="IE")
+    >>> obs, info = env.reset(seed=0)
+    >>> obs, reward, terminated, truncated, info = env.step(0)
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
+
+    def __init__(self, scenario: Scenario | ScenarioSet | str | os.PathLike[str] | None = None,
+                 *, acceptance: str = "IE", n_control_points: int | str = "auto",
+                 budget: int | None = None, reward: str = "best_improvement",
+                 scenario_selection: str = "random", render_mode: str | None = None) -> None:
+        super().__init__()
+        self._random = False
+        if scenario is None:
+            self._set: ScenarioSet | None = ScenarioSet([default_scenario()], name="default")
+        elif isinstance(scenario, Scenario):
+            self._set = ScenarioSet([scenario], name=scenario.name)
+        elif isinstance(scenario, ScenarioSet):
+            self._set = scenario
+        elif isinstance(scenario, str) and scenario == "random":
+            self._set = None
+            self._random = True
+        elif isinstance(scenario, (str, os.PathLike)):
+            self._set = load_scenario_set(scenario)
+        elif isinstance(scenario, Sequence):
+            self._set = ScenarioSet(list(scenario))
+        else:
+            raise ValueError(f"scenario must be a Scenario, ScenarioSet, file path, 'random' "
+                             f"or None, got {type(scenario).__name__}")
+        if acceptance not in ACCEPTANCE:
+            raise ValueError(f"acceptance must be one of {ACCEPTANCE}, got {acceptance!r}")
+        if reward not in REWARDS:
+            raise ValueError(f"reward must be one of {REWARDS}, got {reward!r}")
+        if scenario_selection not in SELECTION:
+            raise ValueError(f"scenario_selection must be one of {SELECTION}, "
+                             f"got {scenario_selection!r}")
+        if budget is not None:
+            if isinstance(budget, bool) or not isinstance(budget, (int, np.integer)) or budget <= 0:
+                raise ValueError(f"budget must be a positive number of evaluations, got {budget!r}")
+            budget = int(budget)
+        if n_control_points != "auto":
+            if (isinstance(n_control_points, bool)
+                    or not isinstance(n_control_points, (int, np.integer))
+                    or n_control_points < 2):
+                raise ValueError("n_control_points must be an integer >= 2 or 'auto', "
+                                 f"got {n_control_points!r}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.acceptance = acceptance
+        self.reward_name = reward
+        self.budget = budget
+        self.n_control_points = n_control_points
+        self.scenario_selection = scenario_selection
+        self.render_mode = render_mode
+        self.action_space = spaces.Discrete(N_HEURISTICS)
+        self.observation_space = spaces.Box(_OBS_LO, _OBS_HI, dtype=np.float32)
+        self._contexts: dict[int, HeuristicContext] = {}
+        self._rr = 0
+        self._obs = np.zeros(len(OBS_NAMES), dtype=np.float32)
+        self.scenario: Scenario | None = None
+        self._current: Solution | None = None
+
+    # ----------------------------------------------------------- properties
+    @property
+    def scenarios(self) -> ScenarioSet | None:
+        """The scenario set episodes are drawn from (``None`` for ``"random"``)."""
+        return self._set
+
+    @property
+    def current(self) -> Solution:
+        """The current solution."""
+        return self._current  # type: ignore[return-value]
+
+    @property
+    def current_cost(self) -> float:
+        """Total cost of the current solution."""
+        return self._current.cost.total  # type: ignore[union-attr]
+
+    @property
+    def best_cost(self) -> float:
+        """Best total cost found this episode."""
+        return self._best.cost.total
+
+    @property
+    def best_control_points(self) -> np.ndarray:
+        """Control points of the best solution, ``(n, 3)`` metres."""
+        return self._best.points
+
+    @property
+    def best(self) -> Solution:
+        """The best solution this episode."""
+        return self._best
+
+    @property
+    def context(self) -> HeuristicContext:
+        """The heuristic context (scenario, cost model) of this episode."""
+        return self._ctx
+
+    # -------------------------------------------------------------- episode
+    def _choose_scenario(self, options: dict[str, Any] | None) -> Scenario:
+        sid = None if options is None else options.get("scenario_id")
+        if self._random:
+            if sid is not None:
+                raise ValueError("scenario_id cannot be used with scenario='random'")
+            kind = "smooth" if self.np_random.random() < 0.5 else "rough"
+            return random_scenario(self.np_random, kind=kind)
+        assert self._set is not None
+        if sid is not None:
+            if isinstance(sid, (int, np.integer)) and not isinstance(sid, bool):
+                if not 0 <= sid < len(self._set):
+                    raise ValueError(f"unknown scenario_id {sid}; valid: 0..{len(self._set) - 1} "
+                                     f"or {self._set.names}")
+                return self._set[int(sid)]
+            return self._set.get(sid)
+        if len(self._set) == 1:
+            return self._set[0]
+        if self.scenario_selection == "round_robin":
+            s = self._set[self._rr % len(self._set)]
+            self._rr += 1
+            return s
+        return self._set[int(self.np_random.integers(len(self._set)))]
+
+    def _context(self, s: Scenario) -> HeuristicContext:
+        ctx = self._contexts.get(id(s))
+        if ctx is None or ctx.scenario is not s:
+            if len(self._contexts) > 64:
+                self._contexts.clear()
+            ctx = self._contexts[id(s)] = HeuristicContext(s, CostModel(s))
+        return ctx
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
+              ) -> tuple[np.ndarray, dict[str, Any]]:
+        super().reset(seed=seed)
+        s = self._choose_scenario(options)
+        self.scenario = s
+        self._ctx = self._context(s)
+        n = self.n_control_points
+        if n == "auto":
+            n = 7 if s.terrain.roughness() >= 1.0 else 5
+        if options is not None and options.get("control_points") is not None:
+            pts = np.array(options["control_points"], dtype=np.float64)
+        else:
+            pts = initial_path(s, int(n), self.np_random)
+        self.evaluations = 0
+        self.steps = 0
+        self._lookahead: dict[int, tuple[np.ndarray, Move, Solution | None]] = {}
+        self._pending_evals = 0
+        sol = self._evaluate(pts)
+        self._current = sol
+        self._best = sol
+        self.initial_cost = sol.cost.total
+        self._scale = max(self.initial_cost, 1e-12)
+        self.trace: list[float] = [sol.cost.total]
+        self._pending_evals = 0
+        self._stall = 0
+        self._succ = np.zeros(N_HEURISTICS)
+        self._gain = np.zeros(N_HEURISTICS)
+        self._obs[:] = 0.0
+        self._write_solution_obs(0.0, False, False)
+        return self._obs.copy(), self._info_reset()
+
+    def _evaluate(self, pts: np.ndarray) -> Solution:
+        sol = self._ctx.solution(pts)
+        self.evaluations += 1
+        self._pending_evals += 1
+        return sol
+
+    def _budget_left(self) -> int | None:
+        return None if self.budget is None else self.budget - self.evaluations
+
+    # ------------------------------------------------------------ lookahead
+    def lookahead(self, actions: Sequence[int] | None = None) -> np.ndarray:
+        """Apply heuristics to the current solution and return the candidates' totals.
+
+        :param actions: action indices (default: all twelve).
+        :return: ``(len(actions),)`` float64 totals; ``inf`` where the
+            heuristic cannot act or the budget is spent.  Each evaluated
+            candidate costs one evaluation; a following :meth:`step` with a
+            looked-ahead action applies that very candidate at no further cost.
+        """
+        if self._current is None:
+            raise RuntimeError("call reset() before lookahead()")
+        acts = range(N_HEURISTICS) if actions is None else actions
+        out = np.full(len(acts), np.inf)
+        for i, a in enumerate(acts):
+            a = self._check_action(a)
+            if a in self._lookahead:
+                sol = self._lookahead[a][2]
+                out[i] = np.inf if sol is None else sol.cost.total
+                continue
+            left = self._budget_left()
+            if left is not None and left <= 0:
+                continue
+            pts, move = apply_heuristic(a, self._current, self._ctx, self.np_random)
+            sol = self._evaluate(pts) if move.acted else None
+            self._lookahead[a] = (pts, move, sol)
+            if sol is not None:
+                out[i] = sol.cost.total
+        return out
+
+    def action_masks(self) -> np.ndarray:
+        """``(12,)`` bool: which heuristics can change the current solution."""
+        n = self._current.n  # type: ignore[union-attr]
+        return np.array([can_act(a, n, self._ctx) for a in range(N_HEURISTICS)])
+
+    def _check_action(self, action: Any) -> int:
+        try:
+            a = int(action)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"action must be an integer in [0, 11], got {action!r}") from exc
+        if a != action or not 0 <= a < N_HEURISTICS:
+            raise ValueError(f"action must be an integer in [0, 11], got {action!r}")
+        return a
+
+    # ----------------------------------------------------------------- step
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        if self._current is None:
+            raise RuntimeError("call reset() before step()")
+        a = self._check_action(action)
+        cur = self._current
+        cached = self._lookahead.get(a)
+        if cached is not None:
+            pts, move, cand = cached
+        else:
+            left = self._budget_left()
+            if left is not None and left <= 0:
+                pts, move, cand = cur.points, Move(a, "none", -1), None
+            else:
+                pts, move = apply_heuristic(a, cur, self._ctx, self.np_random)
+                cand = self._evaluate(pts) if move.acted else None
+        self._lookahead = {}
+        step_evals = self._pending_evals
+        self._pending_evals = 0
+        self.steps += 1
+        prev_best = self._best.cost.total
+        prev_cur = cur.cost.total
+        if cand is None:
+            delta = 0.0
+            accepted = False
+            improved = False
+        else:
+            ct = cand.cost.total
+            delta = ct - prev_cur
+            improved = delta < 0.0
+            acc = self.acceptance
+            accepted = True if acc == "AM" else (improved if acc == "OI" else delta <= 0.0)
+            if accepted:
+                self._current = cand
+                if ct < prev_best:
+                    self._best = cand
+        # trace: best total after each evaluation of this step
+        if step_evals:
+            self.trace.extend([self._best.cost.total] * step_evals)
+        best = self._best.cost.total
+        improved_best = best < prev_best
+        self._stall = 0 if improved_best else self._stall + 1
+        if move.acted:
+            g = -delta / self._scale
+            self._succ[a] += _EMA * ((1.0 if improved else 0.0) - self._succ[a])
+            self._gain[a] += _EMA * (g - self._gain[a])
+        if self.reward_name == "best_improvement":
+            reward = (prev_best - best) / self._scale
+        elif self.reward_name == "current_improvement":
+            reward = (prev_cur - self._current.cost.total) / self._scale
+        else:
+            reward = math.log(max(prev_best, 1e-12) / max(best, 1e-12))
+        obs = self._obs
+        obs[_I_LAST:_I_LAST + N_HEURISTICS] = 0.0
+        obs[_I_LAST + a] = 1.0
+        self._write_solution_obs(delta, accepted, improved_best)
+        left = self._budget_left()
+        truncated = left is not None and left <= 0
+        c = self._current.cost
+        info = {
+            "action": a, "acted": move.acted, "op": move.op, "accepted": accepted,
+            "improved": improved, "delta": delta, "cost": c.total, "best_cost": best,
+            "evaluations": self.evaluations, "step_evaluations": step_evals,
+            "feasible": c.feasible, "raw": c.raw.copy(), "normalized": c.normalized.copy(),
+            "n_control_points": self._current.n,
+        }
+        return obs.copy(), float(reward), False, truncated, info
+
+    def _write_solution_obs(self, delta: float, accepted: bool, improved_best: bool) -> None:
+        obs = self._obs
+        cur, best = self._current.cost, self._best.cost  # type: ignore[union-attr]
+        obs[0:6] = cur.normalized
+        obs[6:12] = best.normalized
+        obs[12] = min(cur.total / self._scale, 2.0)
+        obs[13] = min(best.total / self._scale, 1.0)
+        obs[14] = min(max(delta / self._scale, -1.0), 1.0)
+        obs[15] = 1.0 if accepted else 0.0
+        obs[16] = 1.0 if improved_best else 0.0
+        obs[17] = min(math.log1p(self._stall) / _STALL_SCALE, 1.0)
+        if self.budget is not None:
+            used = self.evaluations / self.budget
+        else:
+            limit = self.spec.max_episode_steps if self.spec is not None else None
+            used = self.steps / limit if limit else 0.0
+        obs[18] = min(used, 1.0)
+        obs[19] = min(self._current.n / self._ctx.n_cap, 1.0)  # type: ignore[union-attr]
+        obs[20] = 1.0 if cur.feasible else 0.0
+        obs[_I_SUCC:_I_SUCC + N_HEURISTICS] = self._succ
+        np.clip(self._gain, -1.0, 1.0, out=obs[_I_GAIN:_I_GAIN + N_HEURISTICS])
+
+    def _info_reset(self) -> dict[str, Any]:
+        c = self._current.cost  # type: ignore[union-attr]
+        return {"cost": c.total, "best_cost": c.total, "evaluations": self.evaluations,
+                "feasible": c.feasible, "raw": c.raw.copy(), "normalized": c.normalized.copy(),
+                "n_control_points": self._current.n,  # type: ignore[union-attr]
+                "scenario": self.scenario.name}  # type: ignore[union-attr]
+
+    # --------------------------------------------------------------- render
+    def render(self) -> np.ndarray | None:
+        """An ``(H, W, 3)`` uint8 picture of the current path (``render_mode="rgb_array"``)."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called without render_mode='rgb_array'")
+            return None
+        if self._current is None:
+            raise RuntimeError("call reset() before render()")
+        from uavpath_env.render import render_rgb
+
+        return render_rgb(self.scenario, self._current.points)

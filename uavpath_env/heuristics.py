@@ -1,0 +1,289 @@
+"""The twelve low-level heuristics K1–K6 and R1–R6 (paper §5.1.3, §5.2.1; SPEC §6).
+
+Each heuristic is a pure function ``h(solution, ctx, rng) -> (points, Move)``:
+it reads a :class:`Solution` (control points plus their §5 costs), never
+mutates it, and returns new control points ``(n', 3)`` together with a
+:class:`Move` that says what it did.  A heuristic that cannot act returns the
+input points unchanged with ``Move.acted == False``.
+
+Placement rules
+---------------
+- *Knowledge-based update* (K1): the interior control point of highest §5
+  cost is replaced by a point between its neighbours (Eqs. 18–19):
+  ``x* = x_{i-1} + k (x_{i+1} - x_{i-1}) + eps_x`` and likewise for ``y``,
+  with ``k ~ U(0, 1)`` shared by both axes and ``eps_x, eps_y ~ U(-1, 1)``
+  cells.  (The paper draws eps in ``[0, 1]``; a one-sided offset would drift
+  every path north-east, so it is symmetric here.)
+- *Knowledge-based insert* (K2): a point placed the same way between the two
+  control points that bound the segment of highest §5 cost, inserted there.
+- *Knowledge-based delete* (K3): the interior point of highest cost removed.
+- *Random* update / insert / delete (R1–R3): a uniformly chosen interior
+  point replaced by, or a uniformly chosen gap receiving, a point drawn
+  uniformly over the terrain extent; or a uniformly chosen interior point
+  removed.
+- Every new point gets its altitude from the feasible band
+  ``h(x, y) + U(d_min, d_max)``, capped at the scenario's ceiling, and its
+  ``x, y`` clamped to the terrain extent.
+- Combinations: K4/R4 insert or delete, K5/R5 insert, delete or update (each
+  drawn uniformly among the operators that can act); K6/R6 *threshold*:
+  insert when ``n < n_min``, delete when ``n > n_max``, otherwise an update,
+  insert or delete drawn among those that keep ``n_min <= n <= n_max``.
+
+Limits: no operator removes the source or destination or goes below 2
+control points; inserts stop at ``ctx.n_cap`` control points (the number of
+curve samples: more control points than samples cannot shape the curve).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from uavpath_env.cost import Cost, CostModel
+from uavpath_env.paths import as_control_points, sample_segments
+from uavpath_env.scenario import Scenario
+
+__all__ = [
+    "HEURISTICS",
+    "HEURISTIC_NAMES",
+    "N_HEURISTICS",
+    "HeuristicContext",
+    "Move",
+    "Solution",
+    "apply_heuristic",
+    "can_act",
+]
+
+HEURISTIC_NAMES = ("K1", "K2", "K3", "K4", "K5", "K6", "R1", "R2", "R3", "R4", "R5", "R6")
+HEURISTIC_LABELS = (
+    "knowledge-based update", "knowledge-based insert", "knowledge-based delete",
+    "knowledge-based insert-delete", "knowledge-based insert-delete-update",
+    "knowledge-based threshold", "random update", "random insert", "random delete",
+    "random insert-delete", "random insert-delete-update", "random threshold",
+)
+N_HEURISTICS = 12
+
+UPDATE, INSERT, DELETE = "update", "insert", "delete"
+
+
+@dataclass(frozen=True, slots=True)
+class Move:
+    """What a heuristic did.
+
+    Attributes
+    ----------
+    heuristic : int
+        Action index 0..11 (SPEC §6 order).
+    op : str
+        ``"update"``, ``"insert"``, ``"delete"`` or ``"none"``.
+    index : int
+        Index of the control point updated, inserted or deleted (-1: none).
+    """
+
+    heuristic: int
+    op: str
+    index: int
+
+    @property
+    def acted(self) -> bool:
+        """Whether the heuristic changed the path."""
+        return self.op != "none"
+
+
+@dataclass
+class Solution:
+    """Control points with their cost and, lazily, their §5 attributions.
+
+    Attributes
+    ----------
+    points : (n, 3) float64, read-only
+    cost : Cost
+    terms : (m, 6) float64
+        Per-sample shares of the normalized terms (see :class:`CostDetail`).
+    """
+
+    points: np.ndarray
+    cost: Cost
+    terms: np.ndarray
+    weights: np.ndarray
+    _point_cost: np.ndarray | None = field(default=None, repr=False)
+    _segment_cost: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def n(self) -> int:
+        """Number of control points."""
+        return int(self.points.shape[0])
+
+    @property
+    def segment_cost(self) -> np.ndarray:
+        """(n - 1,) §5 cost of each segment (length excluded)."""
+        if self._segment_cost is None:
+            n, m = self.n, self.terms.shape[0]
+            pen = self.terms @ self.weights
+            self._segment_cost = np.bincount(sample_segments(n, m), weights=pen, minlength=n - 1)
+        return self._segment_cost
+
+    @property
+    def point_cost(self) -> np.ndarray:
+        """(n,) §5 cost of each control point (sum of its two segments; 0 at the ends)."""
+        if self._point_cost is None:
+            seg = self.segment_cost
+            pc = np.zeros(self.n)
+            pc[1:-1] = seg[:-1] + seg[1:]
+            self._point_cost = pc
+        return self._point_cost
+
+
+class HeuristicContext:
+    """What the heuristics need to know about one scenario.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    model : CostModel, optional
+        Used by :meth:`solution` to evaluate points; built when omitted.
+    """
+
+    def __init__(self, scenario: Scenario, model: CostModel | None = None) -> None:
+        self.scenario = scenario
+        self.model = model if model is not None else CostModel(scenario)
+        t = scenario.terrain
+        self.terrain = t
+        self.x_max, self.y_max = t.x_max, t.y_max
+        self.cell = t.cell_size
+        self.d_min, self.d_max = scenario.d_min, scenario.d_max
+        self.ceiling = scenario.ceiling
+        self.n_min, self.n_max = scenario.n_min, scenario.n_max
+        self.n_cap = max(scenario.n_samples, scenario.n_max, 3)
+        self._h = t.heights
+
+    def solution(self, points: np.ndarray) -> Solution:
+        """Evaluate ``points`` (counted by the cost model) into a :class:`Solution`."""
+        P = as_control_points(points)
+        cost, terms = self.model._evaluate_terms(P)
+        P.setflags(write=False)
+        return Solution(P, cost, terms, self.model.weights)
+
+    def _new_point(self, x: float, y: float, rng: np.random.Generator
+                   ) -> tuple[float, float, float]:
+        x = min(max(x, 0.0), self.x_max)
+        y = min(max(y, 0.0), self.y_max)
+        z = float(self.terrain.height(x, y)) + rng.uniform(self.d_min, self.d_max)
+        return x, y, min(z, self.ceiling)
+
+    def between(self, a: np.ndarray, b: np.ndarray, rng: np.random.Generator
+                ) -> tuple[float, float, float]:
+        """A new point between ``a`` and ``b`` by Eqs. 18–19, at a feasible altitude."""
+        k = rng.random()
+        ex, ey = rng.uniform(-1.0, 1.0, 2) * self.cell
+        return self._new_point(a[0] + k * (b[0] - a[0]) + ex, a[1] + k * (b[1] - a[1]) + ey, rng)
+
+    def anywhere(self, rng: np.random.Generator) -> tuple[float, float, float]:
+        """A new point uniform over the extent, at a feasible altitude."""
+        return self._new_point(rng.uniform(0.0, self.x_max), rng.uniform(0.0, self.y_max), rng)
+
+
+# ------------------------------------------------------------ elementary ops
+def _possible(op: str, n: int, ctx: HeuristicContext) -> bool:
+    if op == INSERT:
+        return n < ctx.n_cap
+    return n >= 3  # update and delete need an interior point
+
+
+def _threshold_ops(n: int, ctx: HeuristicContext) -> tuple[str, ...]:
+    if n < ctx.n_min:
+        return (INSERT,) if _possible(INSERT, n, ctx) else ()
+    if n > ctx.n_max:
+        return (DELETE,) if _possible(DELETE, n, ctx) else ()
+    ops = []
+    if _possible(UPDATE, n, ctx):
+        ops.append(UPDATE)
+    if n + 1 <= ctx.n_max and _possible(INSERT, n, ctx):
+        ops.append(INSERT)
+    if n - 1 >= ctx.n_min and _possible(DELETE, n, ctx):
+        ops.append(DELETE)
+    return tuple(ops)
+
+
+_OP_SETS: dict[int, tuple[str, ...] | None] = {
+    0: (UPDATE,), 1: (INSERT,), 2: (DELETE,), 3: (INSERT, DELETE),
+    4: (INSERT, DELETE, UPDATE), 5: None,
+}
+
+
+def available_ops(action: int, n: int, ctx: HeuristicContext) -> tuple[str, ...]:
+    """Elementary operators heuristic ``action`` may apply to ``n`` control points."""
+    ops = _OP_SETS[action % 6]
+    if ops is None:
+        return _threshold_ops(n, ctx)
+    return tuple(op for op in ops if _possible(op, n, ctx))
+
+
+def can_act(action: int, n: int, ctx: HeuristicContext) -> bool:
+    """Whether heuristic ``action`` can change a path of ``n`` control points."""
+    return bool(available_ops(action, n, ctx))
+
+
+def _apply_op(op: str, knowledge: bool, sol: Solution, ctx: HeuristicContext,
+              rng: np.random.Generator) -> tuple[np.ndarray, int]:
+    P = sol.points
+    n = P.shape[0]
+    if op == INSERT:
+        if knowledge:
+            s = int(np.argmax(sol.segment_cost))
+            new = ctx.between(P[s], P[s + 1], rng)
+            at = s + 1
+        else:
+            at = int(rng.integers(1, n))
+            new = ctx.anywhere(rng)
+        out = np.empty((n + 1, 3))
+        out[:at] = P[:at]
+        out[at] = new
+        out[at + 1:] = P[at:]
+        return out, at
+    if knowledge:
+        j = 1 + int(np.argmax(sol.point_cost[1:-1]))
+    else:
+        j = int(rng.integers(1, n - 1))
+    if op == DELETE:
+        return np.concatenate([P[:j], P[j + 1:]]), j
+    out = P.copy()
+    out[j] = ctx.between(P[j - 1], P[j + 1], rng) if knowledge else ctx.anywhere(rng)
+    return out, j
+
+
+def apply_heuristic(action: int, solution: Solution, ctx: HeuristicContext,
+                    rng: np.random.Generator) -> tuple[np.ndarray, Move]:
+    """Apply heuristic ``action`` (0..11) to ``solution``.
+
+    Returns
+    -------
+    points : (n', 3) float64 ndarray
+        New control points (a new array; the input's when nothing was done).
+    move : Move
+    """
+    ops = available_ops(action, solution.n, ctx)
+    if not ops:
+        return solution.points, Move(action, "none", -1)
+    op = ops[0] if len(ops) == 1 else ops[int(rng.integers(len(ops)))]
+    pts, idx = _apply_op(op, action < 6, solution, ctx, rng)
+    return pts, Move(action, op, idx)
+
+
+def _make(action: int) -> Callable[[Solution, HeuristicContext, np.random.Generator],
+                                   tuple[np.ndarray, Move]]:
+    def h(solution: Solution, ctx: HeuristicContext, rng: np.random.Generator
+          ) -> tuple[np.ndarray, Move]:
+        return apply_heuristic(action, solution, ctx, rng)
+
+    h.__name__ = HEURISTIC_NAMES[action]
+    h.__qualname__ = HEURISTIC_NAMES[action]
+    h.__doc__ = f"{HEURISTIC_NAMES[action]}: {HEURISTIC_LABELS[action]} (action {action})."
+    return h
+
+
+#: The heuristics as functions, in action order.
+HEURISTICS = tuple(_make(a) for a in range(N_HEURISTICS))
+K1, K2, K3, K4, K5, K6, R1, R2, R3, R4, R5, R6 = HEURISTICS
