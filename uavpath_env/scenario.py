@@ -29,6 +29,7 @@ __all__ = [
     "ScenarioSet",
     "Threat",
     "load_scenario_set",
+    "random_endpoints",
     "random_scenario",
 ]
 
@@ -506,13 +507,23 @@ def _scenario_from_mapping(d: Any, base: Path, where: str,
     if key not in terrain_cache:
         terrain_cache[key] = _terrain_from_spec(d["terrain"], base, where)
     terrain = terrain_cache[key]
-    for req in ("source", "destination"):
-        if req not in d:
-            raise ValueError(f"{where}: missing {req}")
     kw: dict[str, Any] = {k: d[k] for k in ("d_min", "d_max", "theta_min", "n_samples",
                                           "weights", "n_min", "n_max", "name") if k in d}
-    kw["source"] = _endpoint(d["source"], terrain, "source", where)
-    kw["destination"] = _endpoint(d["destination"], terrain, "destination", where)
+    if "source" not in d or "destination" not in d:
+        if "seed" not in d:
+            missing = "source" if "source" not in d else "destination"
+            raise ValueError(f"{where}: missing {missing} (or a 'seed' to draw the endpoints)")
+        try:
+            rng = as_generator(d["seed"], f"{where}: seed")
+            src, dst = random_endpoints(terrain, rng, _number(d.get("d_min", 5.0), "d_min"),
+                                        _number(d.get("d_max", 40.0), "d_max"))
+        except ValueError as exc:
+            raise ValueError(f"{where}: {exc}") from exc
+        kw["source"], kw["destination"] = src, dst
+    if "source" in d:
+        kw["source"] = _endpoint(d["source"], terrain, "source", where)
+    if "destination" in d:
+        kw["destination"] = _endpoint(d["destination"], terrain, "destination", where)
     if d.get("observer") is not None:
         kw["observer"] = _endpoint(d["observer"], terrain, "observer", where)
     try:
@@ -644,14 +655,18 @@ class ScenarioSet(Sequence[Scenario]):
 def load_scenario_set(path: str | os.PathLike[str]) -> ScenarioSet:
     """Read a scenario file or a scenario-set file.
 
-    A set file is a mapping with ``scenarios:`` (a list of scenario
-    mappings), optional ``name:`` and optional ``defaults:`` (fields merged
-    into each scenario).  A plain scenario file gives a set of one.
+    A set file is a list of scenario mappings, or a mapping with
+    ``scenarios:`` (that list), optional ``name:`` and optional
+    ``defaults:`` (fields merged into each scenario).  A plain scenario file
+    gives a set of one.  A scenario without ``source``/``destination`` but
+    with a ``seed`` has its endpoints drawn by :func:`random_endpoints`.
     """
     p = Path(path)
     data = read_mapping(p)
     base = p.parent
     cache: dict[str, Terrain] = {}
+    if isinstance(data, list):
+        data = {"name": p.stem, "scenarios": data}
     if isinstance(data, Mapping) and "scenarios" in data:
         unknown = set(data) - {"name", "scenarios", "defaults"}
         if unknown:
@@ -710,6 +725,25 @@ def place_threats(scenario: Scenario, count: int, rng: np.random.Generator,
     return out
 
 
+def random_endpoints(terrain: Terrain, rng: np.random.Generator, d_min: float = 5.0,
+                     d_max: float = 40.0) -> tuple[np.ndarray, np.ndarray]:
+    """Source and destination near opposite corners, at a feasible height.
+
+    A random diagonal and direction, each point 5–15 % in from the edges,
+    ``z = h(x, y) + U(d_min, d_max)``.  Returns two ``(3,)`` arrays, metres.
+    """
+    ext = np.array([terrain.x_max, terrain.y_max])
+    lo = rng.uniform(0.05, 0.15, 2) * ext
+    hi = ext - rng.uniform(0.05, 0.15, 2) * ext
+    if rng.random() < 0.5:  # the other diagonal
+        lo[1], hi[1] = hi[1], lo[1]
+    if rng.random() < 0.5:  # the other direction
+        lo, hi = hi, lo
+    z = terrain.height(np.array([lo[0], hi[0]]), np.array([lo[1], hi[1]]))
+    z = z + rng.uniform(d_min, d_max, 2)
+    return np.array([lo[0], lo[1], z[0]]), np.array([hi[0], hi[1], z[1]])
+
+
 def random_scenario(rng: SeedLike = None, size: int = 128, kind: str = "smooth",
                     n_threats: int = 1, threat_shape: str = "sphere",
                     max_height: float = 60.0, name: str | None = None,
@@ -731,18 +765,8 @@ def random_scenario(rng: SeedLike = None, size: int = 128, kind: str = "smooth",
         terrain = Terrain.hills(size, n_hills=40, max_height=max_height, seed=tseed)
     else:
         terrain = Terrain.diamond_square(size, roughness=0.6, max_height=max_height, seed=tseed)
-    d_min = float(overrides.get("d_min", 5.0))
-    d_max = float(overrides.get("d_max", 40.0))
-    lo = rng.uniform(0.05, 0.15, 2) * [terrain.x_max, terrain.y_max]
-    hi = np.array([terrain.x_max, terrain.y_max]) - rng.uniform(0.05, 0.15, 2) * [
-        terrain.x_max, terrain.y_max]
-    if rng.random() < 0.5:  # the other diagonal
-        lo[1], hi[1] = hi[1], lo[1]
-    if rng.random() < 0.5:  # the other direction
-        lo, hi = hi, lo
-    zs = terrain.height(np.array([lo[0], hi[0]]), np.array([lo[1], hi[1]]))
-    zs = zs + rng.uniform(d_min, d_max, 2)
-    base = Scenario(terrain=terrain, source=(lo[0], lo[1], zs[0]),
-                    destination=(hi[0], hi[1], zs[1]),
+    src, dst = random_endpoints(terrain, rng, float(overrides.get("d_min", 5.0)),
+                                float(overrides.get("d_max", 40.0)))
+    base = Scenario(terrain=terrain, source=src, destination=dst,
                     name=name or f"random-{kind}-{tseed}", **overrides)
     return base.with_(threats=place_threats(base, n_threats, rng, shape=threat_shape))

@@ -41,7 +41,7 @@ def _grid_shape(size: int | tuple[int, int], field: str = "size") -> tuple[int, 
     else:
         try:
             shape = tuple(int(s) for s in size)  # type: ignore[union-attr]
-        except TypeError as exc:
+        except (TypeError, ValueError) as exc:
             raise ValueError(f"{field} must be an int or a (ny, nx) pair, got {size!r}") from exc
         if len(shape) != 2:
             raise ValueError(f"{field} must be an int or a (ny, nx) pair, got {size!r}")
@@ -54,7 +54,7 @@ def _scale(z: np.ndarray, max_height: float) -> np.ndarray:
     lo, hi = float(z.min()), float(z.max())
     if hi - lo <= 0.0:
         return np.zeros_like(z)
-    return (z - lo) * (max_height / (hi - lo))
+    return (z - lo) / (hi - lo) * max_height
 
 
 class Terrain:
@@ -260,8 +260,7 @@ class Terrain:
             amp *= r
         heights = _scale(z[:ny, :nx], mh)
         origin = {"generator": "diamond_square", "size": [ny, nx], "roughness": r,
-                  "max_height": mh, "seed": seed if not isinstance(seed, np.random.Generator)
-                  else None}
+                  "max_height": mh, "seed": _seed_value(seed)}
         return cls(heights, cell_size, origin=origin)
 
     @classmethod
@@ -311,8 +310,7 @@ class Terrain:
             z += np.maximum(0.0, r * r - ((ii - cx) ** 2 + (jj - cy) ** 2))
         heights = _scale(z, mh)
         origin = {"generator": "hills", "size": [ny, nx], "n_hills": int(n_hills),
-                  "max_height": mh, "seed": seed if not isinstance(seed, np.random.Generator)
-                  else None}
+                  "max_height": mh, "seed": _seed_value(seed)}
         if radius_range is not None:
             origin["radius_range"] = [r_lo, r_hi]
         return cls(heights, cell_size, origin=origin)
@@ -356,15 +354,21 @@ class Terrain:
             else:
                 raise ValueError(f"terrain file {p}: unknown suffix {suffix!r} "
                                  "(expected .npy, .npz, .tif or .tiff)")
-        except ValueError:
-            raise
+        except ValueError as exc:
+            if str(p) in str(exc):
+                raise
+            raise ValueError(f"terrain file {p} is unreadable: {exc}") from exc
         except Exception as exc:  # noqa: BLE001 - any reader failure is bad input
             raise ValueError(f"terrain file {p} is unreadable: {exc}") from exc
-        cs = cell_size if cell_size is not None else (file_cell if file_cell else 1.0)
+        cs = cell_size if cell_size is not None else (file_cell if file_cell is not None else 1.0)
         origin = {"file": str(p.resolve())}
         if cell_size is not None:
             origin["cell_size"] = float(cell_size)
         return cls(heights, cs, origin=origin)
+
+
+def _seed_value(seed: SeedLike) -> int | None:
+    return None if seed is None or isinstance(seed, np.random.Generator) else int(seed)
 
 
 def _check_max_height(max_height: float) -> float:

@@ -1,0 +1,65 @@
+"""Regenerate the shipped train / validation / test scenario sets.
+
+Run from the repository root: ``.venv/bin/python tools/make_scenario_sets.py``.
+Every scenario is drawn with a fixed seed, so the files come out identical.
+
+- train (16): 128 x 128, hills (smooth) and diamond-square (rough, roughness
+  0.6), one or two spherical threats, seeds 1000..1015;
+- validation (4): the same kinds, seeds 2000..2003;
+- test (6), held out: other terrain seeds *and kinds* — a 160 x 160
+  diamond-square of roughness 0.7, a 96 x 96 one of roughness 0.5, hills on
+  a 100 x 100 grid with 80 hills, hills with cylinder (no-fly) threats,
+  a rough terrain with three threats — and the real Christmas Island model.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+import uavpath_env as ue
+from uavpath_env.scenario import ScenarioSet, place_threats, read_mapping
+
+
+def generated(name: str, terrain: ue.Terrain, rng: np.random.Generator, n_threats: int,
+              shape: str = "sphere") -> ue.Scenario:
+    t = terrain
+    lo = rng.uniform(0.05, 0.15, 2) * [t.x_max, t.y_max]
+    hi = np.array([t.x_max, t.y_max]) - rng.uniform(0.05, 0.15, 2) * [t.x_max, t.y_max]
+    if rng.random() < 0.5:
+        lo[1], hi[1] = hi[1], lo[1]
+    z = t.height(np.array([lo[0], hi[0]]), np.array([lo[1], hi[1]])) + rng.uniform(5, 40, 2)
+    s = ue.Scenario(terrain=t, source=(lo[0], lo[1], z[0]), destination=(hi[0], hi[1], z[1]),
+                    name=name)
+    return s.with_(threats=place_threats(s, n_threats, rng, shape=shape))
+
+
+def main() -> None:
+    root = ue.DATA_DIR / "scenarios"
+    for split, base, count in (("train", 1000, 16), ("validation", 2000, 4)):
+        items = []
+        for i in range(count):
+            rng = np.random.default_rng(base + i)
+            kind = "smooth" if i % 2 == 0 else "rough"
+            items.append(ue.random_scenario(rng, kind=kind, n_threats=1 + i % 2,
+                                            name=f"{split}-{i:02d}-{kind}"))
+        ScenarioSet(items, name=split).to_file(root / f"{split}.yaml")
+    rng = np.random.default_rng(3000)
+    test = [
+        generated("test-ds160-r0.7", ue.Terrain.diamond_square(160, 0.7, 60.0, seed=3001),
+                  rng, 1),
+        generated("test-ds96-r0.5", ue.Terrain.diamond_square(96, 0.5, 60.0, seed=3002), rng, 2),
+        generated("test-hills100", ue.Terrain.hills(100, 80, 60.0, seed=3003), rng, 1),
+        generated("test-hills-cyl", ue.Terrain.hills(128, 30, 80.0, seed=3004), rng, 2,
+                  shape="cylinder"),
+        generated("test-ds128-3thr", ue.Terrain.diamond_square(128, 0.6, 60.0, seed=3005),
+                  rng, 3),
+    ]
+    christmas = ue.Scenario.from_file(root / "christmas.yaml")
+    ScenarioSet(test + [christmas], name="test").to_file(root / "test.yaml")
+    for split in ("train", "validation", "test"):
+        data = read_mapping(root / f"{split}.yaml")
+        print(split, len(data["scenarios"]), "scenarios")
+
+
+if __name__ == "__main__":
+    main()
