@@ -20,9 +20,8 @@ from uavpath_env.heuristics import (
     Move,
     Solution,
     apply_heuristic,
-    can_act,
 )
-from uavpath_env.paths import initial_path
+from uavpath_env.paths import as_control_points, initial_path
 from uavpath_env.scenario import Scenario, ScenarioSet, load_scenario_set, random_scenario
 
 __all__ = ["ACCEPTANCE", "OBS_NAMES", "REWARDS", "UAVPathEnv"]
@@ -297,6 +296,8 @@ class UAVPathEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
               ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
+        if seed is not None:
+            self._rr = 0  # a seeded reset restarts the round robin: same seed, same episode
         s = self._choose_scenario(options)
         self.scenario = s
         self._ctx = self._context(s)
@@ -304,7 +305,7 @@ class UAVPathEnv(gym.Env):
         if n == "auto":
             n = 7 if s.terrain.roughness() >= 1.0 else 5
         if options is not None and options.get("control_points") is not None:
-            pts = np.array(options["control_points"], dtype=np.float64)
+            pts = np.array(as_control_points(options["control_points"]))
         else:
             pts = initial_path(s, int(n), self.np_random)
         self.evaluations = 0
@@ -326,7 +327,7 @@ class UAVPathEnv(gym.Env):
         return self._obs.copy(), self._info_reset()
 
     def _evaluate(self, pts: np.ndarray) -> Solution:
-        sol = self._ctx.solution(pts)
+        sol = self._ctx._solution(pts)
         self.evaluations += 1
         self._pending_evals += 1
         return sol
@@ -366,10 +367,11 @@ class UAVPathEnv(gym.Env):
 
     def action_masks(self) -> np.ndarray:
         """``(12,)`` bool: which heuristics can change the current solution."""
-        n = self._current.n  # type: ignore[union-attr]
-        return np.array([can_act(a, n, self._ctx) for a in range(N_HEURISTICS)])
+        return self._ctx.mask(self._current.n).copy()  # type: ignore[union-attr]
 
     def _check_action(self, action: Any) -> int:
+        if isinstance(action, (bool, np.bool_)):
+            raise ValueError(f"action must be an integer in [0, 11], got {action!r}")
         try:
             a = int(action)
         except (TypeError, ValueError) as exc:

@@ -41,6 +41,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from uavpath_env._kernels import _bilinear1
 from uavpath_env.cost import Cost, CostModel
 from uavpath_env.paths import as_control_points, sample_segments
 from uavpath_env.scenario import Scenario
@@ -158,19 +159,33 @@ class HeuristicContext:
         self.n_min, self.n_max = scenario.n_min, scenario.n_max
         self.n_cap = max(scenario.n_samples, scenario.n_max, 3)
         self._h = t.heights
+        self._ops: dict[tuple[int, int], tuple[str, ...]] = {}
+        self._masks: dict[int, np.ndarray] = {}
 
     def solution(self, points: np.ndarray) -> Solution:
         """Evaluate ``points`` (counted by the cost model) into a :class:`Solution`."""
-        P = as_control_points(points)
+        return self._solution(np.array(as_control_points(points)))
+
+    def _solution(self, P: np.ndarray) -> Solution:
+        """Fast path for a fresh, valid C-contiguous float64 ``(n, 3)`` array (kept, frozen)."""
         cost, terms = self.model._evaluate_terms(P)
         P.setflags(write=False)
         return Solution(P, cost, terms, self.model.weights)
+
+    def mask(self, n: int) -> np.ndarray:
+        """``(12,)`` bool, read-only: which heuristics can act on ``n`` control points."""
+        m = self._masks.get(n)
+        if m is None:
+            m = np.array([bool(available_ops(a, n, self)) for a in range(N_HEURISTICS)])
+            m.setflags(write=False)
+            self._masks[n] = m
+        return m
 
     def _new_point(self, x: float, y: float, rng: np.random.Generator
                    ) -> tuple[float, float, float]:
         x = min(max(x, 0.0), self.x_max)
         y = min(max(y, 0.0), self.y_max)
-        z = float(self.terrain.height(x, y)) + rng.uniform(self.d_min, self.d_max)
+        z = _bilinear1(self._h, self.cell, x, y) + rng.uniform(self.d_min, self.d_max)
         return x, y, min(z, self.ceiling)
 
     def between(self, a: np.ndarray, b: np.ndarray, rng: np.random.Generator
@@ -215,10 +230,16 @@ _OP_SETS: dict[int, tuple[str, ...] | None] = {
 
 def available_ops(action: int, n: int, ctx: HeuristicContext) -> tuple[str, ...]:
     """Elementary operators heuristic ``action`` may apply to ``n`` control points."""
-    ops = _OP_SETS[action % 6]
+    key = (action, n)
+    ops = ctx._ops.get(key)
     if ops is None:
-        return _threshold_ops(n, ctx)
-    return tuple(op for op in ops if _possible(op, n, ctx))
+        base = _OP_SETS[action % 6]
+        if base is None:
+            ops = _threshold_ops(n, ctx)
+        else:
+            ops = tuple(op for op in base if _possible(op, n, ctx))
+        ctx._ops[key] = ops
+    return ops
 
 
 def can_act(action: int, n: int, ctx: HeuristicContext) -> bool:

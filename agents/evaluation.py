@@ -1,0 +1,342 @@
+"""Evaluating agents on a scenario set at equal work: what ``eval.py`` calls.
+
+:func:`evaluate` runs every (agent, scenario, seed) triple for the same
+budget of cost evaluations (or, with ``budget_mode="iterations"``, the same
+number of hyper-heuristic iterations, as the paper's Table 4), spread over
+processes, and writes to the output folder::
+
+    results.csv      one row per agent x scenario x seed (final best cost, terms, ...)
+    traces.npz       best total after each evaluation, per run
+    report.md / .html, summary.csv, plots/   (agents.report)
+    config.yaml      the resolved EvalConfig
+    run.json         command line, package versions, wall time
+
+Rows are also appended to ``results.partial.csv`` as runs finish, so a crash
+loses nothing that was already computed.
+
+Agent names: the 21 classic ``"SCF-IE"``-style names, ``"FIXED-K1"`` ..
+``"FIXED-R6"``, ``"GA"``, ``"REF-GA"``, ``"PPO"`` (the shipped policy) or
+``"PPO:<run dir or model.zip>"``; the groups ``"classic"`` (21),
+``"fixed"`` (12) and ``"ga"`` (both GAs) expand.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import multiprocessing as mp
+import os
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from agents.config import to_mapping
+from agents.registry import CLASSIC_AGENTS, FIXED_AGENTS, make_agent
+from agents.training import atomic_write_text, package_versions
+from uavpath_env.datasets import data_path
+from uavpath_env.scenario import Scenario, load_scenario_set
+
+__all__ = ["EvalConfig", "EvalOutput", "GA_AGENTS", "evaluate", "expand_agents", "run_job"]
+
+GA_AGENTS = ("GA", "REF-GA")
+RESULT_COLUMNS = (["agent", "scenario", "seed", "total"] + [f"n{q}" for q in range(1, 7)]
+                  + [f"f{q}" for q in range(1, 7)]
+                  + ["feasible", "evaluations", "steps", "n_control_points", "wall_seconds"])
+
+
+@dataclass
+class EvalConfig:
+    """What to evaluate; saved as ``config.yaml`` next to the results.
+
+    :param agents: agent names or groups (see the module docstring).
+    :param scenarios: scenario-set file (default: the shipped test set).
+    :param seeds: runs per agent and scenario (seeds ``seed_offset .. + seeds - 1``).
+    :param seed_offset: first seed.
+    :param budget: cost evaluations per run (``budget_mode="evaluations"``), or
+        iterations (env steps; GR spends 12 evaluations per iteration) with
+        ``budget_mode="iterations"``.
+    :param budget_mode: ``"evaluations"`` (equal work) or ``"iterations"`` (the paper's).
+    :param n_control_points: initial control points or "auto".
+    :param n_jobs: worker processes (0: one per core).
+    :param out: output folder ("" -> ``reports/eval-<timestamp>``).
+    :param progress: show a progress bar.
+    :param report: write report.md/.html and plots.
+    :param title: report title.
+    """
+
+    agents: list[str] = field(default_factory=lambda: ["PPO", "classic", "fixed", "ga"])
+    scenarios: str = ""
+    seeds: int = 10
+    seed_offset: int = 0
+    budget: int = 1000
+    budget_mode: str = "evaluations"
+    n_control_points: int | str = "auto"
+    n_jobs: int = 0
+    out: str = ""
+    progress: bool = True
+    report: bool = True
+    title: str = "uavpath: heuristic selectors at equal work"
+
+    def __post_init__(self) -> None:
+        if self.seeds <= 0:
+            raise ValueError(f"seeds must be > 0, got {self.seeds}")
+        if self.seed_offset < 0:
+            raise ValueError(f"seed_offset must be >= 0, got {self.seed_offset}")
+        if self.budget <= 0:
+            raise ValueError(f"budget must be > 0, got {self.budget}")
+        if self.budget_mode not in ("evaluations", "iterations"):
+            raise ValueError(f"budget_mode must be 'evaluations' or 'iterations', "
+                             f"got {self.budget_mode!r}")
+        if self.n_jobs < 0:
+            raise ValueError(f"n_jobs must be >= 0, got {self.n_jobs}")
+        if not self.agents:
+            raise ValueError("agents must name at least one agent")
+
+    def scenario_file(self) -> Path:
+        """The scenario-set file."""
+        return Path(self.scenarios) if self.scenarios else data_path("scenarios", "test.yaml")
+
+
+@dataclass
+class EvalOutput:
+    """Where :func:`evaluate` wrote its outputs."""
+
+    out_dir: Path
+    results_csv: Path
+    report_md: Path | None
+    report_html: Path | None
+    results: Any  # pandas.DataFrame
+
+
+def expand_agents(names: list[str]) -> list[str]:
+    """Expand groups and check every name (``ValueError`` listing the valid ones)."""
+    out: list[str] = []
+    for raw in names:
+        name = str(raw).strip()
+        low = name.lower()
+        if low == "classic":
+            out.extend(CLASSIC_AGENTS)
+        elif low == "fixed":
+            out.extend(FIXED_AGENTS)
+        elif low == "ga":
+            out.extend(GA_AGENTS)
+        elif name.upper() in GA_AGENTS:
+            out.append(name.upper())
+        elif name.upper() == "PPO" or name.upper().startswith("PPO:"):
+            from agents.ppo import resolve_policy_dir
+
+            resolve_policy_dir(None if ":" not in name else name.split(":", 1)[1])
+            out.append("PPO" if ":" not in name else "PPO:" + name.split(":", 1)[1])
+        else:
+            make_agent(name)  # raises ValueError listing the valid names
+            out.append(name.upper())
+    seen: set[str] = set()
+    return [a for a in out if not (a in seen or seen.add(a))]  # type: ignore[func-returns-value]
+
+
+def agent_label(spec: str) -> str:
+    """The name an agent gets in results: ``PPO:runs/x`` -> ``PPO[x]``."""
+    if spec.upper().startswith("PPO:"):
+        p = Path(spec.split(":", 1)[1])
+        stem = p.parent.name if p.name in ("model.zip", "best") else p.name
+        if p.name == "model.zip" and p.parent.name == "best":
+            stem = p.parent.parent.name
+        return f"PPO[{stem}]"
+    return spec
+
+
+# ------------------------------------------------------------------ workers
+@lru_cache(maxsize=4)
+def _scenario_set(path: str) -> Any:
+    return load_scenario_set(path)
+
+
+@lru_cache(maxsize=8)
+def _ppo(spec: str) -> Any:
+    from agents.ppo import PPOSelector
+
+    path = None if ":" not in spec else spec.split(":", 1)[1]
+    return PPOSelector(path, label=agent_label(spec))
+
+
+def run_job(job: tuple[str, str, str, int, dict[str, Any]]) -> tuple[dict[str, Any], np.ndarray,
+                                                                    np.ndarray]:
+    """Run one (agent, scenario file, scenario name, seed, options) job.
+
+    Returns the result row, the trace (best total after each evaluation) and
+    the best control points ``(n, 3)``.
+    """
+    spec, sfile, sname, seed, opts = job
+    scen: Scenario = _scenario_set(sfile).get(sname)
+    budget, mode = int(opts["budget"]), opts["budget_mode"]
+    ncp = opts.get("n_control_points", "auto")
+    t0 = time.perf_counter()
+    if spec in GA_AGENTS:
+        from agents.ga import run_ga
+        from agents.reference_ga import run_reference_ga
+
+        fn = run_ga if spec == "GA" else run_reference_ga
+        kw = {} if ncp == "auto" else {"n_control_points": ncp}
+        # in iterations mode a GA gets the evaluations of 1000 steady-state
+        # generations (2 per generation) on top of its population
+        ga_budget = budget if mode == "evaluations" else None
+        if ga_budget is None:
+            from agents.ga import GAConfig
+
+            ga_budget = GAConfig().population + 2 * budget
+        r = fn(scen, int(seed), budget=ga_budget, **kw)
+        trace, pts, cost, steps, evals = r.trace, r.control_points, r.cost, r.generations, \
+            r.evaluations
+        label = spec
+    else:
+        from agents.runner import run_agent
+
+        agent = _ppo(spec) if spec.upper().startswith("PPO") else make_agent(spec)
+        if mode == "evaluations":
+            r = run_agent(agent, scen, int(seed), budget=budget, max_steps=20 * budget,
+                          n_control_points=ncp, record_actions=False)
+        else:
+            r = run_agent(agent, scen, int(seed), budget=None, max_steps=budget,
+                          n_control_points=ncp, record_actions=False)
+        trace, pts, cost, steps, evals = r.trace, r.best_points, r.best_cost, r.steps, \
+            r.evaluations
+        label = agent.name if not spec.upper().startswith("PPO") else agent_label(spec)
+    wall = time.perf_counter() - t0
+    row: dict[str, Any] = {"agent": label, "scenario": sname, "seed": int(seed),
+                           "total": float(cost.total)}
+    for q in range(6):
+        row[f"n{q + 1}"] = float(cost.normalized[q])
+    for q in range(6):
+        row[f"f{q + 1}"] = float(cost.raw[q])
+    row.update({"feasible": bool(cost.feasible), "evaluations": int(evals), "steps": int(steps),
+                "n_control_points": int(np.asarray(pts).shape[0]), "wall_seconds": wall})
+    return row, np.asarray(trace, dtype=np.float64), np.asarray(pts, dtype=np.float64)
+
+
+def _init_worker() -> None:
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    os.environ["NUMBA_NUM_THREADS"] = "1"
+    try:
+        import torch
+
+        torch.set_num_threads(1)
+    except ImportError:  # pragma: no cover
+        pass
+
+
+def run_jobs(jobs: list[tuple[str, str, str, int, dict[str, Any]]], n_jobs: int,
+             progress: bool = True, partial: Path | None = None,
+             desc: str = "evaluate") -> list[tuple[dict[str, Any], np.ndarray, np.ndarray]]:
+    """Run jobs over ``n_jobs`` processes (1: in this process), results in job order."""
+    from tqdm.auto import tqdm
+
+    results: list[Any] = [None] * len(jobs)
+    bar = tqdm(total=len(jobs), desc=desc, unit="run", disable=not progress, dynamic_ncols=True)
+    writer = None
+    fh = None
+    if partial is not None:
+        partial.parent.mkdir(parents=True, exist_ok=True)
+        fh = open(partial, "w", newline="")
+        writer = csv.DictWriter(fh, fieldnames=list(RESULT_COLUMNS))
+        writer.writeheader()
+
+    def done(i: int, res: Any) -> None:
+        results[i] = res
+        if writer is not None:
+            writer.writerow(res[0])
+            fh.flush()  # type: ignore[union-attr]
+        bar.update(1)
+
+    try:
+        if n_jobs <= 1:
+            for i, job in enumerate(jobs):
+                done(i, run_job(job))
+        else:
+            ctx = mp.get_context("spawn")
+            with ProcessPoolExecutor(n_jobs, mp_context=ctx, initializer=_init_worker) as pool:
+                # longest jobs first keeps both cores busy at the end
+                order = sorted(range(len(jobs)), key=lambda i: _weight(jobs[i]), reverse=True)
+                futs = {pool.submit(run_job, jobs[i]): i for i in order}
+                from concurrent.futures import as_completed
+
+                for f in as_completed(futs):
+                    done(futs[f], f.result())
+    finally:
+        bar.close()
+        if fh is not None:
+            fh.close()
+    return results
+
+
+def _weight(job: tuple[str, str, str, int, dict[str, Any]]) -> float:
+    spec = job[0]
+    if spec.startswith("GR-") and job[4]["budget_mode"] == "iterations":
+        return 12.0
+    if spec.upper().startswith("PPO"):
+        return 5.0
+    return 1.0
+
+
+def _default_out() -> Path:
+    return Path("reports") / f"eval-{time.strftime('%Y%m%d-%H%M%S')}"
+
+
+def evaluate(cfg: EvalConfig, *, command: list[str] | None = None) -> EvalOutput:
+    """Run the evaluation ``cfg`` describes and write results, traces and the report."""
+    import pandas as pd
+    import yaml
+
+    t0 = time.time()
+    agents = expand_agents(cfg.agents)
+    sfile = cfg.scenario_file()
+    sset = load_scenario_set(sfile)  # validates the file (and raises on an empty set)
+    out = Path(cfg.out) if cfg.out else _default_out()
+    out.mkdir(parents=True, exist_ok=True)
+    cfg.out = str(out)
+    atomic_write_text(out / "config.yaml", yaml.safe_dump(to_mapping(cfg), sort_keys=False))
+    meta = {"command": command if command is not None else sys.argv,
+            "versions": package_versions(), "started": time.strftime("%Y-%m-%dT%H:%M:%S"),
+            "agents": agents, "scenarios": sset.names, "scenario_file": str(sfile)}
+    atomic_write_text(out / "run.json", json.dumps(meta, indent=2))
+    opts = {"budget": cfg.budget, "budget_mode": cfg.budget_mode,
+            "n_control_points": cfg.n_control_points}
+    seeds = range(cfg.seed_offset, cfg.seed_offset + cfg.seeds)
+    jobs = [(a, str(Path(sfile).resolve()), s.name, seed, opts)
+            for a in agents for s in sset for seed in seeds]
+    n_jobs = cfg.n_jobs or (os.cpu_count() or 1)
+    res = run_jobs(jobs, min(n_jobs, len(jobs)), cfg.progress, out / "results.partial.csv")
+    df = pd.DataFrame([r[0] for r in res], columns=list(RESULT_COLUMNS))
+    tmp = out / f".results.csv.tmp{os.getpid()}"
+    df.to_csv(tmp, index=False)
+    os.replace(tmp, out / "results.csv")
+    (out / "results.partial.csv").unlink(missing_ok=True)
+    traces = {(r[0]["agent"], r[0]["scenario"], r[0]["seed"]): r[1] for r in res}
+    arrays = {f"{a}|{s}|{seed}": t for (a, s, seed), t in traces.items()}
+    tmp = out / f".traces.tmp{os.getpid()}.npz"
+    np.savez_compressed(tmp, **arrays)
+    os.replace(tmp, out / "traces.npz")
+    best_paths: dict[str, Any] = {}
+    for row, _, pts in res:
+        cur = best_paths.get(row["scenario"])
+        if cur is None or row["total"] < cur[3]:
+            best_paths[row["scenario"]] = (row["agent"], row["seed"], pts, row["total"])
+    md = html = None
+    if cfg.report:
+        from agents.report import write_report
+
+        focus = [a for a in df["agent"].unique() if str(a).startswith("PPO")]
+        paths = write_report(df, traces, out, scenarios={s.name: s for s in sset},
+                             best_paths={k: v[:3] for k, v in best_paths.items()},
+                             focus=focus, title=cfg.title, config=to_mapping(cfg),
+                             budget=cfg.budget if cfg.budget_mode == "evaluations" else None)
+        md, html = paths.markdown, paths.html
+    meta.update({"finished": time.strftime("%Y-%m-%dT%H:%M:%S"),
+                 "wall_seconds": time.time() - t0, "runs": len(jobs)})
+    atomic_write_text(out / "run.json", json.dumps(meta, indent=2))
+    return EvalOutput(out, out / "results.csv", md, html, df)

@@ -1,0 +1,209 @@
+"""A trained PPO policy as a selector (the same ``predict`` as every classic one)."""
+
+from __future__ import annotations
+
+import os
+import pickle
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from agents.base import Selector
+
+__all__ = ["DEFAULT_POLICY", "PPOSelector", "policy_probabilities", "resolve_policy_dir"]
+
+#: The policy shipped with the package (trained by ``make policy``; see the README).
+DEFAULT_POLICY = Path(__file__).resolve().parent / "policies" / "ppo-default"
+
+
+def resolve_policy_dir(path: str | os.PathLike[str] | None) -> Path:
+    """A folder holding ``model.zip`` (and ``vecnormalize.pkl``, ``config.yaml``).
+
+    Accepts a run directory (its ``best/`` model is preferred, then the final
+    one), a folder with ``model.zip``, or the ``model.zip`` itself; ``None``
+    is the shipped policy.
+    """
+    p = DEFAULT_POLICY if path is None else Path(path)
+    if p.is_file() and p.suffix == ".zip":
+        return p.parent
+    for cand in (p / "best", p):
+        if (cand / "model.zip").is_file():
+            return cand
+    raise ValueError(f"no PPO model found at {p} (expected model.zip or a run directory)")
+
+
+def _find_config(folder: Path) -> dict[str, Any]:
+    import yaml
+
+    for cand in (folder / "config.yaml", folder.parent / "config.yaml"):
+        if cand.is_file():
+            data = yaml.safe_load(cand.read_text(encoding="utf-8")) or {}
+            if isinstance(data, dict):
+                return data
+    return {}
+
+
+def policy_probabilities(model: Any, obs: np.ndarray, mask: np.ndarray | None = None
+                         ) -> np.ndarray:
+    """``(12,)`` float64 action probabilities of an SB3 model for one (normalized) observation."""
+    import torch
+
+    with torch.no_grad():
+        obs_t, _ = model.policy.obs_to_tensor(np.asarray(obs, dtype=np.float32).reshape(1, -1))
+        dist = model.policy.get_distribution(obs_t)
+        p = dist.distribution.probs.cpu().numpy().reshape(-1).astype(np.float64)
+    if mask is not None and np.any(mask):
+        p = np.where(mask, p, 0.0)
+    return p / p.sum()
+
+
+class PPOSelector(Selector):
+    """A stable-baselines3 PPO (or MaskablePPO) model choosing the heuristics.
+
+    :param path: run directory, model folder or ``model.zip`` (``None``: the
+        shipped policy).
+    :param acceptance: acceptance to run with; default the one it was trained with.
+    :param deterministic: take the most likely action, or (default) sample
+        from the policy's distribution with the selector's seeded generator
+        (the deterministic argmax collapses onto a few heuristics and does
+        much worse here; see the README).
+
+    The observation statistics saved with the model (``vecnormalize.pkl``)
+    are applied frozen.  A model whose observation or action space differs
+    from ``UAVPath-v0``'s raises ``ValueError``.
+    """
+
+    selector = "PPO"
+
+    def __init__(self, path: str | os.PathLike[str] | None = None, *,
+                 acceptance: str | None = None, deterministic: bool = False,
+                 rng: np.random.Generator | None = None, label: str | None = None) -> None:
+        folder = resolve_policy_dir(path)
+        cfg = _find_config(folder)
+        self.masks = bool(cfg.get("masks", False))
+        super().__init__(acceptance or str(cfg.get("acceptance", "IE")), rng=rng, use_masks=True)
+        self.folder = folder
+        self.deterministic = deterministic
+        self.label = label
+        self.config = cfg
+        self._load()
+
+    @property
+    def name(self) -> str:
+        return self.label or f"PPO-{self.acceptance}"
+
+    def _load(self) -> None:
+        import torch
+        from stable_baselines3 import PPO
+
+        from uavpath_env.env import _OBS_HI, _OBS_LO
+
+        torch.set_num_threads(1)
+        algo: Any = PPO
+        if self.masks:
+            from sb3_contrib import MaskablePPO
+
+            algo = MaskablePPO
+        try:
+            self.model = algo.load(self.folder / "model.zip", device="cpu")
+        except Exception as exc:  # noqa: BLE001 - a broken file is bad input
+            raise ValueError(f"cannot load PPO model {self.folder / 'model.zip'}: {exc}") from exc
+        space = self.model.observation_space
+        if getattr(space, "shape", None) != _OBS_LO.shape or not (
+                np.allclose(space.low, _OBS_LO) and np.allclose(space.high, _OBS_HI)):
+            raise ValueError(f"incompatible model {self.folder / 'model.zip'}: observation space "
+                             f"{space} differs from UAVPath-v0's Box({_OBS_LO.shape[0]},)")
+        if getattr(self.model.action_space, "n", None) != 12:
+            raise ValueError(f"incompatible model {self.folder / 'model.zip'}: action space "
+                             f"{self.model.action_space} is not Discrete(12)")
+        self._extract_numpy_net()
+        self.obs_rms = None
+        vn = self.folder / "vecnormalize.pkl"
+        if vn.is_file():
+            with open(vn, "rb") as f:
+                norm = pickle.load(f)
+            self.obs_rms = norm.obs_rms
+            self.clip_obs = float(norm.clip_obs)
+            self.epsilon = float(norm.epsilon)
+
+    def normalize(self, observation: np.ndarray) -> np.ndarray:
+        """Apply the frozen observation statistics."""
+        obs = np.asarray(observation, dtype=np.float32)
+        if self.obs_rms is None:
+            return obs
+        out = (obs - self.obs_rms.mean) / np.sqrt(self.obs_rms.var + self.epsilon)
+        return np.clip(out, -self.clip_obs, self.clip_obs).astype(np.float32)
+
+    def predict(self, observation: Any = None, state: Any = None, episode_start: Any = None,
+                deterministic: bool | None = None) -> tuple[int | np.ndarray, None]:
+        """The model's action for ``observation`` (``(57,)`` or ``(1, 57)``)."""
+        if observation is None:
+            raise ValueError("PPOSelector.predict needs the observation")
+        det = self.deterministic if deterministic is None else deterministic
+        obs = self.normalize(observation)
+        mask = self.env.action_masks() if (self.masks and self.env is not None) else None
+        if det:
+            action = int(np.argmax(self._probs(obs, mask)))
+        else:
+            action = self._sample(obs, mask)
+        self._pending = int(np.asarray(action).reshape(-1)[0])
+        if np.ndim(observation) == 2:
+            return np.asarray(action, dtype=np.int64).reshape(1), None
+        return self._pending, None
+
+    def action_probabilities(self, observation: Any, mask: np.ndarray | None = None
+                             ) -> np.ndarray:
+        """``(12,)`` float64 action probabilities of the policy for a raw observation."""
+        return self._probs(self.normalize(observation), mask)
+
+    def _probs(self, obs: np.ndarray, mask: np.ndarray | None) -> np.ndarray:
+        if self._numpy_net is None:
+            return policy_probabilities(self.model, obs, mask)
+        h = np.asarray(obs, dtype=np.float64).reshape(-1)
+        for W, b in self._numpy_net[:-1]:
+            h = np.tanh(W @ h + b)
+        W, b = self._numpy_net[-1]
+        logits = W @ h + b
+        if mask is not None and np.any(mask):
+            logits = np.where(mask, logits, -np.inf)
+        p = np.exp(logits - logits.max())
+        return p / p.sum()
+
+    def _extract_numpy_net(self) -> None:
+        """The actor MLP as numpy arrays (~50x faster than torch for one observation).
+
+        Used only for the usual ``MlpPolicy`` (Linear/Tanh layers, flatten
+        features) and only after checking it reproduces torch's probabilities.
+        """
+        import torch
+
+        self._numpy_net: list[tuple[np.ndarray, np.ndarray]] | None = None
+        pol = self.model.policy
+        layers: list[tuple[np.ndarray, np.ndarray]] = []
+        try:
+            for mod in pol.mlp_extractor.policy_net:
+                if isinstance(mod, torch.nn.Linear):
+                    layers.append((mod.weight.detach().double().numpy(),
+                                   mod.bias.detach().double().numpy()))
+                elif not isinstance(mod, torch.nn.Tanh):
+                    return
+            an = pol.action_net
+            layers.append((an.weight.detach().double().numpy(), an.bias.detach().double().numpy()))
+        except (AttributeError, TypeError):
+            return
+        self._numpy_net = layers
+        probe = np.random.default_rng(0).normal(size=(4, layers[0][0].shape[1])).astype(np.float32)
+        for o in probe:
+            if not np.allclose(self._probs(o, None), policy_probabilities(self.model, o),
+                               atol=1e-5):
+                self._numpy_net = None
+                return
+
+    def _sample(self, obs: np.ndarray, mask: np.ndarray | None) -> int:
+        # drawn with the selector's own seeded generator, not torch's
+        p = self._probs(obs, mask)
+        return int(self.rng.choice(p.size, p=p))
+
+    def _select(self) -> int:  # pragma: no cover - predict is overridden
+        raise RuntimeError("PPOSelector chooses from the observation; call predict(obs)")

@@ -1,0 +1,91 @@
+"""Agents by name: ``"SCF-IE"``, ``"GR-OI"``, ``"FIXED-K1"``, ``"FIXED-R6-AM"``, ...
+
+A name is ``<selector>-<acceptance>`` (case-insensitive) with a selector of
+:data:`SELECTOR_NAMES` and an acceptance of :data:`ACCEPTANCES`, or
+``FIXED-<heuristic>`` with an optional ``-<acceptance>`` (IE by default).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from agents.base import ACCEPTANCES, HEURISTIC_NAMES, Selector
+from agents.classic import SELECTORS, FixedHeuristic
+
+__all__ = [
+    "ACCEPTANCES",
+    "CLASSIC_AGENTS",
+    "FIXED_AGENTS",
+    "SELECTOR_NAMES",
+    "make_agent",
+    "parse_agent_name",
+]
+
+#: The seven selection mechanisms, in the paper's order.
+SELECTOR_NAMES: tuple[str, ...] = tuple(SELECTORS)
+#: Acceptance criteria in the paper's Table 4 order.
+_TABLE4_ACCEPTANCES = ("OI", "AM", "IE")
+#: The 21 hyper-heuristics in the paper's Table 4 order (SR-OI, SR-AM, SR-IE, RD-OI, ...).
+CLASSIC_AGENTS: tuple[str, ...] = tuple(f"{s}-{a}" for s in SELECTOR_NAMES
+                                        for a in _TABLE4_ACCEPTANCES)
+#: The twelve fixed-heuristic baselines (IE acceptance), in action order.
+FIXED_AGENTS: tuple[str, ...] = tuple(f"FIXED-{h}" for h in HEURISTIC_NAMES)
+
+
+def _valid_message() -> str:
+    return (f"valid selectors: {list(SELECTOR_NAMES)} or FIXED-<heuristic> with heuristic in "
+            f"{list(HEURISTIC_NAMES)}; valid acceptances: {list(ACCEPTANCES)} "
+            "(e.g. 'SCF-IE', 'GR-OI', 'FIXED-K1', 'FIXED-R6-AM')")
+
+
+def parse_agent_name(name: str) -> tuple[str, str]:
+    """Split an agent name into ``(selector, acceptance)``, both upper case.
+
+    ``"scf-ie"`` gives ``("SCF", "IE")``; ``"FIXED-K1"`` gives
+    ``("FIXED-K1", "IE")``.
+
+    Raises
+    ------
+    ValueError
+        For an unknown selector or acceptance, with the valid ones listed.
+    """
+    if not isinstance(name, str):
+        raise ValueError(f"agent name must be a string, got {type(name).__name__}; "
+                         + _valid_message())
+    parts = name.strip().upper().split("-")
+    if parts[0] == "FIXED":
+        if len(parts) not in (2, 3) or parts[1] not in HEURISTIC_NAMES:
+            raise ValueError(f"unknown fixed agent {name!r}; " + _valid_message())
+        acceptance = parts[2] if len(parts) == 3 else "IE"
+        if acceptance not in ACCEPTANCES:
+            raise ValueError(f"unknown acceptance {parts[2]!r} in {name!r}; " + _valid_message())
+        return f"FIXED-{parts[1]}", acceptance
+    if parts[0] not in SELECTORS:
+        raise ValueError(f"unknown selector {parts[0]!r} in {name!r}; " + _valid_message())
+    if len(parts) != 2 or parts[1] not in ACCEPTANCES:
+        got = "-".join(parts[1:]) or "(none)"
+        raise ValueError(f"unknown acceptance {got!r} in {name!r}; " + _valid_message())
+    return parts[0], parts[1]
+
+
+def make_agent(name: str, *, rng: np.random.Generator | None = None, env: Any = None,
+               **params: Any) -> Selector:
+    """Build an agent from its name.
+
+    :param name: e.g. ``"SCF-IE"`` (see :func:`parse_agent_name`).
+    :param rng: the agent's generator (``None``: a fixed default, see
+        :class:`agents.base.Selector`); :meth:`Selector.reset` replaces it.
+    :param env: if given, the agent is bound to it (:meth:`Selector.bind`).
+    :param params: selector parameters, e.g. ``alpha``, ``delta`` or
+        ``proportion`` for the choice-function selectors.
+    """
+    selector, acceptance = parse_agent_name(name)
+    if selector.startswith("FIXED-"):
+        agent: Selector = FixedHeuristic(selector.split("-", 1)[1], acceptance, rng=rng, **params)
+    else:
+        agent = SELECTORS[selector](acceptance, rng=rng, **params)
+    if env is not None:
+        agent.bind(env)
+    return agent

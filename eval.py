@@ -1,0 +1,9 @@
+#!/usr/bin/env python
+"""Compare selectors at equal work: ``python eval.py [--config F] [key=value ...]``."""
+
+import sys
+
+from agents.cli import eval_main
+
+if __name__ == "__main__":
+    sys.exit(eval_main())
