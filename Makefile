@@ -33,7 +33,7 @@ test: lint
 	$(VENV)/bin/pytest
 
 run: $(STAMP)
-	$(PY) -m uavpath_env.demo
+	$(PY) -m agents.mainjob
 
 bench: $(STAMP)
 	@set -e; found=0; \

@@ -51,6 +51,7 @@ import yaml
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
+from matplotlib.ticker import LogFormatter
 from scipy import stats as sps
 
 __all__ = [
@@ -657,6 +658,21 @@ def _log_worthy(values: np.ndarray) -> bool:
     return bool(v.size and v.min() > 0 and v.max() / v.min() > 10.0)
 
 
+class _PlainLogFormatter(LogFormatter):
+    """LogFormatter's choice of which ticks to label, printed as ``f"{x:g}"``."""
+
+    def __call__(self, x: float, pos: int | None = None) -> str:
+        return f"{x:g}" if super().__call__(x, pos) else ""
+
+
+def _log_axis(ax: Any, which: str) -> None:
+    """Log scale with plain tick labels ("20", "0.005") instead of 2 x 10^1."""
+    axis = ax.yaxis if which == "y" else ax.xaxis
+    (ax.set_yscale if which == "y" else ax.set_xscale)("log")
+    axis.set_major_formatter(_PlainLogFormatter())
+    axis.set_minor_formatter(_PlainLogFormatter(labelOnlyBase=False, minor_thresholds=(2, 0.5)))
+
+
 def _colours(n: int) -> list:
     from matplotlib import colormaps
 
@@ -712,7 +728,7 @@ def convergence_plot(traces: Mapping[tuple, np.ndarray], scenario: str, agents: 
             ax.fill_between(x, q25, q75, color=colour, alpha=0.18, linewidth=0, zorder=1)
         vals = np.concatenate(all_vals) if all_vals else np.empty(0)
         if _log_worthy(vals):
-            ax.set_yscale("log")
+            _log_axis(ax, "y")
         ax.set_xlim(0, max(length - 1, 1))
         ax.legend(loc="upper right", fontsize="small", framealpha=0.9,
                   title="median, band = IQR", title_fontsize="small")
@@ -768,7 +784,7 @@ def boxplot(results: pd.DataFrame, scenario: str, path: Path, *,
                 lab.set_color(_FAMILY_COLOURS["focus"])
         ax.set_ylim(0.3, n + 0.7)
         if _log_worthy(np.concatenate(data)):
-            ax.set_xscale("log")
+            _log_axis(ax, "x")
         present = list(dict.fromkeys(fams))
         handles = [Patch(facecolor=_FAMILY_COLOURS[f], alpha=0.7, edgecolor="0.3",
                          label=_FAMILY_LABELS[f]) for f in _FAMILY_COLOURS if f in present]
@@ -960,7 +976,8 @@ def _statistics_blocks(st: Mapping[str, Any], scen_order: Sequence[str]) -> list
     else:
         B.append(_Block("p", f"Friedman test: n/a ({fr['reason']})."))
 
-    header = ["agent", "mean", "median diff", "W", "p", "p (Holm)", f"significant at {alpha:g}"]
+    header = ["agent", "agent mean", "median diff", "W", "p", "p (Holm)",
+              f"significant at {alpha:g}"]
     align = "lrrrrrl"
     B.append(_Block("h", "Best agent against every other agent", 3))
     bvo = st["best_vs_others"]

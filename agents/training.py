@@ -273,7 +273,7 @@ class _Callbacks:
 def validate(model: Any, cfg: TrainConfig, val_file: Path) -> float:
     """Mean final best total cost of the policy on the validation set (lower is better).
 
-    Runs ``cfg.eval_episodes`` episodes round-robin over the validation set
+    Runs ``cfg.eval_episodes`` episodes cycling over the validation set
     with frozen observation statistics; env seeds ``10_000 + i``; actions
     sampled from the policy with ``numpy.random.default_rng(i)`` (as
     :class:`agents.ppo.PPOSelector` does).
@@ -285,11 +285,11 @@ def validate(model: Any, cfg: TrainConfig, val_file: Path) -> float:
     sset = load_scenario_set(val_file)
     venv = model.get_env()
     env = UAVPathEnv(sset, acceptance=cfg.acceptance, reward=cfg.reward, budget=cfg.budget,
-                     n_control_points=cfg.n_control_points, scenario_selection="round_robin")
+                     n_control_points=cfg.n_control_points)
     finals = []
     for i in range(cfg.eval_episodes):
         rng = np.random.default_rng(i)
-        obs, _ = env.reset(seed=10_000 + i)
+        obs, _ = env.reset(seed=10_000 + i, options={"scenario_id": i % len(sset)})
         done = False
         while not done:
             o = venv.normalize_obs(obs) if cfg.normalize else obs

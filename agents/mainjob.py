@@ -1,0 +1,59 @@
+"""The main job (``make run``): train a short PPO run, then compare it at equal work.
+
+1. trains PPO on the shipped training set (``TrainConfig`` defaults with
+   ``total_timesteps`` from ``--timesteps``) into ``runs/main``;
+2. evaluates that policy, the shipped policy, the 21 classic combinations,
+   the 12 fixed-heuristic baselines and both GAs on the held-out test set,
+   ``--seeds`` seeds each at ``--budget`` cost evaluations, writing the report
+   to ``reports/main``.
+
+``python -m agents.mainjob --help`` lists the options; invalid input exits 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import time
+from pathlib import Path
+
+from agents.cli import _Parser, guarded
+
+__all__ = ["main"]
+
+
+@guarded
+def main(argv: list[str]) -> int:
+    """Train a short PPO run and compare it with every classic selector."""
+    from agents.evaluation import EvalConfig, evaluate
+    from agents.training import TrainConfig, train
+
+    ap: argparse.ArgumentParser = _Parser(prog="python -m agents.mainjob",
+                                          description=__doc__.splitlines()[0])
+    ap.add_argument("--timesteps", type=int, default=30_000, help="PPO training steps")
+    ap.add_argument("--seeds", type=int, default=5, help="runs per agent and scenario")
+    ap.add_argument("--budget", type=int, default=1000, help="cost evaluations per run")
+    ap.add_argument("--jobs", type=int, default=0, help="worker processes (0: all cores)")
+    ap.add_argument("--runs", default="runs/main", help="training run directory")
+    ap.add_argument("--out", default="reports/main", help="report folder")
+    args = ap.parse_args(argv)
+    t0 = time.time()
+    run_dir = Path(args.runs)
+    if run_dir.exists():
+        shutil.rmtree(run_dir)
+    cfg = TrainConfig(total_timesteps=args.timesteps, budget=args.budget, run_dir=str(run_dir),
+                      eval_freq=max(args.timesteps // 3, 1), checkpoint_freq=10_000,
+                      reward="log_best")
+    res = train(cfg, command=["python", "-m", "agents.mainjob", *argv])
+    print(f"trained {res.timesteps} steps in {res.wall_seconds:.0f} s -> {res.run_dir}")
+    ecfg = EvalConfig(agents=[f"PPO:{res.run_dir}", "PPO", "classic", "fixed", "ga"],
+                      seeds=args.seeds, budget=args.budget, n_jobs=args.jobs, out=args.out,
+                      title="uavpath main job: PPO vs classic selectors on the test set")
+    out = evaluate(ecfg, command=["python", "-m", "agents.mainjob", *argv])
+    print(f"report: {out.report_md} and {out.report_html}")
+    print(f"main job done in {time.time() - t0:.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
