@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Callable, Sequence
+from pathlib import Path
 
 __all__ = ["eval_main", "guarded", "train_main"]
 
@@ -49,9 +50,17 @@ def train_main(argv: list[str]) -> int:
     ap.add_argument("overrides", nargs="*", metavar="key=value",
                     help="config overrides, e.g. total_timesteps=20000 ppo.learning_rate=1e-4")
     args = ap.parse_args(argv)
-    cfg = load_config(TrainConfig, args.config, args.overrides)
-    res = train(None if args.resume and not args.overrides else cfg, resume=args.resume,
-                command=["train.py", *argv])
+    if args.resume:
+        if args.config:
+            raise ValueError("--resume uses the run's own config.yaml; give overrides, "
+                             "not --config")
+        saved = Path(args.resume) / "config.yaml"
+        if not saved.is_file():
+            raise ValueError(f"--resume: {args.resume} is not a run directory (no config.yaml)")
+        cfg = load_config(TrainConfig, saved, args.overrides)
+    else:
+        cfg = load_config(TrainConfig, args.config, args.overrides)
+    res = train(cfg, resume=args.resume, command=["train.py", *argv])
     state = "interrupted" if res.interrupted else "finished"
     print(f"{state}: {res.timesteps} steps in {res.wall_seconds:.0f} s; run in {res.run_dir}")
     return 130 if res.interrupted else 0

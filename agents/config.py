@@ -24,7 +24,18 @@ __all__ = ["from_mapping", "load_config", "parse_overrides", "to_mapping"]
 T = TypeVar("T")
 
 
+class _Override:
+    """An override's value as parsed, with the text it came from (kept for ``str`` fields)."""
+
+    __slots__ = ("parsed", "text")
+
+    def __init__(self, parsed: Any, text: str) -> None:
+        self.parsed, self.text = parsed, text
+
+
 def _convert(value: Any, tp: Any, key: str) -> Any:
+    if isinstance(value, _Override):
+        value = value.text if tp is str else value.parsed
     origin = typing.get_origin(tp)
     args = typing.get_args(tp)
     if tp is Any:
@@ -105,8 +116,13 @@ def to_mapping(obj: Any) -> Any:
     return obj
 
 
-def parse_overrides(items: Sequence[str]) -> dict[str, Any]:
-    """``["a=1", "ppo.lr=1e-4"]`` -> ``{"a": 1, "ppo": {"lr": 0.0001}}`` (safe YAML values)."""
+def parse_overrides(items: Sequence[str], *, keep_text: bool = False) -> dict[str, Any]:
+    """``["a=1", "ppo.lr=1e-4"]`` -> ``{"a": 1, "ppo": {"lr": 0.0001}}`` (safe YAML values).
+
+    With ``keep_text`` (as :func:`load_config` uses it) scalar values keep the
+    text they were given, so a ``str`` field set to ``2024.10`` stays
+    ``"2024.10"``.
+    """
     out: dict[str, Any] = {}
     for item in items:
         if "=" not in item:
@@ -131,7 +147,9 @@ def parse_overrides(items: Sequence[str]) -> dict[str, Any]:
             node = node.setdefault(p, {})
             if not isinstance(node, dict):
                 raise ValueError(f"override {key}: {p} is not a mapping")
-        node[parts[-1]] = value
+        plain = raw.strip()
+        scalar = not plain.startswith(("[", "{"))
+        node[parts[-1]] = _Override(value, plain) if (scalar and keep_text) else value
     return out
 
 
@@ -164,5 +182,5 @@ def load_config(cls: type[T], path: str | os.PathLike[str] | None = None,
             raise ValueError(f"unknown config keys {sorted(unknown)} in {p}; "
                              f"valid: {sorted(data)}")
         data = _merge(data, loaded)
-    data = _merge(data, parse_overrides(overrides))
+    data = _merge(data, parse_overrides(overrides, keep_text=True))
     return from_mapping(cls, data)

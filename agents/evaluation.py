@@ -129,10 +129,9 @@ def expand_agents(names: list[str]) -> list[str]:
         elif name.upper() in GA_AGENTS:
             out.append(name.upper())
         elif name.upper() == "PPO" or name.upper().startswith("PPO:"):
-            from agents.ppo import resolve_policy_dir
-
-            resolve_policy_dir(None if ":" not in name else name.split(":", 1)[1])
-            out.append("PPO" if ":" not in name else "PPO:" + name.split(":", 1)[1])
+            spec = "PPO" if ":" not in name else "PPO:" + name.split(":", 1)[1]
+            _ppo(spec)  # loads and checks the model now, before any run starts
+            out.append(spec)
         else:
             make_agent(name)  # raises ValueError listing the valid names
             out.append(name.upper())
@@ -333,8 +332,7 @@ def evaluate(cfg: EvalConfig, *, command: list[str] | None = None) -> EvalOutput
         focus = [a for a in df["agent"].unique() if str(a).startswith("PPO")]
         paths = write_report(df, traces, out, scenarios={s.name: s for s in sset},
                              best_paths={k: v[:3] for k, v in best_paths.items()},
-                             focus=focus, title=cfg.title, config=to_mapping(cfg),
-                             budget=cfg.budget if cfg.budget_mode == "evaluations" else None)
+                             focus=focus, title=cfg.title, config=to_mapping(cfg))
         md, html = paths.markdown, paths.html
     meta.update({"finished": time.strftime("%Y-%m-%dT%H:%M:%S"),
                  "wall_seconds": time.time() - t0, "runs": len(jobs)})

@@ -39,11 +39,12 @@ def main(argv: list[str]) -> int:
     args = ap.parse_args(argv)
     t0 = time.time()
     run_dir = Path(args.runs)
-    if run_dir.exists():
-        shutil.rmtree(run_dir)
     cfg = TrainConfig(total_timesteps=args.timesteps, budget=args.budget, run_dir=str(run_dir),
                       eval_freq=max(args.timesteps // 3, 1), checkpoint_freq=10_000,
-                      reward="log_best")
+                      reward="log_best")  # validates before anything is removed
+    EvalConfig(seeds=args.seeds, budget=args.budget, n_jobs=args.jobs)
+    if run_dir.exists():
+        shutil.rmtree(run_dir)
     res = train(cfg, command=["python", "-m", "agents.mainjob", *argv])
     print(f"trained {res.timesteps} steps in {res.wall_seconds:.0f} s -> {res.run_dir}")
     ecfg = EvalConfig(agents=[f"PPO:{res.run_dir}", "PPO", "classic", "fixed", "ga"],

@@ -11,26 +11,35 @@ import numpy as np
 
 from agents.base import Selector
 
-__all__ = ["DEFAULT_POLICY", "PPOSelector", "policy_probabilities", "resolve_policy_dir"]
+__all__ = ["DEFAULT_POLICY", "PPOSelector", "policy_probabilities", "resolve_policy",
+           "resolve_policy_dir"]
 
 #: The policy shipped with the package (trained by ``make policy``; see the README).
 DEFAULT_POLICY = Path(__file__).resolve().parent / "policies" / "ppo-default"
 
 
-def resolve_policy_dir(path: str | os.PathLike[str] | None) -> Path:
-    """A folder holding ``model.zip`` (and ``vecnormalize.pkl``, ``config.yaml``).
+def resolve_policy(path: str | os.PathLike[str] | None) -> Path:
+    """The model file of a policy: its ``.zip`` path.
 
-    Accepts a run directory (its ``best/`` model is preferred, then the final
-    one), a folder with ``model.zip``, or the ``model.zip`` itself; ``None``
-    is the shipped policy.
+    Accepts a run directory (its ``best/model.zip`` is preferred, then the
+    final ``model.zip``), a folder with ``model.zip``, or a ``.zip`` file of
+    any name; ``None`` is the shipped policy.  Statistics are read from
+    ``vecnormalize.pkl`` beside the model file.
     """
     p = DEFAULT_POLICY if path is None else Path(path)
-    if p.is_file() and p.suffix == ".zip":
-        return p.parent
+    if p.is_file():
+        if p.suffix != ".zip":
+            raise ValueError(f"PPO model must be a .zip file, got {p}")
+        return p
     for cand in (p / "best", p):
         if (cand / "model.zip").is_file():
-            return cand
+            return cand / "model.zip"
     raise ValueError(f"no PPO model found at {p} (expected model.zip or a run directory)")
+
+
+def resolve_policy_dir(path: str | os.PathLike[str] | None) -> Path:
+    """The folder of :func:`resolve_policy`'s model file."""
+    return resolve_policy(path).parent
 
 
 def _find_config(folder: Path) -> dict[str, Any]:
@@ -79,7 +88,8 @@ class PPOSelector(Selector):
     def __init__(self, path: str | os.PathLike[str] | None = None, *,
                  acceptance: str | None = None, deterministic: bool = False,
                  rng: np.random.Generator | None = None, label: str | None = None) -> None:
-        folder = resolve_policy_dir(path)
+        self.model_file = resolve_policy(path)
+        folder = self.model_file.parent
         cfg = _find_config(folder)
         self.masks = bool(cfg.get("masks", False))
         super().__init__(acceptance or str(cfg.get("acceptance", "IE")), rng=rng, use_masks=True)
@@ -106,16 +116,16 @@ class PPOSelector(Selector):
 
             algo = MaskablePPO
         try:
-            self.model = algo.load(self.folder / "model.zip", device="cpu")
+            self.model = algo.load(self.model_file, device="cpu")
         except Exception as exc:  # noqa: BLE001 - a broken file is bad input
-            raise ValueError(f"cannot load PPO model {self.folder / 'model.zip'}: {exc}") from exc
+            raise ValueError(f"cannot load PPO model {self.model_file}: {exc}") from exc
         space = self.model.observation_space
         if getattr(space, "shape", None) != _OBS_LO.shape or not (
                 np.allclose(space.low, _OBS_LO) and np.allclose(space.high, _OBS_HI)):
-            raise ValueError(f"incompatible model {self.folder / 'model.zip'}: observation space "
+            raise ValueError(f"incompatible model {self.model_file}: observation space "
                              f"{space} differs from UAVPath-v0's Box({_OBS_LO.shape[0]},)")
         if getattr(self.model.action_space, "n", None) != 12:
-            raise ValueError(f"incompatible model {self.folder / 'model.zip'}: action space "
+            raise ValueError(f"incompatible model {self.model_file}: action space "
                              f"{self.model.action_space} is not Discrete(12)")
         self._extract_numpy_net()
         self.obs_rms = None

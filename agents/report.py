@@ -1078,6 +1078,8 @@ def write_report(results: pd.DataFrame, traces: Mapping[tuple, np.ndarray] | Non
     lookup = _scenario_lookup(scenarios)
     cfg = _plain(config) if config is not None else None
     budget = cfg.get("budget") if isinstance(cfg, dict) else None
+    if isinstance(cfg, dict) and cfg.get("budget_mode", "evaluations") != "evaluations":
+        budget = None  # an iteration budget does not bound the traces' lengths
     budget = budget if isinstance(budget, int) and not isinstance(budget, bool) \
         and budget > 0 else None
 

@@ -247,10 +247,10 @@ class _Callbacks:
                     save_checkpoint(self.model, run_dir, cfg, self.best)
                 return True
 
-            def validate(self, t: int) -> None:
+            def validate(self, t: int, phase: str = "periodic") -> None:
                 score = validate(self.model, cfg, val_file)  # type: ignore[arg-type]
                 self.logger.record("validation/mean_best_cost", score)
-                row = {"timesteps": t, "mean_best_cost": score}
+                row = {"timesteps": t, "mean_best_cost": score, "phase": phase}
                 path = run_dir / "evaluations.csv"
                 new = not path.exists()
                 with open(path, "a", newline="") as f:
@@ -313,9 +313,10 @@ def train(cfg: TrainConfig | None = None, *, resume: str | os.PathLike[str] | No
           command: list[str] | None = None) -> TrainResult:
     """Train (or resume) a PPO selector; see the module docstring for the outputs.
 
-    :param cfg: the configuration (ignored when resuming: the run's own is used,
-        except ``total_timesteps``, ``progress``, ``eval_freq`` and
-        ``checkpoint_freq`` from ``cfg`` when given).
+    :param cfg: the configuration.  When resuming, ``None`` means the run's
+        own ``config.yaml``; a given ``cfg`` is used as it is (build it with
+        ``load_config(TrainConfig, run_dir / "config.yaml", overrides)`` to
+        change e.g. ``total_timesteps`` of the run), except ``run_dir``.
     :param resume: a run directory to continue from its latest checkpoint.
     :param command: the command line to record (default ``sys.argv``).
     """
@@ -328,11 +329,8 @@ def train(cfg: TrainConfig | None = None, *, resume: str | os.PathLike[str] | No
         run_dir = Path(resume)
         if not (run_dir / "config.yaml").is_file():
             raise ValueError(f"--resume: {run_dir} is not a run directory (no config.yaml)")
-        saved = load_config(TrainConfig, run_dir / "config.yaml")
-        if cfg is not None:
-            saved.total_timesteps = cfg.total_timesteps
-            saved.progress = cfg.progress
-        cfg = saved
+        if cfg is None:
+            cfg = load_config(TrainConfig, run_dir / "config.yaml")
     else:
         cfg = cfg or TrainConfig()
         run_dir = _new_run_dir(cfg)
@@ -389,8 +387,9 @@ def train(cfg: TrainConfig | None = None, *, resume: str | os.PathLike[str] | No
     finally:
         save_checkpoint(model, run_dir, cfg, cb.best)
     if not interrupted:
-        if cfg.eval_freq and val_file is not None and cb.last_eval != model.num_timesteps:
-            cb.validate(model.num_timesteps)
+        if cfg.eval_freq and val_file is not None and remaining:
+            # the final policy (after the last update), whatever the schedule validated
+            cb.validate(model.num_timesteps, phase="final")
         _save_bundle(model, venv, run_dir, cfg.normalize)
         if not (run_dir / "best" / "model.zip").exists():
             (run_dir / "best").mkdir(exist_ok=True)

@@ -66,8 +66,12 @@ def evaluation_share(n: int, seed: int = 0) -> tuple[float, float]:
     return spent[0] / total, (model.n_evaluations - evals0) / n
 
 
-def protocol(seeds: int, n_jobs: int) -> tuple[float, int]:
-    """Wall seconds of 21 combinations x 4 terrains x ``seeds`` x 1000 iterations."""
+def protocol(seeds: int, n_jobs: int, results: str = "") -> tuple[float, int]:
+    """Wall seconds of 21 combinations x 4 terrains x ``seeds`` x 1000 iterations.
+
+    With ``results``, the rows are also written there as CSV (the paper's
+    Table 4 is formatted from them by ``tools/paper_tables.py``).
+    """
     from agents.evaluation import run_jobs
     from agents.registry import CLASSIC_AGENTS
     from uavpath_env.datasets import benchmark_scenarios, data_path
@@ -79,6 +83,10 @@ def protocol(seeds: int, n_jobs: int) -> tuple[float, int]:
     t0 = time.perf_counter()
     res = run_jobs(jobs, n_jobs, progress=True, desc="protocol")
     wall = time.perf_counter() - t0
+    if results:
+        import pandas as pd
+
+        pd.DataFrame([r[0] for r in res]).to_csv(results, index=False)
     return wall, sum(r[0]["evaluations"] for r in res)
 
 
@@ -88,6 +96,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--seeds", type=int, default=30, help="seeds of the protocol (paper: 30)")
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="worker processes")
     ap.add_argument("--skip-protocol", action="store_true")
+    ap.add_argument("--results", default="", help="write the protocol's rows to this CSV")
     args = ap.parse_args(argv)
 
     made = gym.make("UAVPath-v0")
@@ -103,7 +112,7 @@ def main(argv: list[str] | None = None) -> None:
           f"({epstep:.2f} evaluations per step)")
     print("  target: >= 10,000 steps/s")
     if not args.skip_protocol:
-        wall, evals = protocol(args.seeds, args.jobs)
+        wall, evals = protocol(args.seeds, args.jobs, args.results)
         runs = 21 * 4 * args.seeds
         print(f"paper protocol: 21 combinations x 4 terrains x {args.seeds} seeds x 1000 "
               f"iterations = {runs} runs, {evals:,} evaluations, {args.jobs} processes")

@@ -268,8 +268,6 @@ def test_from_mapping_not_a_mapping():
         from_mapping(TrainConfig, [1, 2])  # type: ignore[arg-type]
 
 
-@pytest.mark.xfail(strict=True, reason="string fields get the YAML-parsed value stringified: "
-                                        "'2024.10' -> float 2024.1 -> '2024.1', '1e3' -> '1000.0'")
 def test_string_field_keeps_raw_text():
     cfg = load_config(EvalConfig, overrides=["out=2024.10", "title=1e3"])
     assert cfg.out == "2024.10" and cfg.title == "1e3"

@@ -118,7 +118,9 @@ def test_run_dir_contents(trained):
     state = json.loads((d / "checkpoints" / "state.json").read_text())
     assert state["timesteps"] == 256
     evals = rows(d / "evaluations.csv")
-    assert [int(r["timesteps"]) for r in evals] == [128, 256]
+    # periodic validations, then the final policy (after the last update)
+    assert [int(r["timesteps"]) for r in evals] == [128, 256, 256]
+    assert [r["phase"] for r in evals] == ["periodic", "periodic", "final"]
     assert all(float(r["mean_best_cost"]) > 0 for r in evals)
     assert state["best_validation"] == pytest.approx(min(float(r["mean_best_cost"])
                                                          for r in evals))
@@ -253,6 +255,7 @@ def test_incompatible_model(tmp_path):
     model = PPO("MlpPolicy", env, n_steps=32, batch_size=32, n_epochs=1,
                 policy_kwargs={"net_arch": [8]}, seed=0, device="cpu")
     model.learn(32)
+    (tmp_path / "cartpole").mkdir()
     model.save(tmp_path / "cartpole" / "model.zip")
     env.close()
     with pytest.raises(ValueError, match="observation space"):
@@ -273,10 +276,11 @@ def test_resume_continues_from_checkpoint(sets, tmp_path):
     assert same_params(cap.start_params[0], ck_params)
     assert PPO.load(run / "model.zip").num_timesteps == 512
     assert json.loads((run / "checkpoints" / "state.json").read_text())["timesteps"] == 512
-    assert [int(r["timesteps"]) for r in rows(run / "evaluations.csv")] == [128, 256, 384, 512]
+    assert [int(r["timesteps"]) for r in rows(run / "evaluations.csv")] == \
+        [128, 256, 256, 384, 512, 512]
     meta = json.loads((run / "run.json").read_text())
     assert meta["resumed"] is True and meta["timesteps"] == 512 and meta["command"] == ["resume"]
-    # the run's own config is kept (only total_timesteps and progress come from cfg)
+    # the given config is saved as the run's (run_dir kept)
     saved = load_config(TrainConfig, run / "config.yaml")
     assert saved.total_timesteps == 512 and saved.run_dir == str(run)
     assert saved == tiny(sets, run, total_timesteps=512)
@@ -295,14 +299,12 @@ def test_resume_not_a_run_dir(tmp_path):
         train(resume=tmp_path / "nonexistent")
 
 
-@pytest.mark.xfail(strict=True, reason="train() docstring says eval_freq and checkpoint_freq "
-                                        "come from cfg when resuming; only total_timesteps "
-                                        "and progress do")
 def test_resume_takes_eval_freq_from_cfg(sets, tmp_path):
     run = tmp_path / "run"
     train(tiny(sets, run))
     train(tiny(sets, total_timesteps=512, eval_freq=0), resume=run)
-    assert [int(r["timesteps"]) for r in rows(run / "evaluations.csv")] == [128, 256]
+    # no validation rows added by the resumed part
+    assert [int(r["timesteps"]) for r in rows(run / "evaluations.csv")] == [128, 256, 256]
 
 
 # ------------------------------------------------------------------ interruption
