@@ -183,4 +183,4 @@ class Selector:
 
     def _select(self) -> int:
         """Hook: return the next action."""
-        raise NotImplementedError
+        raise TypeError(f"{type(self).__name__} must override _select()")

@@ -38,7 +38,8 @@ import numpy as np
 
 from agents.config import to_mapping
 from agents.registry import CLASSIC_AGENTS, FIXED_AGENTS, make_agent
-from agents.training import atomic_write_text, package_versions
+from agents.training import package_versions
+from uavpath_env.atomic import atomic_save, atomic_write_text
 from uavpath_env.datasets import data_path
 from uavpath_env.scenario import Scenario, load_scenario_set
 
@@ -311,15 +312,11 @@ def evaluate(cfg: EvalConfig, *, command: list[str] | None = None) -> EvalOutput
     n_jobs = cfg.n_jobs or (os.cpu_count() or 1)
     res = run_jobs(jobs, min(n_jobs, len(jobs)), cfg.progress, out / "results.partial.csv")
     df = pd.DataFrame([r[0] for r in res], columns=list(RESULT_COLUMNS))
-    tmp = out / f".results.csv.tmp{os.getpid()}"
-    df.to_csv(tmp, index=False)
-    os.replace(tmp, out / "results.csv")
+    atomic_save(out / "results.csv", lambda tmp: df.to_csv(tmp, index=False))
     (out / "results.partial.csv").unlink(missing_ok=True)
     traces = {(r[0]["agent"], r[0]["scenario"], r[0]["seed"]): r[1] for r in res}
     arrays = {f"{a}|{s}|{seed}": t for (a, s, seed), t in traces.items()}
-    tmp = out / f".traces.tmp{os.getpid()}.npz"
-    np.savez_compressed(tmp, **arrays)
-    os.replace(tmp, out / "traces.npz")
+    atomic_save(out / "traces.npz", lambda tmp: np.savez_compressed(tmp, **arrays))
     best_paths: dict[str, Any] = {}
     for row, _, pts in res:
         cur = best_paths.get(row["scenario"])

@@ -37,7 +37,6 @@ import json
 import math
 import os
 import re
-import tempfile
 import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -53,6 +52,8 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 from matplotlib.ticker import LogFormatter
 from scipy import stats as sps
+
+from uavpath_env.atomic import atomic_write_text
 
 __all__ = [
     "CLASSIC_PATTERN",
@@ -213,28 +214,6 @@ def holm(pvalues: Sequence[float | None]) -> list[float | None]:
         running = max(running, adj)
         out[i] = running
     return out
-
-
-def _atomic_write_bytes(path: Path, data: bytes) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
-    return path
-
-
-def _atomic_write_text(path: Path, text: str) -> Path:
-    return _atomic_write_bytes(path, text.encode("utf-8"))
 
 
 def _save(fig: Figure, path: Path) -> Path:
@@ -1083,8 +1062,8 @@ def write_report(results: pd.DataFrame, traces: Mapping[tuple, np.ndarray] | Non
     budget = budget if isinstance(budget, int) and not isinstance(budget, bool) \
         and budget > 0 else None
 
-    summary_csv = _atomic_write_text(out_dir / "summary.csv", summ.to_csv(index=False))
-    stats_json = _atomic_write_text(out_dir / "statistics.json",
+    summary_csv = atomic_write_text(out_dir / "summary.csv", summ.to_csv(index=False))
+    stats_json = atomic_write_text(out_dir / "statistics.json",
                                     json.dumps(st, indent=2, allow_nan=False) + "\n")
 
     seeds = df["seed"].nunique() if len(df) else 0
@@ -1170,7 +1149,7 @@ def write_report(results: pd.DataFrame, traces: Mapping[tuple, np.ndarray] | Non
 
     B.extend(_statistics_blocks(st, scen_order))
 
-    md = _atomic_write_text(out_dir / "report.md", _to_markdown(B))
-    page = _atomic_write_text(out_dir / "report.html", _to_html(B, title))
+    md = atomic_write_text(out_dir / "report.md", _to_markdown(B))
+    page = atomic_write_text(out_dir / "report.html", _to_html(B, title))
     return ReportPaths(markdown=md, html=page, plots=plots, summary_csv=summary_csv,
                        statistics_json=stats_json)

@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from agents.config import load_config, to_mapping
+from uavpath_env.atomic import atomic_save, atomic_write_text
 from uavpath_env.datasets import data_path
 
 __all__ = ["PPOConfig", "TrainConfig", "TrainResult", "make_vec_env", "package_versions", "train"]
@@ -150,21 +151,6 @@ def package_versions() -> dict[str, str]:
     return out
 
 
-def atomic_write_text(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` atomically."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, path)
-
-
-def _atomic_save(save: Callable[[str], None], path: Path) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".tmp{os.getpid()}.{path.name}")
-    save(str(tmp))
-    os.replace(tmp, path)
-
-
 def make_vec_env(scenario_file: Path, n_envs: int, seed: int, *, acceptance: str = "IE",
                  reward: str = "best_improvement", budget: int = 1000,
                  n_control_points: int | str = "auto", subprocess: bool = False,
@@ -205,9 +191,9 @@ def _new_run_dir(cfg: TrainConfig) -> Path:
 
 
 def _save_bundle(model: Any, venv: Any, folder: Path, normalize: bool) -> None:
-    _atomic_save(model.save, folder / "model.zip")
+    atomic_save(folder / "model.zip", model.save)
     if normalize:
-        _atomic_save(venv.save, folder / "vecnormalize.pkl")
+        atomic_save(folder / "vecnormalize.pkl", venv.save)
 
 
 class _Callbacks:

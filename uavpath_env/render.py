@@ -26,7 +26,6 @@ save_figure
 from __future__ import annotations
 
 import os
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Literal
@@ -43,6 +42,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Patch
 from matplotlib.transforms import offset_copy
 
+from .atomic import atomic_write
 from .cost import CostModel
 from .paths import curve
 
@@ -577,22 +577,9 @@ def save_figure(fig: Figure, path: str | os.PathLike, *, dpi: float | None = Non
     pathlib.Path
         ``path``.
     """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fmt = path.suffix[1:].lower() or "png"
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fig.savefig(fh, format=fmt, dpi=dpi if dpi is not None else "figure")
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
-    return path
+    fmt = Path(path).suffix[1:].lower() or "png"
+    return atomic_write(path, lambda fh: fig.savefig(
+        fh, format=fmt, dpi=dpi if dpi is not None else "figure"))
 
 
 def render_rgb(

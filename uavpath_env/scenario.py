@@ -21,6 +21,7 @@ import yaml
 from numpy.typing import ArrayLike
 
 from uavpath_env import _kernels
+from uavpath_env.atomic import atomic_write, atomic_write_text
 from uavpath_env.terrain import SeedLike, Terrain, as_generator
 
 __all__ = [
@@ -326,7 +327,7 @@ class Scenario:
         if terrain.origin is None or (terrain.origin.get("generator")
                                       and terrain.origin.get("seed") is None):
             npz = p.with_name(p.stem + ".terrain.npz")
-            _atomic_write_bytes(npz, lambda f: np.savez(f, heights=terrain.heights,
+            atomic_write(npz, lambda f: np.savez(f, heights=terrain.heights,
                                                         cell_size=terrain.cell_size))
             terrain = Terrain(terrain.heights, terrain.cell_size, origin={"file": str(npz)})
             d = self.with_(terrain=terrain).to_dict(base)
@@ -380,7 +381,7 @@ def _visibility(t: Terrain, o: np.ndarray) -> np.ndarray:
     V.setflags(write=False)
     if path is not None:
         try:
-            _atomic_write_bytes(path, lambda f: np.save(f, V))
+            atomic_write(path, lambda f: np.save(f, V))
         except OSError:
             pass  # a read-only cache is no error
     return V
@@ -582,18 +583,6 @@ def read_mapping(path: str | os.PathLike[str]) -> Any:
         raise ValueError(f"cannot read {p}: {exc}") from exc
 
 
-def _atomic_write_bytes(path: Path, writer: Any) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    try:
-        with open(tmp, "wb") as f:
-            writer(f)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-
-
 def write_mapping(path: str | os.PathLike[str], data: Any) -> None:
     """Write ``data`` as YAML or JSON (by suffix), atomically."""
     p = Path(path)
@@ -603,7 +592,7 @@ def write_mapping(path: str | os.PathLike[str], data: Any) -> None:
         text = yaml.safe_dump(data, sort_keys=False, default_flow_style=None)
     else:
         raise ValueError(f"scenario file must end in .yaml, .yml or .json, got {p.name}")
-    _atomic_write_bytes(p, lambda f: f.write(text.encode("utf-8")))
+    atomic_write_text(p, text)
 
 
 # ---------------------------------------------------------------- scenario sets
