@@ -141,14 +141,18 @@ def expand_agents(names: list[str]) -> list[str]:
 
 
 def agent_label(spec: str) -> str:
-    """The name an agent gets in results: ``PPO:runs/x`` -> ``PPO[x]``."""
-    if spec.upper().startswith("PPO:"):
-        p = Path(spec.split(":", 1)[1])
-        stem = p.parent.name if p.name in ("model.zip", "best") else p.name
-        if p.name == "model.zip" and p.parent.name == "best":
-            stem = p.parent.parent.name
-        return f"PPO[{stem}]"
-    return spec
+    """The name an agent gets in results: ``PPO:runs/x`` -> ``PPO[x]``.
+
+    ``PPO:runs/x/best`` (or ``.../best/model.zip``) -> ``PPO[x/best]``; a
+    model file of another name is named by its stem: ``PPO:runs/x/m2.zip`` -> ``PPO[m2]``.
+    """
+    if not spec.upper().startswith("PPO:"):
+        return spec
+    p = Path(spec.split(":", 1)[1])
+    if p.suffix == ".zip":
+        p = p.parent if p.name == "model.zip" else p.parent / p.stem
+    parts = [p.parent.name, p.name] if p.name in ("best", "checkpoints") else [p.name]
+    return f"PPO[{'/'.join(x for x in parts if x)}]"
 
 
 # ------------------------------------------------------------------ workers

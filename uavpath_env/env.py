@@ -117,7 +117,7 @@ class UAVPathEnv(gym.Env):
     20       feasible              0      1     current path is feasible
     21–32    last_K1..last_R6      0      1     one-hot of the last action
     33–44    success_K1..R6        0      1     per-heuristic EMA (0.1) of "improved current"
-    45–56    gain_K1..R6           -1     1     per-heuristic EMA of -delta / initial total
+    45–56    gain_K1..R6           -1     1     per-heuristic EMA of -delta / initial, clipped
     =======  ====================  =====  ====  ==========================================
 
     ## Rewards
@@ -322,6 +322,7 @@ class UAVPathEnv(gym.Env):
         self._stall = 0
         self._succ = np.zeros(N_HEURISTICS)
         self._gain = np.zeros(N_HEURISTICS)
+        self._gain_obs = np.zeros(N_HEURISTICS)  # the EMA clipped to [-1, 1]
         self._obs[:] = 0.0
         self._write_solution_obs(0.0, False, False)
         return self._obs.copy(), self._info_reset()
@@ -426,6 +427,7 @@ class UAVPathEnv(gym.Env):
             g = -delta / self._scale
             self._succ[a] += _EMA * ((1.0 if improved else 0.0) - self._succ[a])
             self._gain[a] += _EMA * (g - self._gain[a])
+            self._gain_obs[a] = min(max(self._gain[a], -1.0), 1.0)
         if self.reward_name == "best_improvement":
             reward = (prev_best - best) / self._scale
         elif self.reward_name == "current_improvement":
@@ -451,24 +453,27 @@ class UAVPathEnv(gym.Env):
     def _write_solution_obs(self, delta: float, accepted: bool, improved_best: bool) -> None:
         obs = self._obs
         cur, best = self._current.cost, self._best.cost  # type: ignore[union-attr]
-        obs[0:6] = cur.normalized
-        obs[6:12] = best.normalized
-        obs[12] = min(cur.total / self._scale, 2.0)
-        obs[13] = min(best.total / self._scale, 1.0)
-        obs[14] = min(max(delta / self._scale, -1.0), 1.0)
-        obs[15] = 1.0 if accepted else 0.0
-        obs[16] = 1.0 if improved_best else 0.0
-        obs[17] = min(math.log1p(self._stall) / _STALL_SCALE, 1.0)
+        scale = self._scale
         if self.budget is not None:
             used = self.evaluations / self.budget
         else:
             limit = self.spec.max_episode_steps if self.spec is not None else None
             used = self.steps / limit if limit else 0.0
-        obs[18] = min(used, 1.0)
-        obs[19] = min(self._current.n / self._ctx.n_cap, 1.0)  # type: ignore[union-attr]
-        obs[20] = 1.0 if cur.feasible else 0.0
+        obs[0:6] = cur.normalized
+        obs[6:12] = best.normalized
+        obs[12:21] = (
+            min(cur.total / scale, 2.0),
+            min(best.total / scale, 1.0),
+            min(max(delta / scale, -1.0), 1.0),
+            1.0 if accepted else 0.0,
+            1.0 if improved_best else 0.0,
+            min(math.log1p(self._stall) / _STALL_SCALE, 1.0),
+            min(used, 1.0),
+            min(self._current.n / self._ctx.n_cap, 1.0),  # type: ignore[union-attr]
+            1.0 if cur.feasible else 0.0,
+        )
         obs[_I_SUCC:_I_SUCC + N_HEURISTICS] = self._succ
-        np.clip(self._gain, -1.0, 1.0, out=obs[_I_GAIN:_I_GAIN + N_HEURISTICS])
+        obs[_I_GAIN:_I_GAIN + N_HEURISTICS] = self._gain_obs
 
     def _info_reset(self) -> dict[str, Any]:
         c = self._current.cost  # type: ignore[union-attr]
