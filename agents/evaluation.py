@@ -134,7 +134,12 @@ def expand_agents(names: list[str]) -> list[str]:
             _ppo(spec)  # loads and checks the model now, before any run starts
             out.append(spec)
         else:
-            make_agent(name)  # raises ValueError listing the valid names
+            try:
+                make_agent(name)
+            except ValueError as exc:
+                raise ValueError(f"unknown agent {name!r}: {exc}; also valid: groups 'classic', "
+                                 f"'fixed', 'ga', the GAs {list(GA_AGENTS)}, 'PPO' (the shipped "
+                                 "policy) and 'PPO:<run dir or model.zip>'") from exc
             out.append(name.upper())
     seen: set[str] = set()
     return [a for a in out if not (a in seen or seen.add(a))]  # type: ignore[func-returns-value]

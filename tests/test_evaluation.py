@@ -200,9 +200,11 @@ def test_missing_ppo_model(tmp_path):
 
 def test_agent_label():
     assert agent_label("PPO:runs/x") == "PPO[x]"
-    assert agent_label("PPO:runs/x/best") == "PPO[x]"
     assert agent_label("PPO:runs/x/model.zip") == "PPO[x]"
-    assert agent_label("PPO:runs/x/best/model.zip") == "PPO[x]"
+    # a run's best model and its final model must not share a label
+    assert agent_label("PPO:runs/x/best") == "PPO[x/best]"
+    assert agent_label("PPO:runs/x/best/model.zip") == "PPO[x/best]"
+    assert agent_label("PPO:runs/x/m2.zip") == "PPO[m2]"
     assert agent_label("SR-IE") == "SR-IE"
 
 
