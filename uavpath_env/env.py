@@ -24,7 +24,7 @@ from uavpath_env.heuristics import (
 from uavpath_env.paths import as_control_points, initial_path
 from uavpath_env.scenario import Scenario, ScenarioSet, load_scenario_set, random_scenario
 
-__all__ = ["ACCEPTANCE", "OBS_NAMES", "REWARDS", "UAVPathEnv"]
+__all__ = ["ACCEPTANCE", "OBS_NAMES", "REWARDS", "StepInfo", "UAVPathEnv"]
 
 #: Acceptance criteria: all moves, only improving, improving or equal.
 ACCEPTANCE = ("AM", "OI", "IE")
@@ -74,6 +74,21 @@ _I_CUR, _I_BEST, _I_REL = 0, 6, 12
 _I_LAST = OBS_NAMES.index("last_K1")
 _I_SUCC = OBS_NAMES.index("success_K1")
 _I_GAIN = OBS_NAMES.index("gain_K1")
+
+
+class StepInfo(dict):
+    """The ``info`` of a step or reset: a plain ``dict`` whose values are never reused.
+
+    Its values are numbers, strings and arrays made afresh for this info, so a
+    deep copy (stable-baselines3's ``DummyVecEnv`` makes one of every info at
+    every step) may share them: ``copy.deepcopy`` returns a new dict with the
+    same values, which keeps vectorised training fast.
+    """
+
+    __slots__ = ()
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> StepInfo:
+        return StepInfo(self)
 
 
 class UAVPathEnv(gym.Env):
@@ -441,13 +456,13 @@ class UAVPathEnv(gym.Env):
         left = self._budget_left()
         truncated = left is not None and left <= 0
         c = self._current.cost
-        info = {
+        info = StepInfo({
             "action": a, "acted": move.acted, "op": move.op, "accepted": accepted,
             "improved": improved, "delta": delta, "cost": c.total, "best_cost": best,
             "evaluations": self.evaluations, "step_evaluations": step_evals,
             "feasible": c.feasible, "raw": c.raw.copy(), "normalized": c.normalized.copy(),
             "n_control_points": self._current.n,
-        }
+        })
         return obs.copy(), float(reward), False, truncated, info
 
     def _write_solution_obs(self, delta: float, accepted: bool, improved_best: bool) -> None:
@@ -477,10 +492,10 @@ class UAVPathEnv(gym.Env):
 
     def _info_reset(self) -> dict[str, Any]:
         c = self._current.cost  # type: ignore[union-attr]
-        return {"cost": c.total, "best_cost": c.total, "evaluations": self.evaluations,
+        return StepInfo({"cost": c.total, "best_cost": c.total, "evaluations": self.evaluations,
                 "feasible": c.feasible, "raw": c.raw.copy(), "normalized": c.normalized.copy(),
                 "n_control_points": self._current.n,  # type: ignore[union-attr]
-                "scenario": self.scenario.name}  # type: ignore[union-attr]
+                "scenario": self.scenario.name})  # type: ignore[union-attr]
 
     # --------------------------------------------------------------- render
     def render(self) -> np.ndarray | None:
