@@ -229,8 +229,12 @@ def run_job(job: tuple[str, str, str, int, dict[str, Any]]) -> tuple[dict[str, A
 
 
 def _init_worker() -> None:
-    os.environ.setdefault("OMP_NUM_THREADS", "1")
-    os.environ["NUMBA_NUM_THREADS"] = "1"
+    # One thread per worker.  NUMBA_NUM_THREADS must not be changed here: numba
+    # is already imported (with this module), and a changed variable makes its
+    # next compilation fail; numba.set_num_threads is the runtime switch.
+    import numba
+
+    numba.set_num_threads(1)
     try:
         import torch
 

@@ -6,6 +6,11 @@ Both runs use the project's training setup (``agents.training``: PPO
 process, alternating a few times; the null env returns a constant observation
 and reward at once, so the difference is what UAVPath-v0 adds.
 
+Two PPO settings are measured: the project's training defaults
+(``agents.training.PPOConfig``: 256-step rollouts, batch 256) and
+stable-baselines3's own PPO defaults (2048-step rollouts, batch 64), whose
+update costs about 0.6 ms per step — the figure the target was set against.
+
 Run: ``.venv/bin/python benchmarks/bench_train.py`` (target: the env adds <= 25 %).
 """
 
@@ -42,7 +47,8 @@ class NullEnv(gym.Env):
         return self._obs.copy(), 0.0, False, self._t >= self.episode, {}
 
 
-def steps_per_second(make_env, n_envs: int, steps: int, seed: int = 0) -> float:  # noqa: ANN001
+def steps_per_second(make_env, n_envs: int, steps: int, seed: int = 0,  # noqa: ANN001
+                     sb3_defaults: bool = False) -> float:
     import torch
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
@@ -50,11 +56,14 @@ def steps_per_second(make_env, n_envs: int, steps: int, seed: int = 0) -> float:
     torch.set_num_threads(1)
     venv = VecNormalize(DummyVecEnv([make_env for _ in range(n_envs)]))
     venv.seed(seed)
-    p = PPOConfig()
-    model = PPO("MlpPolicy", venv, learning_rate=p.learning_rate, n_steps=p.n_steps,
-                batch_size=p.batch_size, n_epochs=p.n_epochs, gamma=p.gamma,
-                policy_kwargs={"net_arch": list(p.net_arch)}, seed=seed, device="cpu",
-                verbose=0)
+    if sb3_defaults:
+        model = PPO("MlpPolicy", venv, seed=seed, device="cpu", verbose=0)
+    else:
+        p = PPOConfig()
+        model = PPO("MlpPolicy", venv, learning_rate=p.learning_rate, n_steps=p.n_steps,
+                    batch_size=p.batch_size, n_epochs=p.n_epochs, gamma=p.gamma,
+                    policy_kwargs={"net_arch": list(p.net_arch)}, seed=seed, device="cpu",
+                    verbose=0)
     t0 = time.perf_counter()
     model.learn(total_timesteps=steps)
     dt = time.perf_counter() - t0
@@ -77,15 +86,19 @@ def main(argv: list[str] | None = None) -> None:
 
     steps_per_second(null, args.envs, 2048)  # warm-up (torch, numba)
     steps_per_second(uav, args.envs, 2048)
-    u, z = [], []
-    for r in range(args.repeats):
-        z.append(steps_per_second(null, args.envs, args.steps, seed=r))
-        u.append(steps_per_second(uav, args.envs, args.steps, seed=r))
-    su, sz = max(u), max(z)
-    print(f"PPO training, {args.envs} envs, {args.steps} steps, best of {args.repeats}")
-    print(f"  null env    : {sz:8,.0f} steps/s")
-    print(f"  UAVPath-v0  : {su:8,.0f} steps/s")
-    print(f"  UAVPath-v0 adds {100 * (sz / su - 1):5.1f} % to the time per step (target <= 25 %)")
+    for label, sb3 in (("project PPOConfig (n_steps 256, batch 256)", False),
+                       ("stable-baselines3 PPO defaults (n_steps 2048, batch 64)", True)):
+        u, z = [], []
+        for r in range(args.repeats):
+            z.append(steps_per_second(null, args.envs, args.steps, seed=r, sb3_defaults=sb3))
+            u.append(steps_per_second(uav, args.envs, args.steps, seed=r, sb3_defaults=sb3))
+        su, sz = max(u), max(z)
+        print(f"PPO training with {label}, {args.envs} envs, {args.steps} steps, "
+              f"best of {args.repeats}")
+        print(f"  null env    : {sz:8,.0f} steps/s  ({1e6 / sz:6.0f} us/step)")
+        print(f"  UAVPath-v0  : {su:8,.0f} steps/s  ({1e6 / su:6.0f} us/step)")
+        print(f"  UAVPath-v0 adds {100 * (sz / su - 1):5.1f} % to the time per step "
+              "(target <= 25 %)")
 
 
 if __name__ == "__main__":

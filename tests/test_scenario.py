@@ -917,3 +917,34 @@ def test_random_scenario_round_trips_through_file(tmp_path):
     s = random_scenario(5, size=33, n_threats=2)
     s.to_file(tmp_path / "r.yaml")
     assert Scenario.from_file(tmp_path / "r.yaml") == s
+
+
+# ----------------------------------------------------------------- split
+def test_split_is_seeded_disjoint_and_complete():
+    from uavpath_env.datasets import data_path
+
+    sset = load_scenario_set(data_path("scenarios", "train.yaml"))
+    train, test = sset.split(0.25, seed=3)
+    again_train, again_test = sset.split(0.25, seed=3)
+    assert train.names == again_train.names and test.names == again_test.names
+    assert len(test) == round(0.25 * len(sset)) and len(train) + len(test) == len(sset)
+    assert set(train.names).isdisjoint(test.names)
+    assert set(train.names) | set(test.names) == set(sset.names)
+    # order kept within each part
+    order = {n: i for i, n in enumerate(sset.names)}
+    assert [order[n] for n in test.names] == sorted(order[n] for n in test.names)
+    other = [sset.split(0.25, seed=s)[1].names for s in range(6)]
+    assert len({tuple(o) for o in other}) > 1
+
+
+@pytest.mark.parametrize("fraction", [0.0, 1.0, -0.1, 1.5])
+def test_split_bad_fraction(fraction):
+    sset = uavpath_env.benchmark_scenarios()
+    with pytest.raises(ValueError, match="test_fraction"):
+        sset.split(fraction)
+
+
+def test_split_needs_two_scenarios():
+    sset = ScenarioSet([uavpath_env.benchmark_scenarios()[0]])
+    with pytest.raises(ValueError, match="one scenario"):
+        sset.split(0.5)

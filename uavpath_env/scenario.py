@@ -631,6 +631,29 @@ class ScenarioSet(Sequence[Scenario]):
                 return s
         raise ValueError(f"unknown scenario_id {name!r}; valid: {self.names}")
 
+    def split(self, test_fraction: float = 0.25, seed: SeedLike = 0
+              ) -> tuple[ScenarioSet, ScenarioSet]:
+        """A seeded train / test split of the set.
+
+        ``round(test_fraction * len)`` scenarios (at least one, and at least
+        one left for training) drawn without replacement by
+        ``numpy.random.default_rng(seed)`` form the test set; both keep the
+        set's order.  Raises ``ValueError`` for a set of one scenario or a
+        fraction outside (0, 1).
+        """
+        f = _number(test_fraction, "test_fraction")
+        if not 0.0 < f < 1.0:
+            raise ValueError(f"test_fraction must be in (0, 1), got {test_fraction!r}")
+        n = len(self._items)
+        if n < 2:
+            raise ValueError("a scenario set of one scenario cannot be split")
+        k = min(max(1, round(f * n)), n - 1)
+        test_idx = set(as_generator(seed).choice(n, size=k, replace=False).tolist())
+        train = [s for i, s in enumerate(self._items) if i not in test_idx]
+        test = [s for i, s in enumerate(self._items) if i in test_idx]
+        return (ScenarioSet(train, name=f"{self.name}-train"),
+                ScenarioSet(test, name=f"{self.name}-test"))
+
     def to_file(self, path: str | os.PathLike[str]) -> None:
         """Write the set as one YAML or JSON file (``{name, scenarios: [...]}``)."""
         base = Path(path).parent
