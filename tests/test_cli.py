@@ -68,6 +68,22 @@ def test_eval_runs(files, tmp_path):
     assert meta["command"][0] == "eval.py" and "seeds=1" in meta["command"]
 
 
+def test_eval_parallel_compiles_in_fresh_workers(files, tmp_path):
+    """Worker processes that compile the kernels themselves (an empty numba cache, as
+    on a fresh checkout) must run: the first ``make run`` on a new machine does this."""
+    import os
+
+    out = tmp_path / "out"
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba-cache"))
+    p = subprocess.run([sys.executable, "eval.py", "agents=[SR-IE,GR-AM]", "seeds=2",
+                        "budget=40", f"scenarios={files['one']}", f"out={out}", "n_jobs=2",
+                        "progress=false", "report=false"], cwd=ROOT, capture_output=True,
+                       text=True, timeout=300, env=env)
+    assert p.returncode == 0, p.stderr[-2000:]
+    df = pd.read_csv(out / "results.csv")
+    assert len(df) == 4 and (df["evaluations"] == 40).all()
+
+
 def eval_args(files, tmp_path, *extra: str) -> list[str]:
     return ["eval.py", "agents=[SR-IE]", "seeds=1", "budget=30", f"scenarios={files['one']}",
             f"out={tmp_path / 'out'}", "n_jobs=1", "progress=false", *extra]
