@@ -554,7 +554,7 @@ def run_ga(scenario: Scenario | str | None, seed: int | np.random.SeedSequence, 
                     child, _ = apply_heuristic(action_k, sol, ctx, rng)
                 else:
                     # the random operators read only the points
-                    sol = Solution(child, None, None, w)  # type: ignore[arg-type]
+                    sol = Solution(child, None, None)  # type: ignore[arg-type]
                     child, _ = apply_heuristic(action_r if knowledge else action_k, sol,
                                                ctx, rng)
             offspring.append(np.array(child, dtype=np.float64))

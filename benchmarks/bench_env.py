@@ -45,7 +45,7 @@ def evaluation_share(n: int, seed: int = 0) -> tuple[float, float]:
     env = UAVPathEnv()
     env.reset(seed=seed)
     model = env.context.model
-    inner = model._evaluate_terms
+    inner = model._evaluate_penalty
     spent = [0.0]
 
     def timed(P: np.ndarray):  # noqa: ANN202
@@ -54,7 +54,7 @@ def evaluation_share(n: int, seed: int = 0) -> tuple[float, float]:
         spent[0] += time.perf_counter() - t
         return out
 
-    model._evaluate_terms = timed  # type: ignore[method-assign]
+    model._evaluate_penalty = timed  # type: ignore[method-assign]
     rng = np.random.default_rng(seed)
     evals0 = model.n_evaluations
     t0 = time.perf_counter()

@@ -100,8 +100,12 @@ def _samples(P, B, S):
 
 @_jit
 def _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0,
-           terms, clear, res):
-    """Cost terms of one sampled curve ``S`` (m, 3); see the module docstring."""
+           terms, samp, res):
+    """Cost terms of one sampled curve ``S`` (m, 3); see the module docstring.
+
+    ``samp`` (m, 2) receives each sample's clearance ``z - h`` (column 0) and
+    its weighted penalty ``terms[i] . weights`` (column 1; length excluded).
+    """
     m = S.shape[0]
     ny, nx = H.shape
     dmin2 = d_min * d_min
@@ -124,7 +128,7 @@ def _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0
         z = S[i, 2]
         h = _bilinear1(H, cell, x, y)
         d = z - h
-        clear[i] = d
+        samp[i, 0] = d
         # f1: collision
         c1 = 1.0 if d <= 0.0 else 0.0
         f1 += c1
@@ -222,6 +226,10 @@ def _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0
         if p3 > 0.0:
             f3 += p3
             terms[i, 2] = p3 * inv_m2
+    w0, w1, w2, w3, w5 = weights[0], weights[1], weights[2], weights[3], weights[5]
+    for i in range(m):
+        samp[i, 1] = (w0 * terms[i, 0] + w1 * terms[i, 1] + w2 * terms[i, 2]
+                      + w3 * terms[i, 3] + w5 * terms[i, 5])
     if f4 > 0.0:
         feasible = False
     res[0] = f1
@@ -250,13 +258,14 @@ def _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0
 
 @_jit
 def evaluate_one(P, B, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0,
-                 S, terms, clear, res):
+                 S, terms, samp, res):
     """Sample the B-spline of ``P`` (n, 3) with design matrix ``B`` (m, n) and
     write its cost into ``res`` (RES_LEN,), per-sample shares into ``terms``
-    (m, 6), clearances into ``clear`` (m,) and samples into ``S`` (m, 3)."""
+    (m, 6), clearances and weighted penalties into ``samp`` (m, 2) and
+    samples into ``S`` (m, 3)."""
     _samples(P, B, S)
     _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0,
-           terms, clear, res)
+           terms, samp, res)
 
 
 @_jit
@@ -266,11 +275,11 @@ def evaluate_many(Ps, B, H, cell, d_min, d_max, theta_min, weights, threats, V, 
     m = B.shape[0]
     S = np.empty((m, 3))
     terms = np.empty((m, 6))
-    clear = np.empty(m)
+    samp = np.empty((m, 2))
     for k in range(Ps.shape[0]):
         _samples(Ps[k], B, S)
         _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0,
-               terms, clear, out[k])
+               terms, samp, out[k])
 
 
 @nb.njit(cache=True, nogil=True, parallel=True)

@@ -187,7 +187,7 @@ class CostModel:
                       s.straight_length)
         self._S = np.empty((m, 3))
         self._terms = np.empty((m, 6))
-        self._clear = np.empty(m)
+        self._samp = np.empty((m, 2))
         self._B: dict[int, np.ndarray] = {}
 
     def _design(self, n: int) -> np.ndarray:
@@ -211,17 +211,17 @@ class CostModel:
         """Fast path for callers holding a valid C-contiguous float64 ``(n, 3)``."""
         res = np.empty(_kernels.RES_LEN)
         _kernels.evaluate_one(P, self._design(P.shape[0]), *self._args, self._S, self._terms,
-                              self._clear, res)
+                              self._samp, res)
         self.n_evaluations += 1
         return Cost._from_row(res)
 
-    def _evaluate_terms(self, P: np.ndarray) -> tuple[Cost, np.ndarray]:
-        """Fast path: the cost and a copy of the per-sample shares ``(m, 6)``."""
+    def _evaluate_penalty(self, P: np.ndarray) -> tuple[Cost, np.ndarray]:
+        """Fast path: the cost and each sample's weighted §5 penalty ``(m,)`` (a new array)."""
         res = np.empty(_kernels.RES_LEN)
         _kernels.evaluate_one(P, self._design(P.shape[0]), *self._args, self._S, self._terms,
-                              self._clear, res)
+                              self._samp, res)
         self.n_evaluations += 1
-        return Cost._from_row(res), self._terms.copy()
+        return Cost._from_row(res), self._samp[:, 1].copy()
 
     def evaluate_detailed(self, control_points: ArrayLike) -> CostDetail:
         """Cost of one path with per-sample, per-segment and per-point shares."""
@@ -232,15 +232,15 @@ class CostModel:
         m = self.scenario.n_samples
         S = np.empty((m, 3))
         terms = np.empty((m, 6))
-        clear = np.empty(m)
+        samp = np.empty((m, 2))
         res = np.empty(_kernels.RES_LEN)
-        _kernels.evaluate_one(P, self._design(n), *self._args, S, terms, clear, res)
+        _kernels.evaluate_one(P, self._design(n), *self._args, S, terms, samp, res)
         self.n_evaluations += 1
-        pen = terms @ self.weights
+        pen = samp[:, 1].copy()
         seg = np.bincount(sample_segments(n, m), weights=pen, minlength=n - 1)
         pt = np.zeros(n)
         pt[1:-1] = seg[:-1] + seg[1:]
-        return CostDetail(Cost._from_row(res), P, S, clear, terms, pen, seg, pt)
+        return CostDetail(Cost._from_row(res), P, S, samp[:, 0].copy(), terms, pen, seg, pt)
 
     # ---------------------------------------------------------------- batch
     def evaluate_batch(self, paths: ArrayLike | Sequence[ArrayLike]) -> BatchCost:

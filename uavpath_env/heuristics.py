@@ -101,14 +101,13 @@ class Solution:
     ----------
     points : (n, 3) float64, read-only
     cost : Cost
-    terms : (m, 6) float64
-        Per-sample shares of the normalized terms (see :class:`CostDetail`).
+    penalty : (m,) float64
+        Each curve sample's weighted §5 penalty (``CostDetail.sample_penalty``).
     """
 
     points: np.ndarray
     cost: Cost
-    terms: np.ndarray
-    weights: np.ndarray
+    penalty: np.ndarray
     _point_cost: np.ndarray | None = field(default=None, repr=False)
     _segment_cost: np.ndarray | None = field(default=None, repr=False)
 
@@ -121,9 +120,9 @@ class Solution:
     def segment_cost(self) -> np.ndarray:
         """(n - 1,) §5 cost of each segment (length excluded)."""
         if self._segment_cost is None:
-            n, m = self.n, self.terms.shape[0]
-            pen = self.terms @ self.weights
-            self._segment_cost = np.bincount(sample_segments(n, m), weights=pen, minlength=n - 1)
+            n, m = self.n, self.penalty.shape[0]
+            self._segment_cost = np.bincount(sample_segments(n, m), weights=self.penalty,
+                                             minlength=n - 1)
         return self._segment_cost
 
     @property
@@ -168,9 +167,9 @@ class HeuristicContext:
 
     def _solution(self, P: np.ndarray) -> Solution:
         """Fast path for a fresh, valid C-contiguous float64 ``(n, 3)`` array (kept, frozen)."""
-        cost, terms = self.model._evaluate_terms(P)
+        cost, pen = self.model._evaluate_penalty(P)
         P.setflags(write=False)
-        return Solution(P, cost, terms, self.model.weights)
+        return Solution(P, cost, pen)
 
     def mask(self, n: int) -> np.ndarray:
         """``(12,)`` bool, read-only: which heuristics can act on ``n`` control points."""
