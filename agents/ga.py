@@ -67,7 +67,7 @@ from typing import Any
 import numpy as np
 
 from uavpath_env.cost import BatchCost, Cost, CostModel, population_normalized
-from uavpath_env.datasets import benchmark_scenarios, default_scenario
+from uavpath_env.datasets import resolve_scenario
 from uavpath_env.heuristics import HeuristicContext, Solution, apply_heuristic
 from uavpath_env.paths import initial_path
 from uavpath_env.scenario import Scenario
@@ -151,20 +151,6 @@ def _make_rng(seed: Any) -> tuple[np.random.Generator, int | None]:
         raise ValueError(f"seed must be a non-negative integer or a numpy SeedSequence, "
                          f"got {seed!r}")
     return np.random.default_rng(int(seed)), int(seed)
-
-
-def _resolve_scenario(scenario: Scenario | str | None) -> Scenario:
-    if scenario is None:
-        return default_scenario()
-    if isinstance(scenario, Scenario):
-        return scenario
-    if isinstance(scenario, str):
-        bench = benchmark_scenarios()
-        if scenario in bench.names:
-            return bench.get(scenario)
-        return Scenario.from_file(scenario)
-    raise ValueError(f"scenario must be a Scenario, a benchmark name or a scenario file, "
-                     f"got {type(scenario).__name__}")
 
 
 def auto_control_points(scenario: Scenario) -> int:
@@ -482,7 +468,7 @@ def run_ga(scenario: Scenario | str | None, seed: int | np.random.SeedSequence, 
     cfg: GAConfig = _config_from(GAConfig, config, params)
     budget = _check_budget(budget)
     rng, int_seed = _make_rng(seed)
-    scen = _resolve_scenario(scenario)
+    scen = resolve_scenario(scenario)
     t0 = time.perf_counter()
     model = CostModel(scen)
     ctx = HeuristicContext(scen, model)

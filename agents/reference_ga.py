@@ -68,12 +68,12 @@ from agents.ga import (
     _check_rate,
     _config_from,
     _make_rng,
-    _resolve_scenario,
     _selection_cost,
     _Tracker,
     auto_control_points,
 )
 from uavpath_env.cost import CostModel
+from uavpath_env.datasets import resolve_scenario
 from uavpath_env.paths import initial_path
 from uavpath_env.scenario import Scenario
 
@@ -215,7 +215,7 @@ def run_reference_ga(scenario: Scenario | str | None, seed: int | np.random.Seed
     cfg: ReferenceGAConfig = _config_from(ReferenceGAConfig, config, params)
     budget = _check_budget(budget)
     rng, int_seed = _make_rng(seed)
-    scen = _resolve_scenario(scenario)
+    scen = resolve_scenario(scenario)
     t0 = time.perf_counter()
     model = CostModel(scen)
     w = model.weights

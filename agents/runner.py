@@ -22,7 +22,7 @@ import numpy as np
 from agents.base import Selector
 from agents.registry import make_agent
 from uavpath_env.cost import Cost, CostModel
-from uavpath_env.datasets import benchmark_scenarios, default_scenario
+from uavpath_env.datasets import resolve_scenario
 from uavpath_env.env import UAVPathEnv
 from uavpath_env.scenario import Scenario
 
@@ -70,29 +70,6 @@ class RunResult:
     def best_total(self) -> float:
         """Best total cost found (``trace[-1]``)."""
         return float(self.trace[-1])
-
-
-def resolve_scenario(scenario: Scenario | str | os.PathLike[str] | None) -> Scenario:
-    """A :class:`Scenario` from a scenario, a benchmark name, a file path or ``None``.
-
-    ``None`` is the shipped default (A-smooth); a string is first looked up
-    among the benchmark names (``"A-smooth"``, ``"B-smooth"``, ``"C-rough"``,
-    ``"D-rough"``), then read as a scenario file (its first scenario).
-    """
-    if scenario is None:
-        return default_scenario()
-    if isinstance(scenario, Scenario):
-        return scenario
-    if isinstance(scenario, str | os.PathLike):
-        bench = benchmark_scenarios()
-        if isinstance(scenario, str) and scenario in bench.names:
-            return bench.get(scenario)
-        if os.path.exists(scenario):
-            return Scenario.from_file(scenario)
-        raise ValueError(f"scenario {scenario!r} is neither a benchmark scenario "
-                         f"{bench.names} nor an existing scenario file")
-    raise ValueError(f"scenario must be a Scenario, a benchmark name, a file path or None, "
-                     f"got {type(scenario).__name__}")
 
 
 def _check_positive(value: Any, what: str, allow_none: bool) -> None:

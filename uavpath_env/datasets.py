@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 from uavpath_env.scenario import Scenario, ScenarioSet, load_scenario_set
 
-__all__ = ["DATA_DIR", "benchmark_scenarios", "data_path", "default_scenario"]
+__all__ = ["DATA_DIR", "benchmark_scenarios", "data_path", "default_scenario",
+           "resolve_scenario"]
 
 #: Folder of the shipped data: ``scenarios/`` (scenario-set files) and
 #: ``terrains/`` (elevation models with their licences).
@@ -35,3 +37,26 @@ def benchmark_scenarios() -> ScenarioSet:
 def default_scenario() -> Scenario:
     """The default problem: benchmark scenario ``A-smooth``."""
     return benchmark_scenarios()[0]
+
+
+def resolve_scenario(scenario: Scenario | str | os.PathLike[str] | None) -> Scenario:
+    """A :class:`Scenario` from a scenario, a benchmark name, a file path or ``None``.
+
+    ``None`` is the shipped default (A-smooth); a string is first looked up
+    among the benchmark names (``"A-smooth"``, ``"B-smooth"``, ``"C-rough"``,
+    ``"D-rough"``), then read as a scenario file (its first scenario).
+    """
+    if scenario is None:
+        return default_scenario()
+    if isinstance(scenario, Scenario):
+        return scenario
+    if isinstance(scenario, str | os.PathLike):
+        bench = benchmark_scenarios()
+        if isinstance(scenario, str) and scenario in bench.names:
+            return bench.get(scenario)
+        if os.path.exists(scenario):
+            return Scenario.from_file(scenario)
+        raise ValueError(f"scenario {scenario!r} is neither a benchmark scenario "
+                         f"{bench.names} nor an existing scenario file")
+    raise ValueError(f"scenario must be a Scenario, a benchmark name, a file path or None, "
+                     f"got {type(scenario).__name__}")
