@@ -123,22 +123,20 @@ def sample_segments(n: int, m: int) -> np.ndarray:
 
 
 def bilinear(grid: np.ndarray, cell: float, x: float, y: float) -> float:
-    """Bilinear interpolation of a node raster, queries clamped to the extent."""
+    """Bilinear interpolation of a node raster, queries clamped to the extent.
+
+    Interpolates along x on the two rows, then along y (a different order of
+    operations from the library's four-weight sum).
+    """
     ny, nx = grid.shape
-    x = min(max(float(x), 0.0), (nx - 1) * cell)
-    y = min(max(float(y), 0.0), (ny - 1) * cell)
-    fx = x / cell
-    fy = y / cell
+    fx = min(max(float(x) / cell, 0.0), nx - 1.0)
+    fy = min(max(float(y) / cell, 0.0), ny - 1.0)
     i0 = min(int(math.floor(fx)), nx - 2)
     j0 = min(int(math.floor(fy)), ny - 2)
-    tx = fx - i0
-    ty = fy - j0
-    return (
-        (1 - tx) * (1 - ty) * grid[j0, i0]
-        + tx * (1 - ty) * grid[j0, i0 + 1]
-        + (1 - tx) * ty * grid[j0 + 1, i0]
-        + tx * ty * grid[j0 + 1, i0 + 1]
-    )
+    tx, ty = fx - i0, fy - j0
+    lower = grid[j0, i0] + tx * (grid[j0, i0 + 1] - grid[j0, i0])
+    upper = grid[j0 + 1, i0] + tx * (grid[j0 + 1, i0 + 1] - grid[j0 + 1, i0])
+    return float(lower + ty * (upper - lower))
 
 
 def visibility(heights: np.ndarray, cell: float, observer) -> tuple[np.ndarray, np.ndarray]:

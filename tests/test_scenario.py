@@ -1,14 +1,14 @@
 """uavpath_env.scenario against SPEC §2, §4 (f6 raster), §9 and §10.
 
-Expected values come from the SPEC's tables, from naive references written
-here (scalar bilinear interpolation, the f6 minimum-visible-height raster with
-loops) and from files the tests write themselves.
+Expected values come from the SPEC's tables, from the naive references of
+``tests/reference.py`` (scalar bilinear interpolation, the f6
+minimum-visible-height raster with loops) and from files the tests write
+themselves.
 """
 
 from __future__ import annotations
 
 import json
-import math
 import shutil
 from pathlib import Path
 
@@ -20,6 +20,11 @@ from hypothesis import strategies as st
 
 import uavpath_env
 from uavpath_env import Scenario, ScenarioSet, Terrain, Threat, load_scenario_set, random_scenario
+
+try:
+    from tests import reference as ref
+except ImportError:  # tests/ is not a package: pytest puts it on sys.path
+    import reference as ref
 
 DATA = Path(uavpath_env.__file__).parent / "data"
 BENCHMARK = DATA / "scenarios" / "benchmark.yaml"
@@ -34,38 +39,6 @@ SPEC_PRESETS = [
 
 
 # --------------------------------------------------------------------------- references
-def ref_height(H: np.ndarray, cell: float, x: float, y: float) -> float:
-    """Scalar bilinear interpolation, clamped to the extent (SPEC §1)."""
-    ny, nx = H.shape
-    fx = min(max(x / cell, 0.0), nx - 1.0)
-    fy = min(max(y / cell, 0.0), ny - 1.0)
-    i0 = min(int(math.floor(fx)), nx - 2)
-    j0 = min(int(math.floor(fy)), ny - 2)
-    tx, ty = fx - i0, fy - j0
-    lower = H[j0, i0] + tx * (H[j0, i0 + 1] - H[j0, i0])
-    upper = H[j0 + 1, i0] + tx * (H[j0 + 1, i0 + 1] - H[j0 + 1, i0])
-    return float(lower + ty * (upper - lower))
-
-
-def ref_visibility(H: np.ndarray, cell: float, O) -> np.ndarray:
-    """SPEC §4 f6: the minimum visible height raster, node by node."""
-    ox, oy, oz = (float(v) for v in O)
-    ny, nx = H.shape
-    V = np.empty((ny, nx))
-    for b in range(ny):
-        for a in range(nx):
-            gx, gy = a * cell, b * cell
-            dist = math.sqrt((gx - ox) ** 2 + (gy - oy) ** 2)
-            K = max(2, math.ceil(dist / (0.5 * cell)))
-            v_raw = -math.inf
-            for j in range(1, K):
-                qx = ox + (j / K) * (gx - ox)
-                qy = oy + (j / K) * (gy - oy)
-                v_raw = max(v_raw, oz + (ref_height(H, cell, qx, qy) - oz) * K / j)
-            V[b, a] = max(v_raw, H[b, a])
-    return V
-
-
 def seg_point_distance(p, a, b) -> float:
     """Distance from point p to segment ab (any dimension)."""
     p, a, b = (np.asarray(v, dtype=float) for v in (p, a, b))
@@ -344,7 +317,7 @@ def test_visibility_matches_naive_reference(seed):
         )
         V = s.visibility
         assert V.shape == t.shape and V.dtype == np.float64
-        np.testing.assert_allclose(V, ref_visibility(H, cell, o), rtol=0, atol=1e-9)
+        np.testing.assert_allclose(V, ref.visibility(H, cell, o)[1], rtol=0, atol=1e-9)
         assert (V >= H).all()
 
 
@@ -365,14 +338,14 @@ def test_visibility_matches_naive_reference_hypothesis(seed, ny, nx, ofx, ofy, o
     s = Scenario(
         terrain=t, source=(0.0, 0.0, 40.0), destination=(t.x_max, t.y_max, 40.0), observer=o
     )
-    np.testing.assert_allclose(s.visibility, ref_visibility(H, 2.0, o), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(s.visibility, ref.visibility(H, 2.0, o)[1], rtol=0, atol=1e-9)
 
 
 def test_visibility_default_observer_is_source_and_cached():
     t = Terrain(np.random.default_rng(1).uniform(0, 20, (8, 10)), cell_size=1.0)
     src = (1.0, 2.0, 25.0)
     s = Scenario(terrain=t, source=src, destination=(9.0, 7.0, 25.0))
-    np.testing.assert_allclose(s.visibility, ref_visibility(t.heights, 1.0, src), atol=1e-9)
+    np.testing.assert_allclose(s.visibility, ref.visibility(t.heights, 1.0, src)[1], atol=1e-9)
     s_obs = s.with_(observer=src)
     np.testing.assert_array_equal(s.visibility, s_obs.visibility)
     assert s.visibility is s.visibility
@@ -651,7 +624,7 @@ def test_clearance_endpoint_form(tmp_path):
         (s.observer, (8.0, 8.0, 100.0)),
     ):
         assert p[0] == x and p[1] == y
-        assert p[2] == pytest.approx(ref_height(H, c, x, y) + cl, abs=1e-9)
+        assert p[2] == pytest.approx(ref.bilinear(H, c, x, y) + cl, abs=1e-9)
 
 
 @pytest.mark.parametrize(
@@ -830,7 +803,7 @@ def test_shipped_benchmark():
         assert len(s.threats) >= 1
         assert all(route_hits_threat(s, t) for t in s.threats)
         for p in (s.source, s.destination):
-            clearance = p[2] - ref_height(s.terrain.heights, s.terrain.cell_size, p[0], p[1])
+            clearance = p[2] - ref.bilinear(s.terrain.heights, s.terrain.cell_size, p[0], p[1])
             assert s.d_min <= clearance <= s.d_max
     # deterministic
     assert all(a == b for a, b in zip(ss, load_scenario_set(BENCHMARK)))
@@ -844,7 +817,7 @@ def test_shipped_christmas():
     assert all(th.shape == "cylinder" for th in s.threats)
     assert s.d_min == 100.0 and s.d_max == 200.0
     for p in (s.source, s.destination):
-        assert p[2] - ref_height(t.heights, 5.0, p[0], p[1]) == pytest.approx(150.0, abs=1e-9)
+        assert p[2] - ref.bilinear(t.heights, 5.0, p[0], p[1]) == pytest.approx(150.0, abs=1e-9)
     np.testing.assert_array_equal(s.source[:2], [1000.0, 500.0])
     np.testing.assert_array_equal(s.destination[:2], [4000.0, 4000.0])
 
@@ -857,7 +830,7 @@ def _check_random(s: Scenario, d_min=5.0, d_max=40.0):
         fx, fy = p[0] / t.x_max, p[1] / t.y_max
         # near a corner: 5-15 % in from the edges
         assert min(fx, 1 - fx) <= 0.15 + 1e-12 and min(fy, 1 - fy) <= 0.15 + 1e-12
-        clearance = p[2] - ref_height(t.heights, t.cell_size, p[0], p[1])
+        clearance = p[2] - ref.bilinear(t.heights, t.cell_size, p[0], p[1])
         assert d_min - 1e-9 <= clearance <= d_max + 1e-9
     # opposite corners
     assert abs(s.source[0] - s.destination[0]) >= 0.7 * t.x_max - 1e-9

@@ -1,8 +1,9 @@
 """uavpath_env.terrain against SPEC §1 (terrain, generators, loading).
 
-Expected values come from naive references written here (scalar bilinear
-interpolation, loop roughness statistic), from analytic cases (planes, a single
-paraboloid hill) or from the files the tests write themselves.
+Expected values come from naive references (scalar bilinear interpolation
+from ``tests/reference.py``, a loop roughness statistic written here), from
+analytic cases (planes, a single paraboloid hill) or from the files the tests
+write themselves.
 """
 
 from __future__ import annotations
@@ -19,6 +20,11 @@ from hypothesis import strategies as st
 import uavpath_env
 from uavpath_env import Terrain
 
+try:
+    from tests import reference as ref
+except ImportError:  # tests/ is not a package: pytest puts it on sys.path
+    import reference as ref
+
 DATA = Path(uavpath_env.__file__).parent / "data"
 CHRISTMAS_TIF = DATA / "terrains" / "christmas.tif"
 
@@ -30,23 +36,6 @@ SIZES = [2, 3, 5, 17, 100, 128, 129, (5, 9), (9, 5), (30, 17), (2, 7)]
 
 
 # --------------------------------------------------------------------------- references
-def ref_height(H: np.ndarray, cell: float, x: float, y: float) -> float:
-    """Scalar bilinear interpolation, clamped to the extent (SPEC §1).
-
-    Interpolates along x on the two rows, then along y (a different order of
-    operations from the library's four-weight sum).
-    """
-    ny, nx = H.shape
-    fx = min(max(x / cell, 0.0), nx - 1.0)
-    fy = min(max(y / cell, 0.0), ny - 1.0)
-    i0 = min(int(math.floor(fx)), nx - 2)
-    j0 = min(int(math.floor(fy)), ny - 2)
-    tx, ty = fx - i0, fy - j0
-    lower = H[j0, i0] + tx * (H[j0, i0 + 1] - H[j0, i0])
-    upper = H[j0 + 1, i0] + tx * (H[j0 + 1, i0 + 1] - H[j0 + 1, i0])
-    return float(lower + ty * (upper - lower))
-
-
 def ref_roughness(H: np.ndarray) -> float:
     """The documented statistic, with loops: mean |5-point Laplacian| over the
     interior / mean |central-difference gradient| (one-sided at the border)."""
@@ -196,7 +185,7 @@ def test_height_matches_naive_bilinear(seed, cell):
     t = Terrain(random_heights(seed, shape), cell_size=cell)
     xs, ys = _special_points(t, rng)
     got = t.height(xs, ys)
-    want = np.array([ref_height(t.heights, cell, x, y) for x, y in zip(xs, ys)])
+    want = np.array([ref.bilinear(t.heights, cell, x, y) for x, y in zip(xs, ys)])
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
 
 
@@ -215,7 +204,7 @@ def test_height_matches_naive_bilinear_hypothesis(ny, nx, cell, seed, xf, yf):
     xs = np.array(xf[:k]) * t.x_max
     ys = np.array(yf[:k]) * t.y_max
     got = t.height(xs, ys)
-    want = np.array([ref_height(t.heights, cell, x, y) for x, y in zip(xs, ys)])
+    want = np.array([ref.bilinear(t.heights, cell, x, y) for x, y in zip(xs, ys)])
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
 
 
@@ -264,14 +253,15 @@ def test_height_broadcasting_shapes():
     assert out.dtype == np.float64
     for a in range(3):
         for b in range(4):
-            assert out[a, b] == pytest.approx(ref_height(t.heights, 1.0, x[a, 0], y[b]), abs=1e-12)
+            want = ref.bilinear(t.heights, 1.0, x[a, 0], y[b])
+            assert out[a, b] == pytest.approx(want, abs=1e-12)
     assert t.height(1.5, 2.5).shape == ()
     assert t.height([1.0, 2.0], 0.5).shape == (2,)
     assert t.height(np.zeros((2, 3, 4)), 1.0).shape == (2, 3, 4)
     assert t.height(np.zeros((0,)), np.zeros((0,))).shape == (0,)
     # non-contiguous inputs
     xx = np.linspace(0, 4, 20)[::3]
-    np.testing.assert_allclose(t.height(xx, xx), [ref_height(t.heights, 1.0, v, v) for v in xx])
+    np.testing.assert_allclose(t.height(xx, xx), [ref.bilinear(t.heights, 1.0, v, v) for v in xx])
     with pytest.raises(ValueError):
         t.height(np.zeros(3), np.zeros(4))
 
