@@ -218,13 +218,9 @@ def run_job(job: tuple[str, str, str, int, dict[str, Any]]) -> tuple[dict[str, A
         label = agent.name if not spec.upper().startswith("PPO") else agent_label(spec)
     wall = time.perf_counter() - t0
     row: dict[str, Any] = {"agent": label, "scenario": sname, "seed": int(seed),
-                           "total": float(cost.total)}
-    for q in range(6):
-        row[f"n{q + 1}"] = float(cost.normalized[q])
-    for q in range(6):
-        row[f"f{q + 1}"] = float(cost.raw[q])
-    row.update({"feasible": bool(cost.feasible), "evaluations": int(evals), "steps": int(steps),
-                "n_control_points": int(np.asarray(pts).shape[0]), "wall_seconds": wall})
+                           **cost.as_dict(), "evaluations": int(evals), "steps": int(steps),
+                           "n_control_points": int(np.asarray(pts).shape[0]),
+                           "wall_seconds": wall}
     return row, np.asarray(trace, dtype=np.float64), np.asarray(pts, dtype=np.float64)
 
 
