@@ -196,64 +196,61 @@ def _save_bundle(model: Any, venv: Any, folder: Path, normalize: bool) -> None:
         atomic_save(folder / "vecnormalize.pkl", venv.save)
 
 
-class _Callbacks:
+def _make_callback(cfg: TrainConfig, run_dir: Path, val_file: Path | None, total: int) -> Any:
     """Progress bar, periodic checkpoints and validation, bundled in one SB3 callback."""
+    from stable_baselines3.common.callbacks import BaseCallback
+    from tqdm.auto import tqdm
 
-    @staticmethod
-    def build(cfg: TrainConfig, run_dir: Path, val_file: Path | None, total: int) -> Any:
-        from stable_baselines3.common.callbacks import BaseCallback
-        from tqdm.auto import tqdm
+    class Cb(BaseCallback):
+        def __init__(self) -> None:
+            super().__init__()
+            self.last_ckpt = 0
+            self.last_eval = 0
+            self.best = np.inf
+            self.pbar: Any = None
 
-        class Cb(BaseCallback):
-            def __init__(self) -> None:
-                super().__init__()
-                self.last_ckpt = 0
-                self.last_eval = 0
-                self.best = np.inf
-                self.pbar: Any = None
+        def _on_training_start(self) -> None:
+            self.last_ckpt = self.last_eval = self.model.num_timesteps
+            if cfg.progress:
+                self.pbar = tqdm(total=total, initial=self.model.num_timesteps,
+                                 desc="train PPO", unit="step", dynamic_ncols=True)
+            state = run_dir / "checkpoints" / "state.json"
+            if state.is_file():
+                self.best = json.loads(state.read_text()).get("best_validation", np.inf)
 
-            def _on_training_start(self) -> None:
-                self.last_ckpt = self.last_eval = self.model.num_timesteps
-                if cfg.progress:
-                    self.pbar = tqdm(total=total, initial=self.model.num_timesteps,
-                                     desc="train PPO", unit="step", dynamic_ncols=True)
-                state = run_dir / "checkpoints" / "state.json"
-                if state.is_file():
-                    self.best = json.loads(state.read_text()).get("best_validation", np.inf)
+        def _on_step(self) -> bool:
+            t = self.model.num_timesteps
+            if self.pbar is not None:
+                self.pbar.update(t - self.pbar.n)
+            if cfg.eval_freq and val_file is not None and t - self.last_eval >= cfg.eval_freq:
+                self.last_eval = t
+                self.validate(t)
+            if t - self.last_ckpt >= cfg.checkpoint_freq:
+                self.last_ckpt = t
+                save_checkpoint(self.model, run_dir, cfg, self.best)
+            return True
 
-            def _on_step(self) -> bool:
-                t = self.model.num_timesteps
-                if self.pbar is not None:
-                    self.pbar.update(t - self.pbar.n)
-                if cfg.eval_freq and val_file is not None and t - self.last_eval >= cfg.eval_freq:
-                    self.last_eval = t
-                    self.validate(t)
-                if t - self.last_ckpt >= cfg.checkpoint_freq:
-                    self.last_ckpt = t
-                    save_checkpoint(self.model, run_dir, cfg, self.best)
-                return True
+        def validate(self, t: int, phase: str = "periodic") -> None:
+            score = validate(self.model, cfg, val_file)  # type: ignore[arg-type]
+            self.logger.record("validation/mean_best_cost", score)
+            row = {"timesteps": t, "mean_best_cost": score, "phase": phase}
+            path = run_dir / "evaluations.csv"
+            new = not path.exists()
+            with open(path, "a", newline="") as f:
+                w = csv.DictWriter(f, fieldnames=list(row))
+                if new:
+                    w.writeheader()
+                w.writerow(row)
+            if score < self.best:
+                self.best = score
+                _save_bundle(self.model, self.model.get_env(), run_dir / "best",
+                             cfg.normalize)
 
-            def validate(self, t: int, phase: str = "periodic") -> None:
-                score = validate(self.model, cfg, val_file)  # type: ignore[arg-type]
-                self.logger.record("validation/mean_best_cost", score)
-                row = {"timesteps": t, "mean_best_cost": score, "phase": phase}
-                path = run_dir / "evaluations.csv"
-                new = not path.exists()
-                with open(path, "a", newline="") as f:
-                    w = csv.DictWriter(f, fieldnames=list(row))
-                    if new:
-                        w.writeheader()
-                    w.writerow(row)
-                if score < self.best:
-                    self.best = score
-                    _save_bundle(self.model, self.model.get_env(), run_dir / "best",
-                                 cfg.normalize)
+        def _on_training_end(self) -> None:
+            if self.pbar is not None:
+                self.pbar.close()
 
-            def _on_training_end(self) -> None:
-                if self.pbar is not None:
-                    self.pbar.close()
-
-        return Cb()
+    return Cb()
 
 
 def validate(model: Any, cfg: TrainConfig, val_file: Path) -> float:
@@ -360,7 +357,7 @@ def train(cfg: TrainConfig | None = None, *, resume: str | os.PathLike[str] | No
                          policy_kwargs={"net_arch": list(p.net_arch)}, seed=cfg.seed,
                          device="cpu", tensorboard_log=str(run_dir / "tb"), verbose=0)
     remaining = max(0, cfg.total_timesteps - model.num_timesteps)
-    cb = _Callbacks.build(cfg, run_dir, val_file, cfg.total_timesteps)
+    cb = _make_callback(cfg, run_dir, val_file, cfg.total_timesteps)
     interrupted = False
     try:
         if remaining:
