@@ -132,13 +132,17 @@ class Terrain:
 
     @property
     def min_height(self) -> float:
-        """Lowest ground height, metres."""
-        return float(self.heights.min())
+        """Lowest ground height, metres (computed once; the heights are read-only)."""
+        if "min" not in self._cache:
+            self._cache["min"] = float(self.heights.min())
+        return self._cache["min"]
 
     @property
     def max_height(self) -> float:
-        """Highest ground height, metres."""
-        return float(self.heights.max())
+        """Highest ground height, metres (computed once; the heights are read-only)."""
+        if "max" not in self._cache:
+            self._cache["max"] = float(self.heights.max())
+        return self._cache["max"]
 
     def __repr__(self) -> str:
         return (f"Terrain(shape={self.shape}, cell_size={self.cell_size}, "
