@@ -35,7 +35,8 @@ from agents.config import load_config, to_mapping
 from uavpath_env.atomic import atomic_save, atomic_write_text
 from uavpath_env.datasets import data_path
 
-__all__ = ["PPOConfig", "TrainConfig", "TrainResult", "make_vec_env", "package_versions", "train"]
+__all__ = ["PPOConfig", "TrainConfig", "TrainResult", "make_vec_env", "new_model",
+           "package_versions", "train"]
 
 
 @dataclass
@@ -292,6 +293,36 @@ def save_checkpoint(model: Any, run_dir: Path, cfg: TrainConfig, best: float) ->
          "time": time.strftime("%Y-%m-%dT%H:%M:%S")}, indent=2))
 
 
+def _algorithm(cfg: TrainConfig) -> Any:
+    if cfg.masks:
+        from sb3_contrib import MaskablePPO
+
+        return MaskablePPO
+    from stable_baselines3 import PPO
+
+    return PPO
+
+
+def new_model(cfg: TrainConfig, venv: Any, *, tensorboard_log: str | None = None) -> Any:
+    """A fresh PPO (MaskablePPO with ``cfg.masks``) on ``venv`` as :func:`train` builds it.
+
+    ``venv`` is wrapped in ``VecNormalize`` (observations and rewards) when
+    ``cfg.normalize``; the model runs on the CPU with ``cfg.ppo`` and ``cfg.seed``.
+    """
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    if cfg.normalize:
+        venv = VecNormalize(venv, norm_obs=True, norm_reward=True, gamma=cfg.ppo.gamma)
+    p = cfg.ppo
+    return _algorithm(cfg)("MlpPolicy", venv, learning_rate=p.learning_rate,
+                           n_steps=p.n_steps, batch_size=p.batch_size, n_epochs=p.n_epochs,
+                           gamma=p.gamma, gae_lambda=p.gae_lambda, clip_range=p.clip_range,
+                           ent_coef=p.ent_coef, vf_coef=p.vf_coef,
+                           max_grad_norm=p.max_grad_norm,
+                           policy_kwargs={"net_arch": list(p.net_arch)}, seed=cfg.seed,
+                           device="cpu", tensorboard_log=tensorboard_log, verbose=0)
+
+
 def train(cfg: TrainConfig | None = None, *, resume: str | os.PathLike[str] | None = None,
           command: list[str] | None = None) -> TrainResult:
     """Train (or resume) a PPO selector; see the module docstring for the outputs.
@@ -304,7 +335,6 @@ def train(cfg: TrainConfig | None = None, *, resume: str | os.PathLike[str] | No
     :param command: the command line to record (default ``sys.argv``).
     """
     import torch
-    from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import VecNormalize
 
     t0 = time.time()
@@ -335,27 +365,14 @@ def train(cfg: TrainConfig | None = None, *, resume: str | os.PathLike[str] | No
                         reward=cfg.reward, budget=cfg.budget,
                         n_control_points=cfg.n_control_points, subprocess=cfg.subprocess)
     ck = run_dir / "checkpoints"
-    algo_cls: Any = PPO
-    if cfg.masks:
-        from sb3_contrib import MaskablePPO
-
-        algo_cls = MaskablePPO
     if resume is not None and (ck / "model.zip").is_file():
         if cfg.normalize:
             venv = VecNormalize.load(str(ck / "vecnormalize.pkl"), venv)
             venv.training = True
-        model = algo_cls.load(ck / "model.zip", env=venv, device="cpu",
+        model = _algorithm(cfg).load(ck / "model.zip", env=venv, device="cpu",
                               tensorboard_log=str(run_dir / "tb"))
     else:
-        if cfg.normalize:
-            venv = VecNormalize(venv, norm_obs=True, norm_reward=True, gamma=cfg.ppo.gamma)
-        p = cfg.ppo
-        model = algo_cls("MlpPolicy", venv, learning_rate=p.learning_rate, n_steps=p.n_steps,
-                         batch_size=p.batch_size, n_epochs=p.n_epochs, gamma=p.gamma,
-                         gae_lambda=p.gae_lambda, clip_range=p.clip_range, ent_coef=p.ent_coef,
-                         vf_coef=p.vf_coef, max_grad_norm=p.max_grad_norm,
-                         policy_kwargs={"net_arch": list(p.net_arch)}, seed=cfg.seed,
-                         device="cpu", tensorboard_log=str(run_dir / "tb"), verbose=0)
+        model = new_model(cfg, venv, tensorboard_log=str(run_dir / "tb"))
     remaining = max(0, cfg.total_timesteps - model.num_timesteps)
     cb = _make_callback(cfg, run_dir, val_file, cfg.total_timesteps)
     interrupted = False

@@ -282,6 +282,133 @@ def evaluate_many(Ps, B, H, cell, d_min, d_max, theta_min, weights, threats, V, 
                terms, samp, out[k])
 
 
+#: Elementary operator codes of :func:`propose`.
+OP_UPDATE, OP_INSERT, OP_DELETE = 0, 1, 2
+
+
+@_jit
+def propose(P, pen, seg, op, knowledge, pos, u, H, cell, x_max, y_max, d_min, d_max,
+            ceiling):
+    """One elementary move of a low-level heuristic (SPEC §6) on ``P`` (n, 3).
+
+    ``op`` is :data:`OP_UPDATE`, :data:`OP_INSERT` or :data:`OP_DELETE`.  With
+    ``knowledge`` the point (or gap) is the one of highest §5 cost, from each
+    sample's penalty ``pen`` (m,) and its segment ``seg`` (m,) int64, first
+    maximum on ties; otherwise it is ``pos``.  The uniforms ``u`` are, for a
+    knowledge-based point, ``(k, eps_x, eps_y, z)`` and for a random one
+    ``(x, y, z)`` (unused by a delete), each in [0, 1), turned into the
+    heuristic's draws exactly as ``Generator.uniform`` would.  Returns the new
+    points and the index updated, inserted or deleted.
+    """
+    n = P.shape[0]
+    if knowledge:
+        segc = np.zeros(n - 1)
+        for i in range(pen.shape[0]):
+            segc[seg[i]] += pen[i]
+        if op == OP_INSERT:
+            at = 0
+            for s in range(1, n - 1):
+                if segc[s] > segc[at]:
+                    at = s
+            at += 1  # insert after the first point of the costliest segment
+        else:
+            at = 1
+            best = segc[0] + segc[1]
+            for j in range(2, n - 1):
+                c = segc[j - 1] + segc[j]
+                if c > best:
+                    best = c
+                    at = j
+    else:
+        at = pos
+    if op == OP_DELETE:
+        out = np.empty((n - 1, 3))
+        out[:at] = P[:at]
+        out[at:] = P[at + 1:]
+        return out, at
+    if knowledge:
+        a = at - 1
+        b = at if op == OP_INSERT else at + 1
+        k = u[0]
+        x = P[a, 0] + k * (P[b, 0] - P[a, 0]) + (-1.0 + 2.0 * u[1]) * cell
+        y = P[a, 1] + k * (P[b, 1] - P[a, 1]) + (-1.0 + 2.0 * u[2]) * cell
+        uz = u[3]
+    else:
+        x = x_max * u[0]
+        y = y_max * u[1]
+        uz = u[2]
+    if x < 0.0:
+        x = 0.0
+    if x > x_max:
+        x = x_max
+    if y < 0.0:
+        y = 0.0
+    if y > y_max:
+        y = y_max
+    z = _bilinear1(H, cell, x, y) + (d_min + (d_max - d_min) * uz)
+    if z > ceiling:
+        z = ceiling
+    if op == OP_INSERT:
+        out = np.empty((n + 1, 3))
+        out[:at] = P[:at]
+        out[at + 1:] = P[at:]
+    else:
+        out = P.copy()
+    out[at, 0] = x
+    out[at, 1] = y
+    out[at, 2] = z
+    return out, at
+
+
+@_jit
+def propose_evaluate(P, pen, seg, op, knowledge, pos, u, x_max, y_max, ceiling, B, H, cell,
+                     d_min, d_max, theta_min, weights, threats, V, use_los, L0, S, terms, samp,
+                     res):
+    """:func:`propose` then :func:`evaluate_one` of the new points in one call.
+
+    ``B`` is the design matrix for the new number of points.  Returns the new
+    points, the index moved and each sample's weighted penalty (m,) (new arrays).
+    """
+    out, at = propose(P, pen, seg, op, knowledge, pos, u, H, cell, x_max, y_max, d_min, d_max,
+                      ceiling)
+    _samples(out, B, S)
+    _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0, terms, samp,
+           res)
+    return out, at, samp[:, 1].copy()
+
+
+@_jit
+def observe(obs, cur_n, best_n, cur_total, best_total, cur_feasible, scale, delta, accepted,
+            improved_best, stall, used, n_frac, a, acted, improved, ema, succ, gain, gain_obs):
+    """Update the per-heuristic statistics and write ``UAVPath-v0``'s observation (57,).
+
+    ``a`` is the last action (-1 at reset: no one-hot); when it ``acted``,
+    its EMAs move by ``ema`` towards ``improved`` and ``-delta / scale``.
+    The layout is ``uavpath_env.env.OBS_NAMES``.
+    """
+    nh = succ.shape[0]
+    if acted:
+        succ[a] += ema * ((1.0 if improved else 0.0) - succ[a])
+        gain[a] += ema * (-delta / scale - gain[a])
+        gain_obs[a] = min(max(gain[a], -1.0), 1.0)
+    for q in range(6):
+        obs[q] = cur_n[q]
+        obs[6 + q] = best_n[q]
+    obs[12] = min(cur_total / scale, 2.0)
+    obs[13] = min(best_total / scale, 1.0)
+    obs[14] = min(max(delta / scale, -1.0), 1.0)
+    obs[15] = 1.0 if accepted else 0.0
+    obs[16] = 1.0 if improved_best else 0.0
+    obs[17] = min(math.log1p(stall) / math.log1p(1000.0), 1.0)
+    obs[18] = min(used, 1.0)
+    obs[19] = min(n_frac, 1.0)
+    obs[20] = 1.0 if cur_feasible else 0.0
+    for h in range(nh):
+        obs[21 + h] = 1.0 if h == a else 0.0
+        obs[21 + nh + h] = succ[h]
+        obs[21 + 2 * nh + h] = gain_obs[h]
+
+
 @nb.njit(cache=True, nogil=True, parallel=True)
 def visibility_raster(H, cell, ox, oy, oz, V):
     """Minimum visible height above each node from observer ``(ox, oy, oz)``.

@@ -11,7 +11,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from uavpath_env.cost import CostModel
+from uavpath_env import _kernels
+from uavpath_env.cost import Cost, CostModel
 from uavpath_env.datasets import default_scenario
 from uavpath_env.heuristics import (
     HEURISTIC_NAMES,
@@ -19,6 +20,7 @@ from uavpath_env.heuristics import (
     HeuristicContext,
     Move,
     Solution,
+    _apply_evaluated,
     apply_heuristic,
 )
 from uavpath_env.paths import as_control_points, initial_path
@@ -33,7 +35,6 @@ REWARDS = ("best_improvement", "current_improvement", "log_best")
 SELECTION = ("random", "round_robin")
 
 _EMA = 0.1            # weight of the newest step in the per-heuristic statistics
-_STALL_SCALE = math.log1p(1000.0)
 
 
 def _obs_layout() -> tuple[list[str], np.ndarray, np.ndarray]:
@@ -70,10 +71,6 @@ def _obs_layout() -> tuple[list[str], np.ndarray, np.ndarray]:
 #: Names of the observation entries, in order.
 OBS_NAMES, _OBS_LO, _OBS_HI = _obs_layout()
 OBS_NAMES = tuple(OBS_NAMES)
-_I_CUR, _I_BEST, _I_REL = 0, 6, 12
-_I_LAST = OBS_NAMES.index("last_K1")
-_I_SUCC = OBS_NAMES.index("success_K1")
-_I_GAIN = OBS_NAMES.index("gain_K1")
 
 
 class StepInfo(dict):
@@ -338,8 +335,7 @@ class UAVPathEnv(gym.Env):
         self._succ = np.zeros(N_HEURISTICS)
         self._gain = np.zeros(N_HEURISTICS)
         self._gain_obs = np.zeros(N_HEURISTICS)  # the EMA clipped to [-1, 1]
-        self._obs[:] = 0.0
-        self._write_solution_obs(0.0, False, False)
+        self._observe(-1, False, False, 0.0, False, False)
         return self._obs.copy(), self._info_reset()
 
     def _evaluate(self, pts: np.ndarray) -> Solution:
@@ -402,33 +398,43 @@ class UAVPathEnv(gym.Env):
             raise RuntimeError("call reset() before step()")
         a = self._check_action(action)
         cur = self._current
-        cached = self._lookahead.get(a)
+        prev_best = self._best.cost.total
+        prev_cur = cur.cost.total
+        cand: Solution | None = None
+        cached = self._lookahead.get(a) if self._lookahead else None
         if cached is not None:
-            pts, move, cand = cached
+            _, move, cand = cached
+            op = move.op
+            self._lookahead = {}
         else:
+            if self._lookahead:
+                self._lookahead = {}
             left = self._budget_left()
             if left is not None and left <= 0:
-                pts, move, cand = cur.points, Move(a, "none", -1), None
+                op = "none"
             else:
-                pts, move = apply_heuristic(a, cur, self._ctx, self.np_random)
-                cand = self._evaluate(pts) if move.acted else None
-        self._lookahead = {}
+                op, pts, res, pen = _apply_evaluated(a, cur, self._ctx, self.np_random)
+                if res is not None:
+                    self.evaluations += 1
+                    self._pending_evals += 1
+        acted = op != "none"
         step_evals = self._pending_evals
         self._pending_evals = 0
         self.steps += 1
-        prev_best = self._best.cost.total
-        prev_cur = cur.cost.total
-        if cand is None:
+        if not acted:
             delta = 0.0
             accepted = False
             improved = False
         else:
-            ct = cand.cost.total
+            ct = cand.cost.total if cand is not None else float(res[12])
             delta = ct - prev_cur
             improved = delta < 0.0
             acc = self.acceptance
             accepted = True if acc == "AM" else (improved if acc == "OI" else delta <= 0.0)
             if accepted:
+                if cand is None:
+                    pts.setflags(write=False)
+                    cand = Solution(pts, Cost._from_row(res), pen)
                 self._current = cand
                 if ct < prev_best:
                     self._best = cand
@@ -438,57 +444,38 @@ class UAVPathEnv(gym.Env):
         best = self._best.cost.total
         improved_best = best < prev_best
         self._stall = 0 if improved_best else self._stall + 1
-        if move.acted:
-            g = -delta / self._scale
-            self._succ[a] += _EMA * ((1.0 if improved else 0.0) - self._succ[a])
-            self._gain[a] += _EMA * (g - self._gain[a])
-            self._gain_obs[a] = min(max(self._gain[a], -1.0), 1.0)
         if self.reward_name == "best_improvement":
             reward = (prev_best - best) / self._scale
         elif self.reward_name == "current_improvement":
             reward = (prev_cur - self._current.cost.total) / self._scale
         else:
             reward = math.log(max(prev_best, 1e-12) / max(best, 1e-12))
-        obs = self._obs
-        obs[_I_LAST:_I_LAST + N_HEURISTICS] = 0.0
-        obs[_I_LAST + a] = 1.0
-        self._write_solution_obs(delta, accepted, improved_best)
+        self._observe(a, acted, improved, delta, accepted, improved_best)
         left = self._budget_left()
         truncated = left is not None and left <= 0
         c = self._current.cost
         info = StepInfo({
-            "action": a, "acted": move.acted, "op": move.op, "accepted": accepted,
+            "action": a, "acted": acted, "op": op, "accepted": accepted,
             "improved": improved, "delta": delta, "cost": c.total, "best_cost": best,
             "evaluations": self.evaluations, "step_evaluations": step_evals,
             "feasible": c.feasible, "raw": c.raw.copy(), "normalized": c.normalized.copy(),
             "n_control_points": self._current.n,
         })
-        return obs.copy(), float(reward), False, truncated, info
+        return self._obs.copy(), float(reward), False, truncated, info
 
-    def _write_solution_obs(self, delta: float, accepted: bool, improved_best: bool) -> None:
-        obs = self._obs
+    def _observe(self, a: int, acted: bool, improved: bool, delta: float, accepted: bool,
+                 improved_best: bool) -> None:
+        """Update the per-heuristic EMAs (when ``a`` acted) and write the observation."""
         cur, best = self._current.cost, self._best.cost  # type: ignore[union-attr]
-        scale = self._scale
         if self.budget is not None:
             used = self.evaluations / self.budget
         else:
             limit = self.spec.max_episode_steps if self.spec is not None else None
             used = self.steps / limit if limit else 0.0
-        obs[0:6] = cur.normalized
-        obs[6:12] = best.normalized
-        obs[12:21] = (
-            min(cur.total / scale, 2.0),
-            min(best.total / scale, 1.0),
-            min(max(delta / scale, -1.0), 1.0),
-            1.0 if accepted else 0.0,
-            1.0 if improved_best else 0.0,
-            min(math.log1p(self._stall) / _STALL_SCALE, 1.0),
-            min(used, 1.0),
-            min(self._current.n / self._ctx.n_cap, 1.0),  # type: ignore[union-attr]
-            1.0 if cur.feasible else 0.0,
-        )
-        obs[_I_SUCC:_I_SUCC + N_HEURISTICS] = self._succ
-        obs[_I_GAIN:_I_GAIN + N_HEURISTICS] = self._gain_obs
+        _kernels.observe(self._obs, cur.normalized, best.normalized, cur.total, best.total,
+                         cur.feasible, self._scale, delta, accepted, improved_best, self._stall,
+                         used, self._current.n / self._ctx.n_cap,  # type: ignore[union-attr]
+                         a, acted, improved, _EMA, self._succ, self._gain, self._gain_obs)
 
     def _info_reset(self) -> dict[str, Any]:
         c = self._current.cost  # type: ignore[union-attr]

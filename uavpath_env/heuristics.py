@@ -41,6 +41,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from uavpath_env import _kernels
 from uavpath_env._kernels import _bilinear1
 from uavpath_env.cost import Cost, CostModel
 from uavpath_env.paths import as_control_points, sample_segments
@@ -160,6 +161,7 @@ class HeuristicContext:
         self._h = t.heights
         self._ops: dict[tuple[int, int], tuple[str, ...]] = {}
         self._masks: dict[int, np.ndarray] = {}
+        self._seg: dict[int, np.ndarray] = {}
 
     def solution(self, points: np.ndarray) -> Solution:
         """Evaluate ``points`` (counted by the cost model) into a :class:`Solution`."""
@@ -170,6 +172,13 @@ class HeuristicContext:
         cost, pen = self.model._evaluate_penalty(P)
         P.setflags(write=False)
         return Solution(P, cost, pen)
+
+    def _segments(self, n: int) -> np.ndarray:
+        """``(m,)`` int64, read-only: the segment of each curve sample for ``n`` points."""
+        seg = self._seg.get(n)
+        if seg is None:
+            seg = self._seg[n] = sample_segments(n, self.scenario.n_samples)
+        return seg
 
     def mask(self, n: int) -> np.ndarray:
         """``(12,)`` bool, read-only: which heuristics can act on ``n`` control points."""
@@ -246,32 +255,66 @@ def can_act(action: int, n: int, ctx: HeuristicContext) -> bool:
     return bool(available_ops(action, n, ctx))
 
 
+_OP_CODE = {UPDATE: _kernels.OP_UPDATE, INSERT: _kernels.OP_INSERT,
+            DELETE: _kernels.OP_DELETE}
+_NO_DRAWS = np.empty(0)
+
+
+def _draws(op: str, knowledge: bool, n: int, rng: np.random.Generator
+           ) -> tuple[int, np.ndarray]:
+    """The random numbers of one move, drawn in the documented order.
+
+    A random operator first draws its position (``integers``); a new point
+    then takes its uniforms in one call — ``(k, eps_x, eps_y, z)`` between two
+    points (Eqs. 18–19), ``(x, y, z)`` anywhere — the same stream as drawing
+    them one at a time.  Returns the position (-1: chosen by cost) and the
+    uniforms.
+    """
+    pos = -1
+    if not knowledge:
+        pos = int(rng.integers(1, n)) if op == INSERT else int(rng.integers(1, n - 1))
+    u = _NO_DRAWS if op == DELETE else rng.random(4 if knowledge else 3)
+    return pos, u
+
+
 def _apply_op(op: str, knowledge: bool, sol: Solution, ctx: HeuristicContext,
               rng: np.random.Generator) -> tuple[np.ndarray, int]:
     P = sol.points
     n = P.shape[0]
-    if op == INSERT:
-        if knowledge:
-            s = int(np.argmax(sol.segment_cost))
-            new = ctx.between(P[s], P[s + 1], rng)
-            at = s + 1
-        else:
-            at = int(rng.integers(1, n))
-            new = ctx.anywhere(rng)
-        out = np.empty((n + 1, 3))
-        out[:at] = P[:at]
-        out[at] = new
-        out[at + 1:] = P[at:]
-        return out, at
-    if knowledge:
-        j = 1 + int(np.argmax(sol.point_cost[1:-1]))
-    else:
-        j = int(rng.integers(1, n - 1))
-    if op == DELETE:
-        return np.concatenate([P[:j], P[j + 1:]]), j
-    out = P.copy()
-    out[j] = ctx.between(P[j - 1], P[j + 1], rng) if knowledge else ctx.anywhere(rng)
-    return out, j
+    pos, u = _draws(op, knowledge, n, rng)
+    return _kernels.propose(P, sol.penalty, ctx._segments(n), _OP_CODE[op], knowledge, pos, u,
+                            ctx._h, ctx.cell, ctx.x_max, ctx.y_max, ctx.d_min, ctx.d_max,
+                            ctx.ceiling)
+
+
+def _apply_evaluated(action: int, sol: Solution, ctx: HeuristicContext,
+                     rng: np.random.Generator
+                     ) -> tuple[str, np.ndarray | None, np.ndarray | None, np.ndarray | None]:
+    """:func:`apply_heuristic` and the evaluation of its result in one compiled call.
+
+    The same random draws, points and cost as ``apply_heuristic`` followed by
+    ``ctx.model`` evaluation (counted there).  Returns the operator, the new
+    points ``(n', 3)``, the kernel result row (``RES_LEN``,) and each sample's
+    weighted penalty ``(m,)``; ``("none", None, None, None)`` when the
+    heuristic cannot act.
+    """
+    P = sol.points
+    n = P.shape[0]
+    ops = available_ops(action, n, ctx)
+    if not ops:
+        return "none", None, None, None
+    op = ops[0] if len(ops) == 1 else ops[int(rng.integers(len(ops)))]
+    knowledge = action < 6
+    pos, u = _draws(op, knowledge, n, rng)
+    model = ctx.model
+    res = np.empty(_kernels.RES_LEN)
+    pts, _, pen = _kernels.propose_evaluate(
+        P, sol.penalty, ctx._segments(n), _OP_CODE[op], knowledge, pos, u, ctx.x_max,
+        ctx.y_max, ctx.ceiling, model._design(n + 1 if op == INSERT else n - 1 if op == DELETE
+                                              else n),
+        *model._args, model._S, model._terms, model._samp, res)
+    model.n_evaluations += 1
+    return op, pts, res, pen
 
 
 def apply_heuristic(action: int, solution: Solution, ctx: HeuristicContext,
