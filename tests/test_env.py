@@ -249,6 +249,65 @@ def test_observation_entries():
             break
 
 
+def reference_observation(env: UAVPathEnv, stats: dict, info: dict | None) -> np.ndarray:
+    """The documented observation table, computed naively from the env's public state.
+
+    ``stats`` carries the test's own per-heuristic EMAs and stall count,
+    updated here from the step ``info`` (``None`` at reset).
+    """
+    if info is None:
+        stats.update(succ=np.zeros(12), gain=np.zeros(12), stall=0, best=env.best_cost)
+        last, delta, accepted = -1, 0.0, False
+        improved_best = False
+    else:
+        last, delta, accepted = info["action"], info["delta"], info["accepted"]
+        improved_best = env.best_cost < stats["best"]
+        stats["stall"] = 0 if improved_best else stats["stall"] + 1
+        stats["best"] = env.best_cost
+        if info["acted"]:
+            a = last
+            stats["succ"][a] += 0.1 * (float(info["improved"]) - stats["succ"][a])
+            stats["gain"][a] += 0.1 * (-delta / env.initial_cost - stats["gain"][a])
+    scale = env.initial_cost
+    cur, best = env.current.cost, env.best.cost
+    if env.budget is not None:
+        used = env.evaluations / env.budget
+    else:
+        used = env.steps / 1000  # documented: the paper's 1000 iterations
+    onehot = [1.0 if h == last else 0.0 for h in range(12)]
+    vals = [*cur.normalized, *best.normalized,
+            min(cur.total / scale, 2.0), min(best.total / scale, 1.0),
+            min(max(delta / scale, -1.0), 1.0), float(accepted), float(improved_best),
+            min(math.log1p(stats["stall"]) / math.log1p(1000.0), 1.0), min(used, 1.0),
+            min(env.current.n / env.context.n_cap, 1.0), float(cur.feasible),
+            *onehot, *stats["succ"], *np.clip(stats["gain"], -1.0, 1.0)]
+    assert len(vals) == len(OBS_NAMES)
+    return np.array(vals, dtype=np.float32)
+
+
+@pytest.mark.parametrize("acceptance", ACCEPTANCE)
+@pytest.mark.parametrize("budget", [150, None])
+def test_observation_matches_the_documented_table(acceptance, budget):
+    """Every entry of every observation against a naive recomputation (bit for bit)."""
+    if budget is None:
+        env = gym.make("UAVPath-v0", scenario=str(BENCH_FILE), acceptance=acceptance,
+                       max_episode_steps=150).unwrapped
+    else:
+        env = UAVPathEnv(BENCH_FILE, acceptance=acceptance, budget=budget)
+    stats: dict = {}
+    rng = np.random.default_rng(3)
+    for episode in range(2):
+        obs, _ = env.reset(seed=episode)
+        np.testing.assert_array_equal(obs, reference_observation(env, stats, None))
+        for t in range(150):
+            if t % 17 == 3:
+                env.lookahead()  # several evaluations in one step
+            obs, _, _, trunc, info = env.step(int(rng.integers(N_HEURISTICS)))
+            np.testing.assert_array_equal(obs, reference_observation(env, stats, info))
+            if trunc:
+                break
+
+
 # ----------------------------------------------------------------------------
 # acceptance
 # ----------------------------------------------------------------------------

@@ -25,6 +25,7 @@ from uavpath_env.heuristics import (
     HeuristicContext,
     Move,
     apply_heuristic,
+    available_ops,
     can_act,
 )
 
@@ -571,3 +572,88 @@ def test_can_act_agrees_with_apply():
                     for s in range(4)
                 }
                 assert acts == {can_act(a, n, ctx)}, (HEURISTIC_NAMES[a], n)
+
+
+# ----------------------------------------------------------------------------
+# the compiled moves against a plain-Python reference with the same draws
+# ----------------------------------------------------------------------------
+
+
+def reference_apply(action: int, sol, ctx: HeuristicContext, rng: np.random.Generator):
+    """The heuristics drawn one number at a time, in plain Python and numpy.
+
+    ``ctx.between`` / ``ctx.anywhere`` place the new point (Eqs. 18–19), the
+    knowledge-based choice is ``np.argmax`` over the solution's segment and
+    point costs; the compiled kernel must give the same points bit for bit
+    and leave the generator in the same state.
+    """
+    ops = list(available_ops(action, sol.n, ctx))  # the operator order the draw indexes
+    assert set(ops) == expected_ops(action, sol.n, ctx)
+    if not ops:
+        return sol.points, Move(action, "none", -1)
+    op = ops[0] if len(ops) == 1 else ops[int(rng.integers(len(ops)))]
+    P = np.array(sol.points)
+    n = P.shape[0]
+    if op == "insert":
+        if action < 6:
+            s = int(np.argmax(sol.segment_cost))
+            new, at = ctx.between(P[s], P[s + 1], rng), s + 1
+        else:
+            at = int(rng.integers(1, n))
+            new = ctx.anywhere(rng)
+        return np.insert(P, at, new, axis=0), Move(action, op, at)
+    j = 1 + int(np.argmax(sol.point_cost[1:-1])) if action < 6 else int(rng.integers(1, n - 1))
+    if op == "delete":
+        return np.delete(P, j, axis=0), Move(action, op, j)
+    P[j] = ctx.between(P[j - 1], P[j + 1], rng) if action < 6 else ctx.anywhere(rng)
+    return P, Move(action, op, j)
+
+
+@PROP
+@given(
+    i=st.integers(0, N_SCEN - 1),
+    n=st.integers(2, 20),
+    action=st.integers(0, 11),
+    path_seed=st.integers(0, 2**32 - 1),
+    seed=st.integers(0, 2**32 - 1),
+)
+def test_compiled_moves_match_python_reference(i, n, action, path_seed, seed):
+    ctx, sol = solution(i, n, path_seed)
+    r1, r2 = np.random.default_rng(seed), np.random.default_rng(seed)
+    p1, m1 = apply_heuristic(action, sol, ctx, r1)
+    p2, m2 = reference_apply(action, sol, ctx, r2)
+    np.testing.assert_array_equal(p1, p2)
+    assert m1 == m2
+    assert r1.random() == r2.random()  # the same numbers were drawn
+
+
+@PROP
+@given(
+    i=st.integers(0, N_SCEN - 1),
+    n=st.integers(2, 20),
+    action=st.integers(0, 11),
+    path_seed=st.integers(0, 2**32 - 1),
+    seed=st.integers(0, 2**32 - 1),
+)
+def test_apply_evaluated_matches_apply_then_evaluate(i, n, action, path_seed, seed):
+    from uavpath_env.cost import Cost
+    from uavpath_env.heuristics import _apply_evaluated
+
+    ctx, sol = solution(i, n, path_seed)
+    r1, r2 = np.random.default_rng(seed), np.random.default_rng(seed)
+    before = ctx.model.n_evaluations
+    op, pts, res, pen = _apply_evaluated(action, sol, ctx, r1)
+    p2, m2 = apply_heuristic(action, sol, ctx, r2)
+    assert op == m2.op
+    if not m2.acted:
+        assert pts is None and ctx.model.n_evaluations == before
+        return
+    assert ctx.model.n_evaluations == before + 1
+    ref = ctx.solution(p2)
+    np.testing.assert_array_equal(pts, p2)
+    got = Cost._from_row(res)
+    np.testing.assert_array_equal(got.raw, ref.cost.raw)
+    np.testing.assert_array_equal(got.normalized, ref.cost.normalized)
+    assert got.total == ref.cost.total and got.feasible == ref.cost.feasible
+    np.testing.assert_array_equal(pen, ref.penalty)
+    assert r1.random() == r2.random()

@@ -26,13 +26,16 @@ from uavpath_env.heuristics import (
 from uavpath_env.paths import as_control_points, initial_path
 from uavpath_env.scenario import Scenario, ScenarioSet, load_scenario_set, random_scenario
 
-__all__ = ["ACCEPTANCE", "OBS_NAMES", "REWARDS", "StepInfo", "UAVPathEnv"]
+__all__ = ["ACCEPTANCE", "MAX_EPISODE_STEPS", "OBS_NAMES", "REWARDS", "StepInfo",
+           "UAVPathEnv"]
 
 #: Acceptance criteria: all moves, only improving, improving or equal.
 ACCEPTANCE = ("AM", "OI", "IE")
 #: Reward definitions selectable by name.
 REWARDS = ("best_improvement", "current_improvement", "log_best")
 SELECTION = ("random", "round_robin")
+#: ``max_episode_steps`` of ``UAVPath-v0`` (the paper's 1000 iterations).
+MAX_EPISODE_STEPS = 1000
 
 _EMA = 0.1            # weight of the newest step in the per-heuristic statistics
 
@@ -124,7 +127,7 @@ class UAVPathEnv(gym.Env):
     15       accepted              0      1     last candidate accepted
     16       improved_best         0      1     last step improved the best
     17       stall                 0      1     log1p(steps since best improved) / log1p(1000)
-    18       budget_used           0      1     evaluations (or steps) used / budget
+    18       budget_used           0      1     evaluations used / budget (no budget: steps / 1000)
     19       n_points              0      1     control points / cap (n_samples)
     20       feasible              0      1     current path is feasible
     21–32    last_K1..last_R6      0      1     one-hot of the last action
@@ -467,11 +470,10 @@ class UAVPathEnv(gym.Env):
                  improved_best: bool) -> None:
         """Update the per-heuristic EMAs (when ``a`` acted) and write the observation."""
         cur, best = self._current.cost, self._best.cost  # type: ignore[union-attr]
-        if self.budget is not None:
-            used = self.evaluations / self.budget
-        else:
-            limit = self.spec.max_episode_steps if self.spec is not None else None
-            used = self.steps / limit if limit else 0.0
+        # Without a budget, the paper's 1000 iterations (UAVPath-v0's TimeLimit; the
+        # unwrapped env cannot see the wrapper: gymnasium gives it no max_episode_steps).
+        used = (self.evaluations / self.budget if self.budget is not None
+                else self.steps / MAX_EPISODE_STEPS)
         _kernels.observe(self._obs, cur.normalized, best.normalized, cur.total, best.total,
                          cur.feasible, self._scale, delta, accepted, improved_best, self._stall,
                          used, self._current.n / self._ctx.n_cap,  # type: ignore[union-attr]
