@@ -352,6 +352,33 @@ def test_visibility_default_observer_is_source_and_cached():
     assert not s.visibility.flags.writeable
 
 
+def test_visibility_shared_between_loads_of_the_same_terrain(tmp_path: Path):
+    """Sets loaded twice share one raster (traced once); other observers get their own."""
+    from uavpath_env import scenario as scn
+
+    f = tmp_path / "set.yaml"
+    f.write_text("""
+scenarios:
+- terrain: {generator: hills, size: [24, 20], n_hills: 4, max_height: 15.0, seed: 3}
+  source: [1, 1, 20]
+  destination: [18, 22, 20]
+- terrain: {generator: hills, size: [24, 20], n_hills: 4, max_height: 15.0, seed: 3}
+  source: [1, 1, 20]
+  destination: [18, 22, 20]
+  observer: [10, 10, 30]
+""")
+    a, b = load_scenario_set(f), load_scenario_set(f)
+    assert a[0].terrain is not b[0].terrain
+    assert a[0].visibility is b[0].visibility
+    assert a[1].visibility is not a[0].visibility
+    t = a[0].terrain
+    fresh = scn._visibility_uncached(t, a[0].observer_point, "unused")
+    np.testing.assert_array_equal(a[0].visibility, fresh)
+    np.testing.assert_allclose(a[1].visibility,
+                               ref.visibility(t.heights, t.cell_size, (10.0, 10.0, 30.0))[1],
+                               atol=1e-9)
+
+
 def test_visibility_behind_a_wall():
     # a wall along x = 5 (column 5), observer low on the west side: the nodes
     # east of it are hidden near the ground, the west side is not.

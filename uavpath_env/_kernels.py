@@ -360,21 +360,30 @@ def propose(P, pen, seg, op, knowledge, pos, u, H, cell, x_max, y_max, d_min, d_
     return out, at
 
 
+#: Layout of the ``prm`` argument of :func:`propose_evaluate`.
+PRM_LEN = 9  # x_max, y_max, ceiling, cell, d_min, d_max, theta_min, L0, use_los (1/0)
+
+
 @_jit
-def propose_evaluate(P, pen, seg, op, knowledge, pos, u, x_max, y_max, ceiling, B, H, cell,
-                     d_min, d_max, theta_min, weights, threats, V, use_los, L0, S, terms, samp,
-                     res):
+def propose_evaluate(P, pen, seg, op, knowledge, pos, u, B, H, V, weights, threats, prm, res):
     """:func:`propose` then :func:`evaluate_one` of the new points in one call.
 
-    ``B`` is the design matrix for the new number of points.  Returns the new
-    points, the index moved and each sample's weighted penalty (m,) (new arrays).
+    ``B`` is the design matrix for the new number of points; ``prm``
+    (:data:`PRM_LEN`,) holds the scenario's scalars.  Writes the cost row into
+    ``res`` and returns the new points and each sample's weighted penalty (m,).
     """
-    out, at = propose(P, pen, seg, op, knowledge, pos, u, H, cell, x_max, y_max, d_min, d_max,
-                      ceiling)
+    x_max, y_max, ceiling, cell = prm[0], prm[1], prm[2], prm[3]
+    d_min, d_max, theta_min, L0 = prm[4], prm[5], prm[6], prm[7]
+    out, _ = propose(P, pen, seg, op, knowledge, pos, u, H, cell, x_max, y_max, d_min, d_max,
+                     ceiling)
+    m = B.shape[0]
+    S = np.empty((m, 3))
+    terms = np.empty((m, 6))
+    samp = np.empty((m, 2))
     _samples(out, B, S)
-    _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0, terms, samp,
-           res)
-    return out, at, samp[:, 1].copy()
+    _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, prm[8] != 0.0, L0, terms,
+           samp, res)
+    return out, samp[:, 1].copy()
 
 
 @_jit

@@ -34,6 +34,7 @@ ACCEPTANCE = ("AM", "OI", "IE")
 #: Reward definitions selectable by name.
 REWARDS = ("best_improvement", "current_improvement", "log_best")
 SELECTION = ("random", "round_robin")
+_INT_TYPES = frozenset({int, np.int64, np.int32, np.intp})
 #: ``max_episode_steps`` of ``UAVPath-v0`` (the paper's 1000 iterations).
 MAX_EPISODE_STEPS = 1000
 
@@ -385,6 +386,8 @@ class UAVPathEnv(gym.Env):
         return self._ctx.mask(self._current.n).copy()  # type: ignore[union-attr]
 
     def _check_action(self, action: Any) -> int:
+        if type(action) in _INT_TYPES and 0 <= action < N_HEURISTICS:
+            return int(action)  # the common case, checked first
         if isinstance(action, (bool, np.bool_)):
             raise ValueError(f"action must be an integer in [0, 11], got {action!r}")
         try:

@@ -159,6 +159,10 @@ class HeuristicContext:
         self.n_min, self.n_max = scenario.n_min, scenario.n_max
         self.n_cap = max(scenario.n_samples, scenario.n_max, 3)
         self._h = t.heights
+        H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0 = self.model._args
+        self._karrays = (H, V, weights, threats)
+        self._prm = np.array([self.x_max, self.y_max, self.ceiling, cell, d_min, d_max,
+                              theta_min, L0, 1.0 if use_los else 0.0])
         self._ops: dict[tuple[int, int], tuple[str, ...]] = {}
         self._masks: dict[int, np.ndarray] = {}
         self._seg: dict[int, np.ndarray] = {}
@@ -308,11 +312,11 @@ def _apply_evaluated(action: int, sol: Solution, ctx: HeuristicContext,
     pos, u = _draws(op, knowledge, n, rng)
     model = ctx.model
     res = np.empty(_kernels.RES_LEN)
-    pts, _, pen = _kernels.propose_evaluate(
-        P, sol.penalty, ctx._segments(n), _OP_CODE[op], knowledge, pos, u, ctx.x_max,
-        ctx.y_max, ctx.ceiling, model._design(n + 1 if op == INSERT else n - 1 if op == DELETE
-                                              else n),
-        *model._args, model._S, model._terms, model._samp, res)
+    H, V, weights, threats = ctx._karrays
+    pts, pen = _kernels.propose_evaluate(
+        P, sol.penalty, ctx._segments(n), _OP_CODE[op], knowledge, pos, u,
+        model._design(n + 1 if op == INSERT else n - 1 if op == DELETE else n),
+        H, V, weights, threats, ctx._prm, res)
     model.n_evaluations += 1
     return op, pts, res, pen
 

@@ -358,16 +358,34 @@ _FIELDS = ("terrain", "source", "destination", "threats", "observer", "d_min", "
            "theta_min", "n_samples", "weights", "n_min", "n_max", "name")
 
 
+#: Visibility rasters computed in this process, by content key (heights, cell, observer):
+#: scenario sets loaded again (one per vectorised env, validation, evaluation
+#: workers) share them instead of tracing every ray again.  Bounded in bytes.
+_VIS_MEMO: dict[tuple[int, int, str], np.ndarray] = {}
+_VIS_MEMO_BYTES = 256 * 2**20
+
+
 def _visibility(t: Terrain, o: np.ndarray) -> np.ndarray:
+    import hashlib
+
+    h = hashlib.sha1(t.heights.tobytes())
+    h.update(np.array([t.cell_size, *o], dtype=np.float64).tobytes())
+    key = (t.ny, t.nx, h.hexdigest())
+    V = _VIS_MEMO.get(key)
+    if V is None:
+        V = _visibility_uncached(t, o, key[2])
+        while _VIS_MEMO and sum(v.nbytes for v in _VIS_MEMO.values()) + V.nbytes > _VIS_MEMO_BYTES:
+            del _VIS_MEMO[next(iter(_VIS_MEMO))]  # oldest first
+        _VIS_MEMO[key] = V
+    return V
+
+
+def _visibility_uncached(t: Terrain, o: np.ndarray, digest: str) -> np.ndarray:
     big = t.heights.size > 65536
     path = None
     if big:
-        import hashlib
-
-        h = hashlib.sha1(t.heights.tobytes())
-        h.update(np.array([t.cell_size, *o], dtype=np.float64).tobytes())
         root = Path(os.environ.get("UAVPATH_CACHE", Path.home() / ".cache" / "uavpath"))
-        path = root / f"visibility-{t.ny}x{t.nx}-{h.hexdigest()[:20]}.npy"
+        path = root / f"visibility-{t.ny}x{t.nx}-{digest[:20]}.npy"
         if path.is_file():
             try:
                 V = np.load(path, allow_pickle=False)
