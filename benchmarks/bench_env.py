@@ -4,8 +4,8 @@ Prints, from one run:
 
 1. env steps per second under a uniform random policy (one env, one
    process, default scenario), through ``gymnasium.make`` (with its
-   wrappers) and on the bare env, and the share of a step spent in cost
-   evaluation (timed around each evaluation);
+   wrappers) and on the bare env, and the share of a step spent in the
+   compiled call that makes the heuristic's move and evaluates it;
 2. the wall time of the paper's full protocol: the 21 selector x acceptance
    combinations x the 4 benchmark terrains x 30 seeds x 1,000 iterations
    (GR spends 12 evaluations an iteration), over all cores
@@ -41,28 +41,41 @@ def random_steps(env: gym.Env, n: int, seed: int = 0) -> float:
 
 
 def evaluation_share(n: int, seed: int = 0) -> tuple[float, float]:
-    """Fraction of step time inside cost evaluation, and evaluations per step."""
+    """Fraction of step time in the compiled move + cost evaluation, and evaluations per step.
+
+    A step makes its heuristic's move and evaluates it in one compiled call
+    (``heuristics._apply_evaluated``); that call is timed, together with any
+    evaluation on the other paths (reset, lookahead).
+    """
+    import uavpath_env.env as env_mod
+
     env = UAVPathEnv()
     env.reset(seed=seed)
     model = env.context.model
-    inner = model._evaluate_penalty
     spent = [0.0]
 
-    def timed(P: np.ndarray):  # noqa: ANN202
-        t = time.perf_counter()
-        out = inner(P)
-        spent[0] += time.perf_counter() - t
-        return out
+    def timed(fn):  # noqa: ANN001, ANN202
+        def inner(*a):  # noqa: ANN002, ANN202
+            t = time.perf_counter()
+            out = fn(*a)
+            spent[0] += time.perf_counter() - t
+            return out
+        return inner
 
-    model._evaluate_penalty = timed  # type: ignore[method-assign]
-    rng = np.random.default_rng(seed)
-    evals0 = model.n_evaluations
-    t0 = time.perf_counter()
-    for a in rng.integers(0, 12, n):
-        _, _, _, trunc, _ = env.step(int(a))
-        if env.steps >= 1000:
-            env.reset()
-    total = time.perf_counter() - t0
+    move = env_mod._apply_evaluated
+    env_mod._apply_evaluated = timed(move)
+    model._evaluate_penalty = timed(model._evaluate_penalty)  # type: ignore[method-assign]
+    try:
+        rng = np.random.default_rng(seed)
+        evals0 = model.n_evaluations
+        t0 = time.perf_counter()
+        for a in rng.integers(0, 12, n):
+            env.step(int(a))
+            if env.steps >= 1000:
+                env.reset()
+        total = time.perf_counter() - t0
+    finally:
+        env_mod._apply_evaluated = move
     return spent[0] / total, (model.n_evaluations - evals0) / n
 
 
@@ -108,7 +121,7 @@ def main(argv: list[str] | None = None) -> None:
     print("UAVPath-v0 under a uniform random policy (default scenario, one process)")
     print(f"  gymnasium.make (TimeLimit, OrderEnforcing, checker): {sps_made:10,.0f} steps/s")
     print(f"  bare UAVPathEnv                                   : {sps_bare:10,.0f} steps/s")
-    print(f"  share of a step in cost evaluation: {100 * share:5.1f} %  "
+    print(f"  share of a step in the compiled move + evaluation: {100 * share:5.1f} %  "
           f"({epstep:.2f} evaluations per step)")
     print("  target: >= 10,000 steps/s")
     if not args.skip_protocol:
