@@ -373,6 +373,7 @@ def train(cfg: TrainConfig | None = None, *, resume: str | os.PathLike[str] | No
                               tensorboard_log=str(run_dir / "tb"))
     else:
         model = new_model(cfg, venv, tensorboard_log=str(run_dir / "tb"))
+        venv = model.get_env()  # the VecNormalize around it, saved with the model
     remaining = max(0, cfg.total_timesteps - model.num_timesteps)
     cb = _make_callback(cfg, run_dir, val_file, cfg.total_timesteps)
     interrupted = False
