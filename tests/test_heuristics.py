@@ -657,3 +657,18 @@ def test_apply_evaluated_matches_apply_then_evaluate(i, n, action, path_seed, se
     assert got.total == ref.cost.total and got.feasible == ref.cost.feasible
     np.testing.assert_array_equal(pen, ref.penalty)
     assert r1.random() == r2.random()
+
+
+@pytest.mark.parametrize("action", range(6, 12), ids=HEURISTIC_NAMES[6:])
+def test_random_heuristics_read_only_the_points(action):
+    """R1–R6 need no costs: a points-only Solution (as the GA builds) gives the same move."""
+    from uavpath_env.heuristics import Solution
+
+    for i in range(N_SCEN):
+        for n in (2, 3, 6, 12):
+            ctx, sol = solution(i, n, 100 + n)
+            bare = Solution(sol.points, None, None)  # type: ignore[arg-type]
+            p1, m1 = apply_heuristic(action, sol, ctx, np.random.default_rng(n))
+            p2, m2 = apply_heuristic(action, bare, ctx, np.random.default_rng(n))
+            np.testing.assert_array_equal(p1, p2)
+            assert m1 == m2

@@ -286,7 +286,8 @@ def _apply_op(op: str, knowledge: bool, sol: Solution, ctx: HeuristicContext,
     P = sol.points
     n = P.shape[0]
     pos, u = _draws(op, knowledge, n, rng)
-    return _kernels.propose(P, sol.penalty, ctx._segments(n), _OP_CODE[op], knowledge, pos, u,
+    pen = sol.penalty if knowledge else _NO_DRAWS  # random moves read only the points
+    return _kernels.propose(P, pen, ctx._segments(n), _OP_CODE[op], knowledge, pos, u,
                             ctx._h, ctx.cell, ctx.x_max, ctx.y_max, ctx.d_min, ctx.d_max,
                             ctx.ceiling)
 
