@@ -84,6 +84,14 @@ def context(i: int) -> HeuristicContext:
 
 
 N_SCEN = len(scenarios())
+#: A scenario, a path of ``n`` points (its own seed), a heuristic and the generator's seed.
+MOVES = given(
+    i=st.integers(0, N_SCEN - 1),
+    n=st.integers(2, 20),
+    action=st.integers(0, 11),
+    path_seed=st.integers(0, 2**32 - 1),
+    seed=st.integers(0, 2**32 - 1),
+)
 
 
 def solution(i: int, n: int, seed: int):
@@ -230,13 +238,7 @@ def test_properties_seeded_loop(i):
 
 
 @PROP
-@given(
-    i=st.integers(0, N_SCEN - 1),
-    n=st.integers(2, 20),
-    action=st.integers(0, 11),
-    path_seed=st.integers(0, 2**32 - 1),
-    seed=st.integers(0, 2**32 - 1),
-)
+@MOVES
 def test_properties_hypothesis(i, n, action, path_seed, seed):
     ctx, sol = solution(i, n, path_seed)
     p1, m1 = check_application(ctx, sol, action, seed)
@@ -610,13 +612,7 @@ def reference_apply(action: int, sol, ctx: HeuristicContext, rng: np.random.Gene
 
 
 @PROP
-@given(
-    i=st.integers(0, N_SCEN - 1),
-    n=st.integers(2, 20),
-    action=st.integers(0, 11),
-    path_seed=st.integers(0, 2**32 - 1),
-    seed=st.integers(0, 2**32 - 1),
-)
+@MOVES
 def test_compiled_moves_match_python_reference(i, n, action, path_seed, seed):
     ctx, sol = solution(i, n, path_seed)
     r1, r2 = np.random.default_rng(seed), np.random.default_rng(seed)
@@ -628,13 +624,7 @@ def test_compiled_moves_match_python_reference(i, n, action, path_seed, seed):
 
 
 @PROP
-@given(
-    i=st.integers(0, N_SCEN - 1),
-    n=st.integers(2, 20),
-    action=st.integers(0, 11),
-    path_seed=st.integers(0, 2**32 - 1),
-    seed=st.integers(0, 2**32 - 1),
-)
+@MOVES
 def test_apply_evaluated_matches_apply_then_evaluate(i, n, action, path_seed, seed):
     from uavpath_env.cost import Cost
     from uavpath_env.heuristics import _apply_evaluated
