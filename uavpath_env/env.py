@@ -18,10 +18,8 @@ from uavpath_env.heuristics import (
     HEURISTIC_NAMES,
     N_HEURISTICS,
     HeuristicContext,
-    Move,
     Solution,
     _apply_evaluated,
-    apply_heuristic,
 )
 from uavpath_env.paths import as_control_points, initial_path
 from uavpath_env.scenario import Scenario, ScenarioSet, load_scenario_set, random_scenario
@@ -75,6 +73,12 @@ def _obs_layout() -> tuple[list[str], np.ndarray, np.ndarray]:
 #: Names of the observation entries, in order.
 OBS_NAMES, _OBS_LO, _OBS_HI = _obs_layout()
 OBS_NAMES = tuple(OBS_NAMES)
+
+
+def _solution(pts: np.ndarray, res: np.ndarray, pen: np.ndarray) -> Solution:
+    """A :class:`Solution` from a compiled move's points (frozen), result row and penalties."""
+    pts.setflags(write=False)
+    return Solution(pts, Cost._from_row(res), pen)
 
 
 class StepInfo(dict):
@@ -326,7 +330,7 @@ class UAVPathEnv(gym.Env):
             pts = initial_path(s, int(n), self.np_random)
         self.evaluations = 0
         self.steps = 0
-        self._lookahead: dict[int, tuple[np.ndarray, Move, Solution | None]] = {}
+        self._lookahead: dict[int, tuple[str, Solution | None]] = {}  # action -> (op, candidate)
         self._pending_evals = 0
         sol = self._evaluate(pts)
         self._current = sol
@@ -368,17 +372,20 @@ class UAVPathEnv(gym.Env):
         for i, a in enumerate(acts):
             a = self._check_action(a)
             if a in self._lookahead:
-                sol = self._lookahead[a][2]
+                sol = self._lookahead[a][1]
                 out[i] = np.inf if sol is None else sol.cost.total
                 continue
             left = self._budget_left()
             if left is not None and left <= 0:
                 continue
-            pts, move = apply_heuristic(a, self._current, self._ctx, self.np_random)
-            sol = self._evaluate(pts) if move.acted else None
-            self._lookahead[a] = (pts, move, sol)
-            if sol is not None:
+            op, pts, res, pen = _apply_evaluated(a, self._current, self._ctx, self.np_random)
+            sol = None
+            if res is not None:
+                self.evaluations += 1
+                self._pending_evals += 1
+                sol = _solution(pts, res, pen)
                 out[i] = sol.cost.total
+            self._lookahead[a] = (op, sol)
         return out
 
     def action_masks(self) -> np.ndarray:
@@ -409,8 +416,7 @@ class UAVPathEnv(gym.Env):
         cand: Solution | None = None
         cached = self._lookahead.get(a) if self._lookahead else None
         if cached is not None:
-            _, move, cand = cached
-            op = move.op
+            op, cand = cached
             self._lookahead = {}
         else:
             if self._lookahead:
@@ -439,8 +445,7 @@ class UAVPathEnv(gym.Env):
             accepted = True if acc == "AM" else (improved if acc == "OI" else delta <= 0.0)
             if accepted:
                 if cand is None:
-                    pts.setflags(write=False)
-                    cand = Solution(pts, Cost._from_row(res), pen)
+                    cand = _solution(pts, res, pen)
                 self._current = cand
                 if ct < prev_best:
                     self._best = cand
