@@ -29,6 +29,14 @@ Placement rules
   insert when ``n < n_min``, delete when ``n > n_max``, otherwise an update,
   insert or delete drawn among those that keep ``n_min <= n <= n_max``.
 
+Random numbers come from the generator passed in, in this order: the operator
+(only when several can act), then a random operator's position, then the new
+point's uniforms in one ``rng.random`` call.  The move itself (the costliest
+point or segment, the new point, the new array) is a compiled kernel
+(``_kernels.propose``); in the env it is fused with the evaluation of the new
+path (``_kernels.propose_evaluate``).  Both give, bit for bit, the points that
+drawing the numbers one at a time in Python gives (a test checks it).
+
 Limits: no operator removes the source or destination or goes below 2
 control points; inserts stop at ``ctx.n_cap`` control points (the number of
 curve samples: more control points than samples cannot shape the curve).
@@ -264,6 +272,16 @@ _OP_CODE = {UPDATE: _kernels.OP_UPDATE, INSERT: _kernels.OP_INSERT,
 _NO_DRAWS = np.empty(0)
 
 
+def _choose_op(action: int, n: int, ctx: HeuristicContext, rng: np.random.Generator
+               ) -> str | None:
+    """The elementary operator of ``action`` on ``n`` points (uniform among those that
+    can act; a draw only when there are several), or ``None`` when none can."""
+    ops = available_ops(action, n, ctx)
+    if not ops:
+        return None
+    return ops[0] if len(ops) == 1 else ops[int(rng.integers(len(ops)))]
+
+
 def _draws(op: str, knowledge: bool, n: int, rng: np.random.Generator
            ) -> tuple[int, np.ndarray]:
     """The random numbers of one move, drawn in the documented order.
@@ -305,17 +323,17 @@ def _apply_evaluated(action: int, sol: Solution, ctx: HeuristicContext,
     """
     P = sol.points
     n = P.shape[0]
-    ops = available_ops(action, n, ctx)
-    if not ops:
+    op = _choose_op(action, n, ctx, rng)
+    if op is None:
         return "none", None, None, None
-    op = ops[0] if len(ops) == 1 else ops[int(rng.integers(len(ops)))]
     knowledge = action < 6
     pos, u = _draws(op, knowledge, n, rng)
     model = ctx.model
     res = np.empty(_kernels.RES_LEN)
     H, V, weights, threats = ctx._karrays
     pts, pen = _kernels.propose_evaluate(
-        P, sol.penalty, ctx._segments(n), _OP_CODE[op], knowledge, pos, u,
+        P, sol.penalty if knowledge else _NO_DRAWS, ctx._segments(n), _OP_CODE[op], knowledge,
+        pos, u,
         model._design(n + 1 if op == INSERT else n - 1 if op == DELETE else n),
         H, V, weights, threats, ctx._prm, res)
     model.n_evaluations += 1
@@ -332,10 +350,9 @@ def apply_heuristic(action: int, solution: Solution, ctx: HeuristicContext,
         New control points (a new array; the input's when nothing was done).
     move : Move
     """
-    ops = available_ops(action, solution.n, ctx)
-    if not ops:
+    op = _choose_op(action, solution.n, ctx, rng)
+    if op is None:
         return solution.points, Move(action, "none", -1)
-    op = ops[0] if len(ops) == 1 else ops[int(rng.integers(len(ops)))]
     pts, idx = _apply_op(op, action < 6, solution, ctx, rng)
     return pts, Move(action, op, idx)
 
