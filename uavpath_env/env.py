@@ -32,9 +32,9 @@ ACCEPTANCE = ("AM", "OI", "IE")
 #: Reward definitions selectable by name.
 REWARDS = ("best_improvement", "current_improvement", "log_best")
 SELECTION = ("random", "round_robin")
-_INT_TYPES = frozenset({int, np.int64, np.int32, np.intp})
 #: ``max_episode_steps`` of ``UAVPath-v0`` (the paper's 1000 iterations).
 MAX_EPISODE_STEPS = 1000
+_INT_TYPES = frozenset({int, np.int64, np.int32, np.intp})  # actions checked on a fast path
 
 _EMA = 0.1            # weight of the newest step in the per-heuristic statistics
 
@@ -352,6 +352,14 @@ class UAVPathEnv(gym.Env):
         self._pending_evals += 1
         return sol
 
+    def _move(self, a: int) -> tuple[str, Any, Any, Any]:
+        """Heuristic ``a`` on the current solution, evaluated (and counted) when it acts."""
+        op, pts, res, pen = _apply_evaluated(a, self._current, self._ctx, self.np_random)
+        if res is not None:
+            self.evaluations += 1
+            self._pending_evals += 1
+        return op, pts, res, pen
+
     def _budget_left(self) -> int | None:
         return None if self.budget is None else self.budget - self.evaluations
 
@@ -378,11 +386,9 @@ class UAVPathEnv(gym.Env):
             left = self._budget_left()
             if left is not None and left <= 0:
                 continue
-            op, pts, res, pen = _apply_evaluated(a, self._current, self._ctx, self.np_random)
+            op, pts, res, pen = self._move(a)
             sol = None
             if res is not None:
-                self.evaluations += 1
-                self._pending_evals += 1
                 sol = _solution(pts, res, pen)
                 out[i] = sol.cost.total
             self._lookahead[a] = (op, sol)
@@ -425,10 +431,7 @@ class UAVPathEnv(gym.Env):
             if left is not None and left <= 0:
                 op = "none"
             else:
-                op, pts, res, pen = _apply_evaluated(a, cur, self._ctx, self.np_random)
-                if res is not None:
-                    self.evaluations += 1
-                    self._pending_evals += 1
+                op, pts, res, pen = self._move(a)
         acted = op != "none"
         step_evals = self._pending_evals
         self._pending_evals = 0
