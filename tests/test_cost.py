@@ -896,3 +896,39 @@ def test_invalid_control_points_raise_value_error(name):
         cm.evaluate(bad)
     with pytest.raises(ValueError, match="control_points"):
         cm.evaluate_detailed(bad)
+
+
+def _f3_all_angles(S: np.ndarray, theta_min: float) -> float:
+    """f3 computed for every interior sample with acos, in the kernel's order of operations."""
+    f3 = 0.0
+    for i in range(1, S.shape[0] - 1):
+        a, b = S[i - 1] - S[i], S[i + 1] - S[i]
+        na = math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+        nb = math.sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2])
+        if na == 0.0 or nb == 0.0:
+            theta = 180.0
+        else:
+            cs = min(max((a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) / (na * nb), -1.0), 1.0)
+            theta = math.degrees(math.acos(cs))
+        p3 = (theta_min - theta) / theta_min
+        if p3 > 0.0:
+            f3 += p3
+    return f3
+
+
+@settings(max_examples=120, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), theta_min=st.sampled_from([1.0, 30.0, 50.0, 90.0,
+                                                                  150.0, 179.9, 179.999]),
+       n=st.integers(3, 12), zigzag=st.floats(0.0, 30.0))
+def test_curvature_skips_no_angle_that_counts(seed, theta_min, n, zigzag):
+    """The kernel skips acos for clearly wide angles; f3 is bit-for-bit the full computation."""
+    rng = np.random.default_rng(seed)
+    t = ue.Terrain.hills(32, n_hills=5, max_height=20.0, seed=int(seed % 1000))
+    s = ue.Scenario(terrain=t, source=(1.0, 1.0, 30.0), destination=(30.0, 29.0, 30.0),
+                    theta_min=theta_min)
+    P = np.linspace(s.source, s.destination, n)
+    P[1:-1, :2] += rng.uniform(-zigzag, zigzag, (n - 2, 2))
+    P[1:-1, 2] += rng.uniform(0.0, 10.0, n - 2)
+    P[:, :2] = np.clip(P[:, :2], 0.0, 31.0)
+    d = ue.CostModel(s).evaluate_detailed(P)
+    assert d.cost.raw[2] == _f3_all_angles(d.samples, theta_min)

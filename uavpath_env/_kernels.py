@@ -203,7 +203,11 @@ def _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0
         terms[i, 3] = q4 * inv_m
         terms[i, 4] = 0.0
         terms[i, 5] = hid * inv_m
-    # f3: curvature at interior samples
+    # f3: curvature at interior samples.  An angle whose cosine is clearly below
+    # cos(theta_min) is wider than theta_min and adds nothing: acos is skipped
+    # (the margin, 1e-9 in cosine, is far above the rounding of acos and degrees,
+    # so the result is the same to the last bit).
+    cos_wide = math.cos(math.radians(theta_min)) - 1e-9
     for i in range(1, m - 1):
         ax = S[i - 1, 0] - S[i, 0]
         ay = S[i - 1, 1] - S[i, 1]
@@ -217,6 +221,8 @@ def _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0
             theta = 180.0
         else:
             cs = (ax * bx + ay * by + az * bz) / (na * nb_)
+            if cs <= cos_wide:
+                continue
             if cs > 1.0:
                 cs = 1.0
             elif cs < -1.0:
@@ -365,21 +371,19 @@ PRM_LEN = 9  # x_max, y_max, ceiling, cell, d_min, d_max, theta_min, L0, use_los
 
 
 @_jit
-def propose_evaluate(P, pen, seg, op, knowledge, pos, u, B, H, V, weights, threats, prm, res):
+def propose_evaluate(P, pen, seg, op, knowledge, pos, u, B, H, V, weights, threats, prm, S, terms,
+                     samp, res):
     """:func:`propose` then :func:`evaluate_one` of the new points in one call.
 
     ``B`` is the design matrix for the new number of points; ``prm``
-    (:data:`PRM_LEN`,) holds the scenario's scalars.  Writes the cost row into
-    ``res`` and returns the new points and each sample's weighted penalty (m,).
+    (:data:`PRM_LEN`,) holds the scenario's scalars; ``S``, ``terms``, ``samp``
+    are scratch as in :func:`evaluate_one`.  Writes the cost row into ``res``
+    and returns the new points and each sample's weighted penalty (m,).
     """
     x_max, y_max, ceiling, cell = prm[0], prm[1], prm[2], prm[3]
     d_min, d_max, theta_min, L0 = prm[4], prm[5], prm[6], prm[7]
     out, _ = propose(P, pen, seg, op, knowledge, pos, u, H, cell, x_max, y_max, d_min, d_max,
                      ceiling)
-    m = B.shape[0]
-    S = np.empty((m, 3))
-    terms = np.empty((m, 6))
-    samp = np.empty((m, 2))
     _samples(out, B, S)
     _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, prm[8] != 0.0, L0, terms,
            samp, res)

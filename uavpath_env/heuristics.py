@@ -335,7 +335,7 @@ def _apply_evaluated(action: int, sol: Solution, ctx: HeuristicContext,
         P, sol.penalty if knowledge else _NO_DRAWS, ctx._segments(n), _OP_CODE[op], knowledge,
         pos, u,
         model._design(n + 1 if op == INSERT else n - 1 if op == DELETE else n),
-        H, V, weights, threats, ctx._prm, res)
+        H, V, weights, threats, ctx._prm, model._S, model._terms, model._samp, res)
     model.n_evaluations += 1
     return op, pts, res, pen
 
