@@ -90,7 +90,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--steps", type=int, default=20_480, help="training steps per measurement")
     ap.add_argument("--envs", type=int, default=TrainConfig().n_envs,
                     help="environments in the DummyVecEnv (default: TrainConfig's)")
-    ap.add_argument("--repeats", type=int, default=2, help="alternating measurements")
+    ap.add_argument("--repeats", type=int, default=3, help="alternating measurements")
     args = ap.parse_args(argv)
     cfg = TrainConfig(n_envs=args.envs, progress=False)
     train_file = cfg.scenario_file()
