@@ -111,7 +111,7 @@ def run_agent(agent: Selector | str, scenario: Scenario | str | os.PathLike[str]
 
     t0 = time.perf_counter()
     env = UAVPathEnv(scen, acceptance=agent.acceptance, budget=budget,
-                     n_control_points=n_control_points)
+                     n_control_points=n_control_points, max_steps=int(max_steps))
     obs, _ = env.reset(seed=env_seed)
     agent.reset(np.random.default_rng(agent_ss))
     agent.bind(env)

@@ -4,8 +4,9 @@ Prints, from one run:
 
 1. env steps per second under a uniform random policy (one env, one
    process, default scenario), through ``gymnasium.make`` (with its
-   wrappers) and on the bare env, and the share of a step spent in the
-   compiled call that makes the heuristic's move and evaluates it;
+   wrappers) and on the bare env, and the share of a step spent in
+   ``heuristics._apply_evaluated`` (the Python operator choice and random
+   draws, then the compiled call that makes the move and evaluates it);
 2. the wall time of the paper's full protocol: the 21 selector x acceptance
    combinations x the 4 benchmark terrains x 30 seeds x 1,000 iterations
    (GR spends 12 evaluations an iteration), over all cores
@@ -121,7 +122,8 @@ def main(argv: list[str] | None = None) -> None:
     print("UAVPath-v0 under a uniform random policy (default scenario, one process)")
     print(f"  gymnasium.make (TimeLimit, OrderEnforcing, checker): {sps_made:10,.0f} steps/s")
     print(f"  bare UAVPathEnv                                   : {sps_bare:10,.0f} steps/s")
-    print(f"  share of a step in the compiled move + evaluation: {100 * share:5.1f} %  "
+    print(f"  share of a step in _apply_evaluated (draws, compiled move + evaluation): "
+          f"{100 * share:5.1f} %  "
           f"({epstep:.2f} evaluations per step)")
     print("  target: >= 10,000 steps/s")
     if not args.skip_protocol:

@@ -273,7 +273,7 @@ def reference_observation(env: UAVPathEnv, stats: dict, info: dict | None) -> np
     if env.budget is not None:
         used = env.evaluations / env.budget
     else:
-        used = env.steps / 1000  # documented: the paper's 1000 iterations
+        used = env.steps / env.max_steps
     onehot = [1.0 if h == last else 0.0 for h in range(12)]
     vals = [*cur.normalized, *best.normalized,
             min(cur.total / scale, 2.0), min(best.total / scale, 1.0),
@@ -291,7 +291,8 @@ def test_observation_matches_the_documented_table(acceptance, budget):
     """Every entry of every observation against a naive recomputation (bit for bit)."""
     if budget is None:
         env = gym.make("UAVPath-v0", scenario=str(BENCH_FILE), acceptance=acceptance,
-                       max_episode_steps=150).unwrapped
+                       max_episode_steps=150, max_steps=150).unwrapped
+        assert env.max_steps == 150
     else:
         env = UAVPathEnv(BENCH_FILE, acceptance=acceptance, budget=budget)
     stats: dict = {}
@@ -635,8 +636,21 @@ def test_unknown_names(kw, valid):
         {"n_control_points": 3.0},
         {"render_mode": "human"},
         {"scenario": 42},
+        {"max_steps": 0},
+        {"max_steps": 1.5},
+        {"max_steps": True},
     ],
 )
 def test_bad_constructor_arguments(kw):
     with pytest.raises(ValueError, match=next(iter(kw)).split("_")[0]):
         UAVPathEnv(**kw)
+
+
+def test_budget_used_without_a_budget_counts_steps_against_max_steps():
+    env = UAVPathEnv(max_steps=200)
+    env.reset(seed=0)
+    i = OBS_NAMES.index("budget_used")
+    for t in range(1, 251):
+        obs, *_ = env.step(t % N_HEURISTICS)
+        assert obs[i] == np.float32(min(t / 200, 1.0))
+    assert gym.make("UAVPath-v0").unwrapped.max_steps == 1000  # the registered TimeLimit

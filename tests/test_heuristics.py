@@ -662,3 +662,18 @@ def test_random_heuristics_read_only_the_points(action):
             p2, m2 = apply_heuristic(action, bare, ctx, np.random.default_rng(n))
             np.testing.assert_array_equal(p1, p2)
             assert m1 == m2
+
+
+def test_solution_of_another_sample_count_is_refused():
+    """A knowledge-based move needs the penalty of this scenario's samples (no silent misread)."""
+    from uavpath_env.heuristics import Solution, _apply_evaluated
+
+    ctx, sol = solution(0, 6, 1)
+    m = ctx.scenario.n_samples
+    for pen in (np.zeros(m + 150), np.zeros(m - 1), None):
+        bad = Solution(sol.points, sol.cost, pen)  # type: ignore[arg-type]
+        for fn in (apply_heuristic, _apply_evaluated):
+            with pytest.raises(ValueError, match="penalty"):
+                fn(K1, bad, ctx, np.random.default_rng(0))
+    apply_heuristic(R1, Solution(sol.points, sol.cost, np.zeros(m + 150)), ctx,
+                    np.random.default_rng(0))  # random moves do not read it

@@ -2,8 +2,10 @@
 
 These are plain array functions that trust their inputs: shapes, dtypes and
 finiteness are checked once by :mod:`uavpath_env.terrain`,
-:mod:`uavpath_env.scenario` and :mod:`uavpath_env.cost`.  Results are written
-into preallocated outputs.
+:mod:`uavpath_env.scenario`, :mod:`uavpath_env.cost` and
+:mod:`uavpath_env.heuristics`.  The cost kernels write into preallocated
+outputs; :func:`propose` and :func:`propose_evaluate` return the new control
+points (and penalties) as new arrays.
 
 Layout of a result row ``res`` (float64, length :data:`RES_LEN`):
 

@@ -132,7 +132,7 @@ class UAVPathEnv(gym.Env):
     15       accepted              0      1     last candidate accepted
     16       improved_best         0      1     last step improved the best
     17       stall                 0      1     log1p(steps since best improved) / log1p(1000)
-    18       budget_used           0      1     evaluations used / budget (no budget: steps / 1000)
+    18       budget_used           0      1     evaluations / budget (no budget: steps / max_steps)
     19       n_points              0      1     control points / cap (n_samples)
     20       feasible              0      1     current path is feasible
     21–32    last_K1..last_R6      0      1     one-hot of the last action
@@ -172,6 +172,10 @@ class UAVPathEnv(gym.Env):
         paper's choice for its hyper-heuristic.
     :param budget: cost evaluations per episode (``None``: no limit but the
         ``TimeLimit``).
+    :param max_steps: the episode length ``budget_used`` counts against when
+        there is no budget (default 1000, ``UAVPath-v0``'s ``TimeLimit``; the
+        env cannot see that wrapper, so pass the same number when you change it).
+        It does not end episodes.
     :param reward: one of :data:`REWARDS`.
     :param scenario_selection: ``"random"`` (seeded) or ``"round_robin"`` over a set.
     :param render_mode: ``None`` or ``"rgb_array"``.
@@ -193,7 +197,8 @@ class UAVPathEnv(gym.Env):
     def __init__(self, scenario: Scenario | ScenarioSet | str | os.PathLike[str] | None = None,
                  *, acceptance: str = "IE", n_control_points: int | str = "auto",
                  budget: int | None = None, reward: str = "best_improvement",
-                 scenario_selection: str = "random", render_mode: str | None = None) -> None:
+                 scenario_selection: str = "random", render_mode: str | None = None,
+                 max_steps: int = MAX_EPISODE_STEPS) -> None:
         super().__init__()
         self._random = False
         if scenario is None:
@@ -223,6 +228,9 @@ class UAVPathEnv(gym.Env):
             if isinstance(budget, bool) or not isinstance(budget, (int, np.integer)) or budget <= 0:
                 raise ValueError(f"budget must be a positive number of evaluations, got {budget!r}")
             budget = int(budget)
+        if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) \
+                or max_steps <= 0:
+            raise ValueError(f"max_steps must be a positive number of steps, got {max_steps!r}")
         if n_control_points != "auto":
             if (isinstance(n_control_points, bool)
                     or not isinstance(n_control_points, (int, np.integer))
@@ -234,6 +242,7 @@ class UAVPathEnv(gym.Env):
         self.acceptance = acceptance
         self.reward_name = reward
         self.budget = budget
+        self.max_steps = int(max_steps)
         self.n_control_points = n_control_points
         self.scenario_selection = scenario_selection
         self.render_mode = render_mode
@@ -481,10 +490,10 @@ class UAVPathEnv(gym.Env):
                  improved_best: bool) -> None:
         """Update the per-heuristic EMAs (when ``a`` acted) and write the observation."""
         cur, best = self._current.cost, self._best.cost  # type: ignore[union-attr]
-        # Without a budget, the paper's 1000 iterations (UAVPath-v0's TimeLimit; the
-        # unwrapped env cannot see the wrapper: gymnasium gives it no max_episode_steps).
+        # Without a budget, steps / max_steps (the unwrapped env cannot see a TimeLimit:
+        # gymnasium gives it no max_episode_steps).
         used = (self.evaluations / self.budget if self.budget is not None
-                else self.steps / MAX_EPISODE_STEPS)
+                else self.steps / self.max_steps)
         _kernels.observe(self._obs, cur.normalized, best.normalized, cur.total, best.total,
                          cur.feasible, self._scale, delta, accepted, improved_best, self._stall,
                          used, self._current.n / self._ctx.n_cap,  # type: ignore[union-attr]

@@ -282,6 +282,17 @@ def _choose_op(action: int, n: int, ctx: HeuristicContext, rng: np.random.Genera
     return ops[0] if len(ops) == 1 else ops[int(rng.integers(len(ops)))]
 
 
+def _penalty(sol: Solution, ctx: HeuristicContext) -> np.ndarray:
+    """The solution's per-sample penalty, checked against the context's sample count
+    (the compiled kernel trusts its lengths)."""
+    pen = sol.penalty
+    if pen is None or pen.shape != (ctx.scenario.n_samples,):
+        raise ValueError(f"solution.penalty must have shape ({ctx.scenario.n_samples},) for "
+                         f"this scenario's n_samples, got "
+                         f"{None if pen is None else pen.shape}: a solution of another scenario?")
+    return pen
+
+
 def _draws(op: str, knowledge: bool, n: int, rng: np.random.Generator
            ) -> tuple[int, np.ndarray]:
     """The random numbers of one move, drawn in the documented order.
@@ -304,7 +315,7 @@ def _apply_op(op: str, knowledge: bool, sol: Solution, ctx: HeuristicContext,
     P = sol.points
     n = P.shape[0]
     pos, u = _draws(op, knowledge, n, rng)
-    pen = sol.penalty if knowledge else _NO_DRAWS  # random moves read only the points
+    pen = _penalty(sol, ctx) if knowledge else _NO_DRAWS  # random moves read only the points
     return _kernels.propose(P, pen, ctx._segments(n), _OP_CODE[op], knowledge, pos, u,
                             ctx._h, ctx.cell, ctx.x_max, ctx.y_max, ctx.d_min, ctx.d_max,
                             ctx.ceiling)
@@ -332,8 +343,8 @@ def _apply_evaluated(action: int, sol: Solution, ctx: HeuristicContext,
     res = np.empty(_kernels.RES_LEN)
     H, V, weights, threats = ctx._karrays
     pts, pen = _kernels.propose_evaluate(
-        P, sol.penalty if knowledge else _NO_DRAWS, ctx._segments(n), _OP_CODE[op], knowledge,
-        pos, u,
+        P, _penalty(sol, ctx) if knowledge else _NO_DRAWS, ctx._segments(n), _OP_CODE[op],
+        knowledge, pos, u,
         model._design(n + 1 if op == INSERT else n - 1 if op == DELETE else n),
         H, V, weights, threats, ctx._prm, model._S, model._terms, model._samp, res)
     model.n_evaluations += 1
