@@ -581,10 +581,32 @@ def test_can_act_agrees_with_apply():
 # ----------------------------------------------------------------------------
 
 
+def _new_point(ctx: HeuristicContext, x: float, y: float, rng: np.random.Generator):
+    """Clamp to the extent, then the altitude ``h(x, y) + U(d_min, d_max)`` under the ceiling."""
+    from uavpath_env._kernels import _bilinear1
+
+    x = min(max(x, 0.0), ctx.x_max)
+    y = min(max(y, 0.0), ctx.y_max)
+    z = _bilinear1(ctx.terrain.heights, ctx.cell, x, y) + rng.uniform(ctx.d_min, ctx.d_max)
+    return x, y, min(z, ctx.ceiling)
+
+
+def between(ctx: HeuristicContext, a, b, rng: np.random.Generator):
+    """Eqs. 18–19: ``k ~ U(0, 1)`` shared by both axes, ``eps ~ U(-1, 1)`` cells each."""
+    k = rng.random()
+    ex, ey = rng.uniform(-1.0, 1.0, 2) * ctx.cell
+    return _new_point(ctx, a[0] + k * (b[0] - a[0]) + ex, a[1] + k * (b[1] - a[1]) + ey, rng)
+
+
+def anywhere(ctx: HeuristicContext, rng: np.random.Generator):
+    """A point uniform over the extent."""
+    return _new_point(ctx, rng.uniform(0.0, ctx.x_max), rng.uniform(0.0, ctx.y_max), rng)
+
+
 def reference_apply(action: int, sol, ctx: HeuristicContext, rng: np.random.Generator):
     """The heuristics drawn one number at a time, in plain Python and numpy.
 
-    ``ctx.between`` / ``ctx.anywhere`` place the new point (Eqs. 18–19), the
+    ``between`` / ``anywhere`` place the new point (Eqs. 18–19), the
     knowledge-based choice is ``np.argmax`` over the solution's segment and
     point costs; the compiled kernel must give the same points bit for bit
     and leave the generator in the same state.
@@ -599,15 +621,15 @@ def reference_apply(action: int, sol, ctx: HeuristicContext, rng: np.random.Gene
     if op == "insert":
         if action < 6:
             s = int(np.argmax(sol.segment_cost))
-            new, at = ctx.between(P[s], P[s + 1], rng), s + 1
+            new, at = between(ctx, P[s], P[s + 1], rng), s + 1
         else:
             at = int(rng.integers(1, n))
-            new = ctx.anywhere(rng)
+            new = anywhere(ctx, rng)
         return np.insert(P, at, new, axis=0), Move(action, op, at)
     j = 1 + int(np.argmax(sol.point_cost[1:-1])) if action < 6 else int(rng.integers(1, n - 1))
     if op == "delete":
         return np.delete(P, j, axis=0), Move(action, op, j)
-    P[j] = ctx.between(P[j - 1], P[j + 1], rng) if action < 6 else ctx.anywhere(rng)
+    P[j] = between(ctx, P[j - 1], P[j + 1], rng) if action < 6 else anywhere(ctx, rng)
     return P, Move(action, op, j)
 
 

@@ -290,13 +290,14 @@ def evaluate_many(Ps, B, H, cell, d_min, d_max, theta_min, weights, threats, V, 
                terms, samp, out[k])
 
 
+#: Layout of the ``prm`` argument of :func:`propose` and :func:`propose_evaluate`.
+PRM_LEN = 9  # x_max, y_max, ceiling, cell, d_min, d_max, theta_min, L0, use_los (1/0)
 #: Elementary operator codes of :func:`propose`.
 OP_UPDATE, OP_INSERT, OP_DELETE = 0, 1, 2
 
 
 @_jit
-def propose(P, pen, seg, op, knowledge, pos, u, H, cell, x_max, y_max, d_min, d_max,
-            ceiling):
+def propose(P, pen, seg, op, knowledge, pos, u, H, prm):
     """One elementary move of a low-level heuristic (SPEC §6) on ``P`` (n, 3).
 
     ``op`` is :data:`OP_UPDATE`, :data:`OP_INSERT` or :data:`OP_DELETE`.  With
@@ -305,9 +306,11 @@ def propose(P, pen, seg, op, knowledge, pos, u, H, cell, x_max, y_max, d_min, d_
     maximum on ties; otherwise it is ``pos``.  The uniforms ``u`` are, for a
     knowledge-based point, ``(k, eps_x, eps_y, z)`` and for a random one
     ``(x, y, z)`` (unused by a delete), each in [0, 1), turned into the
-    heuristic's draws exactly as ``Generator.uniform`` would.  Returns the new
-    points and the index updated, inserted or deleted.
+    heuristic's draws exactly as ``Generator.uniform`` would.  ``prm`` holds
+    the scenario's scalars (:data:`PRM_LEN`).  Returns the new points and the
+    index updated, inserted or deleted.
     """
+    x_max, y_max, ceiling, cell, d_min, d_max = prm[0], prm[1], prm[2], prm[3], prm[4], prm[5]
     n = P.shape[0]
     if knowledge:
         segc = np.zeros(n - 1)
@@ -368,8 +371,6 @@ def propose(P, pen, seg, op, knowledge, pos, u, H, cell, x_max, y_max, d_min, d_
     return out, at
 
 
-#: Layout of the ``prm`` argument of :func:`propose_evaluate`.
-PRM_LEN = 9  # x_max, y_max, ceiling, cell, d_min, d_max, theta_min, L0, use_los (1/0)
 
 
 @_jit
@@ -382,10 +383,8 @@ def propose_evaluate(P, pen, seg, op, knowledge, pos, u, B, H, V, weights, threa
     are scratch as in :func:`evaluate_one`.  Writes the cost row into ``res``
     and returns the new points and each sample's weighted penalty (m,).
     """
-    x_max, y_max, ceiling, cell = prm[0], prm[1], prm[2], prm[3]
-    d_min, d_max, theta_min, L0 = prm[4], prm[5], prm[6], prm[7]
-    out, _ = propose(P, pen, seg, op, knowledge, pos, u, H, cell, x_max, y_max, d_min, d_max,
-                     ceiling)
+    cell, d_min, d_max, theta_min, L0 = prm[3], prm[4], prm[5], prm[6], prm[7]
+    out, _ = propose(P, pen, seg, op, knowledge, pos, u, H, prm)
     _samples(out, B, S)
     _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, prm[8] != 0.0, L0, terms,
            samp, res)

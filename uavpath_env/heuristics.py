@@ -50,7 +50,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from uavpath_env import _kernels
-from uavpath_env._kernels import _bilinear1
 from uavpath_env.cost import Cost, CostModel
 from uavpath_env.paths import as_control_points, sample_segments
 from uavpath_env.scenario import Scenario
@@ -201,24 +200,6 @@ class HeuristicContext:
             self._masks[n] = m
         return m
 
-    def _new_point(self, x: float, y: float, rng: np.random.Generator
-                   ) -> tuple[float, float, float]:
-        x = min(max(x, 0.0), self.x_max)
-        y = min(max(y, 0.0), self.y_max)
-        z = _bilinear1(self._h, self.cell, x, y) + rng.uniform(self.d_min, self.d_max)
-        return x, y, min(z, self.ceiling)
-
-    def between(self, a: np.ndarray, b: np.ndarray, rng: np.random.Generator
-                ) -> tuple[float, float, float]:
-        """A new point between ``a`` and ``b`` by Eqs. 18–19, at a feasible altitude."""
-        k = rng.random()
-        ex, ey = rng.uniform(-1.0, 1.0, 2) * self.cell
-        return self._new_point(a[0] + k * (b[0] - a[0]) + ex, a[1] + k * (b[1] - a[1]) + ey, rng)
-
-    def anywhere(self, rng: np.random.Generator) -> tuple[float, float, float]:
-        """A new point uniform over the extent, at a feasible altitude."""
-        return self._new_point(rng.uniform(0.0, self.x_max), rng.uniform(0.0, self.y_max), rng)
-
 
 # ------------------------------------------------------------ elementary ops
 def _possible(op: str, n: int, ctx: HeuristicContext) -> bool:
@@ -316,9 +297,8 @@ def _apply_op(op: str, knowledge: bool, sol: Solution, ctx: HeuristicContext,
     n = P.shape[0]
     pos, u = _draws(op, knowledge, n, rng)
     pen = _penalty(sol, ctx) if knowledge else _NO_DRAWS  # random moves read only the points
-    return _kernels.propose(P, pen, ctx._segments(n), _OP_CODE[op], knowledge, pos, u,
-                            ctx._h, ctx.cell, ctx.x_max, ctx.y_max, ctx.d_min, ctx.d_max,
-                            ctx.ceiling)
+    return _kernels.propose(P, pen, ctx._segments(n), _OP_CODE[op], knowledge, pos, u, ctx._h,
+                            ctx._prm)
 
 
 def _apply_evaluated(action: int, sol: Solution, ctx: HeuristicContext,
