@@ -675,3 +675,46 @@ def test_geotiff_nodata_pixels_rejected(tmp_path):
     tifffile.imwrite(p, A, extratags=[(42113, "s", 0, "-9999", False)])
     with pytest.raises(ValueError, match="finite"):
         Terrain.load(p)
+
+
+# ------------------------------------------------------------------ resource limit (issue 11)
+def test_huge_generated_terrain_refused_before_allocation(monkeypatch):
+    """A 10^10-cell terrain is refused at once, naming the field, not after a 128 GiB malloc."""
+    import time
+
+    from uavpath_env.terrain import MAX_TERRAIN_CELLS
+
+    assert MAX_TERRAIN_CELLS == 10**8
+    calls = []
+    real_zeros = np.zeros
+    monkeypatch.setattr(np, "zeros", lambda *a, **k: calls.append(a) or real_zeros(*a, **k))
+    t0 = time.perf_counter()
+    for make in (Terrain.diamond_square, Terrain.hills):
+        with pytest.raises(ValueError, match=r"size.*cells.*UAVPATH_MAX_TERRAIN_CELLS"):
+            make(size=[100000, 100000])
+    # diamond-square's working grid (side 2^k + 1) counts: 9000^2 needs 16385^2
+    with pytest.raises(ValueError, match=r"size.*16385 x 16385"):
+        Terrain.diamond_square(size=9000)
+    assert time.perf_counter() - t0 < 1.0
+    assert all(np.prod(a[0]) < 10**6 for a in calls)  # nothing terrain-sized allocated
+
+
+def test_terrain_cell_limit_env_var(monkeypatch, tmp_path):
+    monkeypatch.setenv("UAVPATH_MAX_TERRAIN_CELLS", "100")
+    Terrain.hills(size=10, n_hills=2)  # 100 cells: at the limit
+    with pytest.raises(ValueError, match="size"):
+        Terrain.hills(size=11, n_hills=2)
+    with pytest.raises(ValueError, match="size"):
+        Terrain.diamond_square(size=10)  # its 17 x 17 working grid
+    with pytest.raises(ValueError, match="heights"):
+        Terrain(np.zeros((11, 11)))
+    np.save(tmp_path / "big.npy", np.zeros((11, 11)))
+    np.savez(tmp_path / "big.npz", heights=np.zeros((11, 11)))
+    for name in ("big.npy", "big.npz"):
+        with pytest.raises(ValueError, match="cells"):
+            Terrain.load(tmp_path / name)
+    monkeypatch.setenv("UAVPATH_MAX_TERRAIN_CELLS", "lots")
+    with pytest.raises(ValueError, match="UAVPATH_MAX_TERRAIN_CELLS"):
+        Terrain.hills(size=4, n_hills=1)
+    monkeypatch.setenv("UAVPATH_MAX_TERRAIN_CELLS", "200")
+    assert Terrain.hills(size=11, n_hills=2).shape == (11, 11)

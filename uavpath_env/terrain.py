@@ -17,7 +17,34 @@ from uavpath_env._kernels import bilinear
 
 SeedLike = int | np.random.Generator | None
 
-__all__ = ["Terrain", "as_generator"]
+__all__ = ["MAX_TERRAIN_CELLS", "Terrain", "as_generator", "max_terrain_cells"]
+
+#: Most grid nodes a terrain may have (and a generator may work on), by default.
+#: ``$UAVPATH_MAX_TERRAIN_CELLS`` (a positive integer) raises or lowers it.
+MAX_TERRAIN_CELLS = 10**8
+
+
+def max_terrain_cells() -> int:
+    """The terrain cell limit: ``$UAVPATH_MAX_TERRAIN_CELLS`` or :data:`MAX_TERRAIN_CELLS`."""
+    raw = os.environ.get("UAVPATH_MAX_TERRAIN_CELLS", "").strip()
+    if not raw:
+        return MAX_TERRAIN_CELLS
+    try:
+        value = int(raw.replace("_", ""))
+    except ValueError:
+        value = 0
+    if value <= 0:
+        raise ValueError(f"UAVPATH_MAX_TERRAIN_CELLS must be a positive integer, got {raw!r}")
+    return value
+
+
+def _check_cells(ny: int, nx: int, field: str, what: str = "") -> None:
+    """``ValueError`` naming ``field`` if ``ny * nx`` exceeds the cell limit (before allocating)."""
+    limit = max_terrain_cells()
+    if int(ny) * int(nx) > limit:
+        raise ValueError(f"{field}: {int(ny)} x {int(nx)} = {int(ny) * int(nx):,} cells{what} "
+                         f"exceed the terrain limit of {limit:,} cells (set "
+                         "UAVPATH_MAX_TERRAIN_CELLS to raise it)")
 
 
 def as_generator(seed: SeedLike, field: str = "seed") -> np.random.Generator:
@@ -47,6 +74,7 @@ def _grid_shape(size: int | tuple[int, int], field: str = "size") -> tuple[int, 
             raise ValueError(f"{field} must be an int or a (ny, nx) pair, got {size!r}")
     if min(shape) < 2:
         raise ValueError(f"{field} must be >= 2 in each dimension, got {size!r}")
+    _check_cells(shape[0], shape[1], field)
     return shape  # type: ignore[return-value]
 
 
@@ -74,14 +102,18 @@ class Terrain:
     Raises
     ------
     ValueError
-        If ``heights`` is not a finite 2-D array with at least 2 x 2 nodes, or
-        ``cell_size`` is not a positive finite number.
+        If ``heights`` is not a finite 2-D array with at least 2 x 2 nodes, has
+        more nodes than :func:`max_terrain_cells` allows, or ``cell_size`` is
+        not a positive finite number.
     """
 
     __slots__ = ("heights", "cell_size", "origin", "_cache")
 
     def __init__(self, heights: ArrayLike, cell_size: float = 1.0, *,
                  origin: dict[str, Any] | None = None) -> None:
+        shape = np.shape(heights) if isinstance(heights, np.ndarray) else None
+        if shape is not None and len(shape) == 2:
+            _check_cells(shape[0], shape[1], "heights")  # before the copy
         try:
             h = np.array(heights, dtype=np.float64, order="C", copy=True)
         except (TypeError, ValueError) as exc:
@@ -90,6 +122,7 @@ class Terrain:
             raise ValueError(f"heights must be a 2-D array (ny, nx), got {h.ndim}-D")
         if h.shape[0] < 2 or h.shape[1] < 2:
             raise ValueError(f"heights must be at least 2 x 2, got shape {h.shape}")
+        _check_cells(h.shape[0], h.shape[1], "heights")
         if not np.isfinite(h).all():
             raise ValueError("heights must be finite (found NaN or inf)")
         try:
@@ -212,7 +245,9 @@ class Terrain:
         """Diamond–square (midpoint displacement) terrain, paper §4.1.
 
         The square grid of side ``2**k + 1`` just large enough is generated
-        and its south-west corner of the requested size kept.
+        and its south-west corner of the requested size kept; that grid's
+        cells count against :func:`max_terrain_cells` (``ValueError`` naming
+        ``size`` before anything is allocated).
 
         Parameters
         ----------
@@ -238,6 +273,7 @@ class Terrain:
         while n + 1 < max(nx, ny):
             n *= 2
         side = n + 1
+        _check_cells(side, side, "size", f" (the {side} x {side} working grid for {ny} x {nx})")
         z = np.zeros((side, side))
         z[0, 0], z[0, n], z[n, 0], z[n, n] = rng.uniform(-1.0, 1.0, 4)
         step, amp = n, 1.0
@@ -333,7 +369,8 @@ class Terrain:
         ------
         ValueError
             If the file is missing or unreadable, has an unknown suffix, or
-            holds invalid heights.
+            holds invalid heights (or more cells than :func:`max_terrain_cells`;
+            checked from the file's header before the data are read).
         """
         p = Path(path)
         if not p.is_file():
@@ -342,7 +379,10 @@ class Terrain:
         file_cell: float | None = None
         try:
             if suffix == ".npy":
-                heights = np.load(p, allow_pickle=False)
+                heights = np.load(p, mmap_mode="r", allow_pickle=False)
+                if heights.ndim == 2:
+                    _check_cells(heights.shape[0], heights.shape[1], f"terrain file {p}")
+                heights = np.array(heights)
             elif suffix == ".npz":
                 with np.load(p, allow_pickle=False) as data:
                     key = "heights" if "heights" in data.files else (
@@ -350,6 +390,9 @@ class Terrain:
                     if key is None:
                         raise ValueError(f"terrain file {p} has no array named 'heights' "
                                          f"or 'elevation' (found {data.files})")
+                    shape = _npz_shape(p, key)
+                    if shape is not None and len(shape) == 2:
+                        _check_cells(shape[0], shape[1], f"terrain file {p}")
                     heights = data[key]
                     if "cell_size" in data.files:
                         file_cell = float(data["cell_size"])
@@ -369,6 +412,22 @@ class Terrain:
         if cell_size is not None:
             origin["cell_size"] = float(cell_size)
         return cls(heights, cs, origin=origin)
+
+
+def _npz_shape(path: Path, key: str) -> tuple[int, ...] | None:
+    """The shape of array ``key`` in an ``.npz`` file, read from its header only."""
+    import zipfile
+
+    try:
+        with zipfile.ZipFile(path) as zf, zf.open(f"{key}.npy") as fh:
+            version = np.lib.format.read_magic(fh)
+            if version == (1, 0):
+                shape = np.lib.format.read_array_header_1_0(fh)[0]
+            else:
+                shape = np.lib.format.read_array_header_2_0(fh)[0]
+    except Exception:  # noqa: BLE001 - unknown layout: the full read decides
+        return None
+    return tuple(int(s) for s in shape)
 
 
 def _seed_value(seed: SeedLike) -> int | None:
@@ -396,6 +455,9 @@ def _read_geotiff(path: Path) -> tuple[np.ndarray, float | None]:
     try:
         with tifffile.TiffFile(path) as tif:
             page = tif.pages[0]
+            shape = tuple(page.shape)
+            if len(shape) >= 2:
+                _check_cells(shape[0], shape[1], f"terrain file {path}")
             data = page.asarray()
             tags = {t.name: t.value for t in page.tags.values()
                     if t.name in ("ModelPixelScaleTag", "GDAL_NODATA")}
