@@ -1,32 +1,53 @@
 """Command-line entry points behind ``train.py`` and ``eval.py``.
 
-Both print the message of any invalid input (``ValueError``) and exit with
-status 2, without a traceback.
+Both print one line for any error (invalid input is a ``ValueError``; a file
+system error or anything unexpected is reported the same way) and exit with
+status 2, without a traceback (``UAVPATH_DEBUG=1`` shows it for an
+unexpected error).  Ctrl-C exits 130.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-__all__ = ["eval_main", "guarded", "train_main"]
+__all__ = ["eval_main", "guarded", "one_line", "train_main"]
+
+
+def one_line(message: object, limit: int = 400) -> str:
+    """``message`` as one line: its lines joined, or the first one if that would be long."""
+    lines = [ln.strip() for ln in str(message).splitlines() if ln.strip()]
+    if not lines:
+        return ""
+    joined = " ".join(lines)
+    if len(joined) <= limit:
+        return joined
+    first = lines[0]
+    return (first if len(first) <= limit else first[:limit]) + " [...]"
 
 
 def guarded(fn: Callable[[list[str]], int]) -> Callable[[Sequence[str] | None], int]:
-    """Wrap a CLI body: ``ValueError`` -> message on stderr and exit status 2."""
+    """Wrap a CLI body: any error -> one line on stderr and exit status 2 (Ctrl-C: 130)."""
 
     def main(argv: Sequence[str] | None = None) -> int:
         args = list(sys.argv[1:] if argv is None else argv)
         try:
             return fn(args)
-        except ValueError as exc:
-            print(f"error: {exc}", file=sys.stderr)
+        except (ValueError, OSError) as exc:
+            print(f"error: {one_line(exc)}", file=sys.stderr)
             return 2
         except KeyboardInterrupt:
             print("interrupted", file=sys.stderr)
             return 130
+        except Exception as exc:  # noqa: BLE001 - one line whatever the cause
+            if os.environ.get("UAVPATH_DEBUG"):
+                raise
+            print(f"error: {type(exc).__name__}: {one_line(exc)} (UAVPATH_DEBUG=1 shows the "
+                  "traceback)", file=sys.stderr)
+            return 2
 
     main.__doc__ = fn.__doc__
     return main
@@ -42,11 +63,27 @@ class _Parser(argparse.ArgumentParser):
 def train_main(argv: list[str]) -> int:
     """Train a PPO heuristic selector on a scenario set."""
     from agents.config import load_config
-    from agents.training import TrainConfig, train
+    from agents.training import RESUME_OVERRIDABLE, TrainConfig, train
 
-    ap = _Parser(prog="train.py", description="Train a PPO heuristic selector on UAVPath-v0.")
+    ap = _Parser(
+        prog="train.py", description="Train a PPO heuristic selector on UAVPath-v0.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog=(
+            "Resume: --resume RUN_DIR continues from RUN_DIR/checkpoints with the run's own\n"
+            "config.yaml; overrides may change only\n  " + ", ".join(RESUME_OVERRIDABLE) + ";\n"
+            "any other (masks, n_envs, ppo.*, scenarios, validation, ...) is refused, and\n"
+            "nothing in RUN_DIR is written.  A run stopped before its first checkpoint\n"
+            "starts again from step 0 (with a note).\n"
+            "Steps that count: env steps of completed PPO rollouts (n_steps x n_envs each);\n"
+            "an interruption keeps the count of the last completed rollout and the\n"
+            "unfinished one is collected again, so a resumed run ends where an\n"
+            "uninterrupted one does: the first rollout boundary >= total_timesteps.\n"
+            "Ctrl-C saves a checkpoint (exit 130); a validation in progress is finished and\n"
+            "recorded first.  A diverged run (NaN weights) exits 2 and keeps the last\n"
+            "checkpoint and best/.  Errors print one line and exit 2."))
     ap.add_argument("--config", help="YAML config file (TrainConfig fields)")
-    ap.add_argument("--resume", metavar="RUN_DIR", help="continue a run from its checkpoint")
+    ap.add_argument("--resume", metavar="RUN_DIR",
+                    help="continue a run from its checkpoint (see below)")
     ap.add_argument("overrides", nargs="*", metavar="key=value",
                     help="config overrides, e.g. total_timesteps=20000 ppo.learning_rate=1e-4")
     args = ap.parse_args(argv)
@@ -72,7 +109,19 @@ def eval_main(argv: list[str]) -> int:
     from agents.config import load_config
     from agents.evaluation import EvalConfig, evaluate
 
-    ap = _Parser(prog="eval.py", description="Compare heuristic selectors at equal work.")
+    ap = _Parser(
+        prog="eval.py", description="Compare heuristic selectors at equal work.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog=(
+            "Agents: the 21 classic names (SCF-IE, GR-AM, ...), FIXED-K1 .. FIXED-R6, GA (the\n"
+            "paper's GA), REF-GA (the reference GA), PPO (the shipped policy) or\n"
+            "PPO:<run dir or model.zip>; the groups classic (21), fixed (12) and ga (both\n"
+            "GAs; the group only in lower case: GA is the paper's GA alone) expand.\n"
+            "Resume: runs are appended to OUT/results.partial.csv as they finish; rerunning\n"
+            "with the same out= (after Ctrl-C, a kill or a crash) skips the runs already\n"
+            "there for the same agent, scenario, seed and options and runs only the rest.\n"
+            "out= a previous evaluation folder replaces its results and report (old\n"
+            "plots are removed).  Errors print one line and exit 2."))
     ap.add_argument("--config", help="YAML config file (EvalConfig fields)")
     ap.add_argument("overrides", nargs="*", metavar="key=value",
                     help="config overrides, e.g. seeds=5 agents=[SCF-IE,PPO] budget=1000")

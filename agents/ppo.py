@@ -43,13 +43,37 @@ def resolve_policy_dir(path: str | os.PathLike[str] | None) -> Path:
 
 
 def _find_config(folder: Path) -> dict[str, Any]:
+    """The run's ``config.yaml`` beside the model or one folder up (``{}`` if there is none).
+
+    A config that cannot be read, is not a mapping, or has a ``masks``,
+    ``normalize`` or ``acceptance`` of the wrong kind raises ``ValueError``.
+    """
     import yaml
 
     for cand in (folder / "config.yaml", folder.parent / "config.yaml"):
-        if cand.is_file():
-            data = yaml.safe_load(cand.read_text(encoding="utf-8")) or {}
-            if isinstance(data, dict):
-                return data
+        if not cand.is_file():
+            continue
+        try:
+            data = yaml.safe_load(cand.read_text(encoding="utf-8"))
+        except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+            first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+            raise ValueError(f"policy config {cand} is malformed: {first}") from exc
+        if data is None:
+            data = {}
+        if not isinstance(data, dict):
+            raise ValueError(f"policy config {cand} is malformed: expected a mapping, "
+                             f"got {type(data).__name__}")
+        for key in ("masks", "normalize"):
+            if key in data and not isinstance(data[key], bool):
+                raise ValueError(f"policy config {cand}: {key} must be true or false, "
+                                 f"got {data[key]!r}")
+        if "acceptance" in data:
+            from agents.base import ACCEPTANCES
+
+            if data["acceptance"] not in ACCEPTANCES:
+                raise ValueError(f"policy config {cand}: acceptance must be one of "
+                                 f"{list(ACCEPTANCES)}, got {data['acceptance']!r}")
+        return data
     return {}
 
 
@@ -78,9 +102,11 @@ class PPOSelector(Selector):
         (the deterministic argmax collapses onto a few heuristics and does
         much worse here; see the README).
 
-    The observation statistics saved with the model (``vecnormalize.pkl``)
-    are applied frozen.  A model whose observation or action space differs
-    from ``UAVPath-v0``'s raises ``ValueError``.
+    The observation statistics saved with the model (``vecnormalize.pkl``
+    beside the model file) are applied frozen; they must be there unless
+    the run's ``config.yaml`` says ``normalize: false``.  A model whose
+    observation or action space differs from ``UAVPath-v0``'s, missing or
+    unreadable statistics, or a malformed ``config.yaml`` raise ``ValueError``.
     """
 
     selector = "PPO"
@@ -127,15 +153,35 @@ class PPOSelector(Selector):
         if getattr(self.model.action_space, "n", None) != 12:
             raise ValueError(f"incompatible model {self.model_file}: action space "
                              f"{self.model.action_space} is not Discrete(12)")
+        if not all(bool(torch.isfinite(t).all()) for t in self.model.policy.state_dict().values()):
+            raise ValueError(f"PPO model {self.model_file} has non-finite (NaN or inf) weights")
         self._extract_numpy_net()
         self.obs_rms = None
         vn = self.folder / "vecnormalize.pkl"
-        if vn.is_file():
+        if not vn.is_file():
+            if self.config.get("normalize", True):
+                raise ValueError(f"PPO model {self.model_file} has no vecnormalize.pkl beside it "
+                                 "(its observation statistics); copy it next to the model, or "
+                                 "set normalize: false in the run's config.yaml if it was "
+                                 "trained without")
+            return
+        try:
             with open(vn, "rb") as f:
                 norm = pickle.load(f)
-            self.obs_rms = norm.obs_rms
-            self.clip_obs = float(norm.clip_obs)
-            self.epsilon = float(norm.epsilon)
+            obs_rms = norm.obs_rms
+            mean = np.asarray(obs_rms.mean, dtype=np.float64)
+            var = np.asarray(obs_rms.var, dtype=np.float64)
+            clip_obs, epsilon = float(norm.clip_obs), float(norm.epsilon)
+        except Exception as exc:  # noqa: BLE001 - a broken file is bad input
+            first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+            raise ValueError(f"cannot read observation statistics {vn}: {first}") from exc
+        if mean.shape != _OBS_LO.shape or var.shape != _OBS_LO.shape or not (
+                np.isfinite(mean).all() and np.isfinite(var).all() and (var >= 0).all()):
+            raise ValueError(f"observation statistics {vn} do not fit UAVPath-v0 (mean/var of "
+                             f"shape {mean.shape}, expected {_OBS_LO.shape}, finite)")
+        self.obs_rms = obs_rms
+        self.clip_obs = clip_obs
+        self.epsilon = epsilon
 
     def normalize(self, observation: np.ndarray) -> np.ndarray:
         """Apply the frozen observation statistics."""

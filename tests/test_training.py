@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 import pickle
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -225,7 +226,7 @@ def test_numpy_fast_path_equals_torch(trained, sets):
     sel = PPOSelector(res.run_dir)
     assert sel._numpy_net is not None
     rng = np.random.default_rng(0)
-    for o in list(rng.normal(size=(8, 57)).astype(np.float32)) + \
+    for o in list(rng.normal(size=(8, sel.model.observation_space.shape[0])).astype(np.float32)) + \
             [sel.normalize(x) for x in observations(sets[1], 4)]:
         np.testing.assert_allclose(sel._probs(o, None), policy_probabilities(sel.model, o),
                                    atol=1e-6)
@@ -279,7 +280,10 @@ def test_resume_continues_from_checkpoint(sets, tmp_path):
     assert [int(r["timesteps"]) for r in rows(run / "evaluations.csv")] == \
         [128, 256, 256, 384, 512, 512]
     meta = json.loads((run / "run.json").read_text())
-    assert meta["resumed"] is True and meta["timesteps"] == 512 and meta["command"] == ["resume"]
+    assert meta["resumed"] is True and meta["timesteps"] == 512
+    # the original command is kept; each resume is appended
+    assert meta["command"] == sys.argv and [r["command"] for r in meta["resumes"]] == [["resume"]]
+    assert meta["resumes"][0]["from_timesteps"] == 256
     # the given config is saved as the run's (run_dir kept)
     saved = load_config(TrainConfig, run / "config.yaml")
     assert saved.total_timesteps == 512 and saved.run_dir == str(run)
@@ -314,24 +318,27 @@ def test_interrupted_run_keeps_a_checkpoint(sets, tmp_path):
         cap = Capture(mp, interrupt_at=384)
         res = train(tiny(sets, run, total_timesteps=512, checkpoint_freq=256))
     model = cap.models[0]
-    assert res.interrupted and res.timesteps == 384
+    # saved at the interruption itself, with the steps that count: those of the completed
+    # rollouts (256-step rollouts; the one interrupted at 384 is collected again on resume)
+    assert res.interrupted and res.timesteps == 256
     state = json.loads((run / "checkpoints" / "state.json").read_text())
-    assert state["timesteps"] == 384  # nothing lost: saved at the interruption itself
+    assert state["timesteps"] == 256
     loaded = PPO.load(run / "checkpoints" / "model.zip", device="cpu")
-    assert loaded.num_timesteps == 384
+    assert loaded.num_timesteps == 256
     assert same_params(loaded.policy.state_dict(), model.policy.state_dict())
     assert (run / "checkpoints" / "vecnormalize.pkl").is_file()
     sel = PPOSelector(run / "checkpoints")
     assert sel.predict(observations(sets[1], 1)[0])[0] in range(12)
     meta = json.loads((run / "run.json").read_text())
-    assert meta["interrupted"] is True and meta["timesteps"] == 384
+    assert meta["interrupted"] is True and meta["timesteps"] == 256
     assert not (run / "model.zip").exists()  # no final model for an unfinished run
     # and it resumes from there
     with pytest.MonkeyPatch.context() as mp:
         cap2 = Capture(mp)
         res2 = train(tiny(sets, total_timesteps=512), resume=run)
     assert same_params(cap2.start_params[0], loaded.policy.state_dict())
-    assert not res2.interrupted and res2.timesteps >= 512
+    # it ends where an uninterrupted run ends
+    assert not res2.interrupted and res2.timesteps == 512
     assert (run / "model.zip").is_file()
 
 
