@@ -2,15 +2,27 @@
 
 Input is the long results table of an evaluation, one row per agent x scenario
 x seed (columns ``agent``, ``scenario``, ``seed``, ``total`` and, optionally,
-``feasible``, ``n1..n6``, ``f1..f6``, ``evaluations``, ``steps``,
-``wall_seconds``), and the best-so-far traces of the runs.  Lower cost is
-better everywhere.
+``feasible``, ``violation``, ``objective``, ``evals_to_feasible``, ``n1..n6``,
+``f1..f6``, ``evaluations``, ``steps``, ``wall_seconds``), and the best-so-far
+traces of the runs.  Lower total is better everywhere.  Under the default
+``feasibility_first`` constraints (SPEC §4) a feasible path's total is its
+objective ``J <= J_max = w5 + w6`` and an infeasible one's ``J_max + 1 + V``,
+so means of totals mix two ranges: the report ranks and tests on totals
+(rank statistics order feasibility first correctly) and shows beside them the
+feasible rate and the mean ``J`` of the feasible runs.  Optional columns that
+a results table lacks (older results) are reported as "n/a".
 
 Functions
 ---------
 summarize
-    Per (agent, scenario): mean, sd, median, feasible rate, mean rank within
-    (scenario, seed) blocks, CHeSC Formula-1 points, plus an ``"ALL"`` row.
+    Per (agent, scenario): mean, sd, median, feasible rate, mean objective of
+    the feasible runs, best feasible total, median evaluations to the first
+    feasible path, mean rank within (scenario, seed) blocks, CHeSC Formula-1
+    points, plus an ``"ALL"`` row.
+infeasibility
+    Per agent, "why infeasible": the share of all runs whose final best path
+    violates each hard constraint C1–C4, the feasible rate and the
+    evaluations to the first feasible path.
 statistics
     Friedman test, Holm-corrected Wilcoxon signed-rank tests (best agent vs
     the others; each focus agent vs the classic hyper-heuristics, with the
@@ -59,9 +71,12 @@ __all__ = [
     "CLASSIC_PATTERN",
     "F1_POINTS",
     "ReportPaths",
+    "INFEASIBILITY_COLUMNS",
+    "SUMMARY_COLUMNS",
     "boxplot",
     "convergence_plot",
     "holm",
+    "infeasibility",
     "is_classic",
     "statistics",
     "summarize",
@@ -77,8 +92,18 @@ CLASSIC_PATTERN = re.compile(r"^(SR|RD|RPD|GR|SCF|RCF|OCF)-(AM|OI|IE)$")
 ALL = "ALL"
 #: Classic agent always drawn in convergence plots when present (the paper's reference).
 REFERENCE_AGENT = "SR-IE"
-SUMMARY_COLUMNS = ("agent", "scenario", "mean", "sd", "median", "feasible_rate", "mean_rank",
-                   "f1_points", "n_runs")
+#: Columns of :func:`summarize` (and of ``summary.csv``), in order.
+SUMMARY_COLUMNS = ("agent", "scenario", "mean", "sd", "median", "feasible_rate",
+                   "mean_objective_feasible", "best_feasible_total", "median_evals_to_feasible",
+                   "mean_rank", "f1_points", "n_runs")
+#: The hard constraints C1–C4 (SPEC §4 terms 1–4): (column of
+#: :func:`infeasibility`, raw-term column of the results, name in the report).
+CONSTRAINTS = (("c1_collision", "f1", "C1 collision"), ("c2_clearance", "f2", "C2 clearance"),
+               ("c3_curvature", "f3", "C3 curvature"), ("c4_threats", "f4", "C4 threats"))
+#: Columns of :func:`infeasibility`, in order.
+INFEASIBILITY_COLUMNS = ("agent", "n_runs", "feasible_rate", *(c[0] for c in CONSTRAINTS),
+                         "n_reached_feasible", "median_evals_to_feasible",
+                         "mean_evals_to_feasible", "mean_rank")
 _REQUIRED = ("agent", "scenario", "seed", "total")
 _MPL_VERSION = tuple(int(v) for v in re.findall(r"\d+", matplotlib.__version__)[:2])
 
@@ -171,6 +196,44 @@ def _na(reason: str, **extra: Any) -> dict[str, Any]:
     return {"status": "n/a", "reason": reason, **extra}
 
 
+def _flag(v: Any) -> float:
+    """A results cell read as feasible (1.0), infeasible (0.0) or missing (NaN).
+
+    Accepts booleans, numbers and the strings a CSV round trip can leave
+    (``"True"``, ``"false"``, ``"1"``, ``"0"``, empty).
+    """
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return np.nan
+    if isinstance(v, str):
+        t = v.strip().lower()
+        if t in ("true", "1", "1.0", "yes"):
+            return 1.0
+        if t in ("false", "0", "0.0", "no"):
+            return 0.0
+        return np.nan
+    try:
+        if pd.isna(v):
+            return np.nan
+    except (TypeError, ValueError):
+        pass
+    return float(bool(v))
+
+
+def _feasible_col(df: pd.DataFrame) -> pd.Series:
+    """``feasible`` as 1.0 / 0.0 / NaN (all NaN without that column)."""
+    if "feasible" not in df.columns:
+        return pd.Series(np.nan, index=df.index, dtype=float)
+    return df["feasible"].map(_flag).astype(float)
+
+
+def _num_col(df: pd.DataFrame, name: str) -> pd.Series:
+    """A numeric column with non-finite values as NaN (all NaN when it is absent)."""
+    if name not in df.columns:
+        return pd.Series(np.nan, index=df.index, dtype=float)
+    v = pd.to_numeric(df[name], errors="coerce").astype(float)
+    return v.where(np.isfinite(v))
+
+
 def _block_ranks(df: pd.DataFrame) -> pd.Series:
     """Rank of each row's total among the rows of its (scenario, seed) block (1 = best)."""
     return df.groupby(["scenario", "seed"], sort=False)["total"].rank(method="average",
@@ -239,13 +302,19 @@ def summarize(results: pd.DataFrame) -> pd.DataFrame:
 
     :param results: one row per agent x scenario x seed with at least
         ``agent``, ``scenario``, ``seed``, ``total`` (final best cost, lower is
-        better) and, optionally, ``feasible``.  Non-finite totals count as
-        missing runs.
-    :return: a DataFrame with columns :data:`SUMMARY_COLUMNS`:
+        better) and, optionally, ``feasible``, ``objective`` and
+        ``evals_to_feasible``.  Non-finite totals count as missing runs.
+    :return: a DataFrame with columns :data:`SUMMARY_COLUMNS` (always all of
+        them; a column computed from an optional results column that is
+        absent is NaN):
 
         ``mean``, ``sd`` (``ddof=1``; NaN for one run), ``median`` of the totals;
         ``feasible_rate`` (fraction of runs with ``feasible`` true; NaN without
-        that column); ``mean_rank`` (the agent's rank among the agents of each
+        that column); ``mean_objective_feasible`` (mean ``objective`` J over
+        the feasible runs; NaN when none is feasible); ``best_feasible_total``
+        (smallest finite total among the feasible runs; NaN when none);
+        ``median_evals_to_feasible`` (median ``evals_to_feasible`` over the
+        runs that reached a feasible path); ``mean_rank`` (the agent's rank among the agents of each
         (scenario, seed) block, average ties, 1 = best, averaged over its
         blocks); ``f1_points`` (CHeSC Formula-1: agents ranked by median total
         per scenario, 10, 8, 6, 5, 4, 3, 2, 1 points to the first eight, tied
@@ -255,7 +324,10 @@ def summarize(results: pd.DataFrame) -> pd.DataFrame:
         of its per-scenario means, ``sd`` the sd of those means, ``median``
         the median of its per-scenario medians, ``mean_rank`` its mean rank
         over all its blocks, ``f1_points`` the sum over scenarios,
-        ``feasible_rate`` and ``n_runs`` over all runs.
+        ``feasible_rate``, ``mean_objective_feasible``,
+        ``median_evals_to_feasible`` and ``n_runs`` over all its runs;
+        ``best_feasible_total`` is NaN there (totals of different scenarios
+        do not compare).
 
         Rows are ordered by scenario (first appearance, ``"ALL"`` last), then
         mean rank, then agent name.
@@ -264,11 +336,11 @@ def summarize(results: pd.DataFrame) -> pd.DataFrame:
     if df.empty:
         return pd.DataFrame({c: pd.Series(dtype=object if c in ("agent", "scenario") else float)
                              for c in SUMMARY_COLUMNS})
-    if "feasible" in df.columns:
-        feas = df["feasible"].map(lambda v: np.nan if pd.isna(v) else float(bool(v)))
-        df["_feasible"] = feas.astype(float)
-    else:
-        df["_feasible"] = np.nan
+    df["_feasible"] = _feasible_col(df)
+    feasible = df["_feasible"] == 1.0
+    df["_objective"] = _num_col(df, "objective").where(feasible)
+    df["_feasible_total"] = df["total"].where(feasible)
+    df["_etf"] = _num_col(df, "evals_to_feasible")
     df["_rank"] = _block_ranks(df)
     scen_order = _unique(df["scenario"])
 
@@ -278,6 +350,9 @@ def summarize(results: pd.DataFrame) -> pd.DataFrame:
         "sd": g["total"].std(ddof=1),
         "median": g["total"].median(),
         "feasible_rate": g["_feasible"].mean(),
+        "mean_objective_feasible": g["_objective"].mean(),
+        "best_feasible_total": g["_feasible_total"].min(),
+        "median_evals_to_feasible": g["_etf"].median(),
         "mean_rank": g["_rank"].mean(),
         "n_runs": g["total"].count().astype(int),
     }).reset_index()
@@ -293,6 +368,9 @@ def summarize(results: pd.DataFrame) -> pd.DataFrame:
         "sd": pa["mean"].std(ddof=1),
         "median": pa["median"].median(),
         "feasible_rate": ga["_feasible"].mean(),
+        "mean_objective_feasible": ga["_objective"].mean(),
+        "best_feasible_total": np.nan,
+        "median_evals_to_feasible": ga["_etf"].median(),
         "mean_rank": ga["_rank"].mean(),
         "f1_points": pa["f1_points"].sum(),
         "n_runs": ga["total"].count().astype(int),
@@ -304,6 +382,53 @@ def summarize(results: pd.DataFrame) -> pd.DataFrame:
     out["_order"] = out["scenario"].map(order)
     out = out.sort_values(["_order", "mean_rank", "agent"], na_position="last", kind="mergesort")
     out = out[list(SUMMARY_COLUMNS)].reset_index(drop=True)
+    out["n_runs"] = out["n_runs"].astype(int)
+    return out
+
+
+def infeasibility(results: pd.DataFrame) -> pd.DataFrame:
+    """Per agent, why its final best paths are infeasible.
+
+    :param results: as for :func:`summarize`; the shares need the raw terms
+        ``f1..f4`` (a path violates constraint Cq iff ``fq > 0``, SPEC §4).
+    :return: one row per agent with columns :data:`INFEASIBILITY_COLUMNS`:
+        ``n_runs`` (rows of the agent, all scenarios); ``feasible_rate`` (as in
+        :func:`summarize`'s ``"ALL"`` row); ``c1_collision`` .. ``c4_threats``:
+        the share of *all* the agent's runs (with a finite ``f_q``) whose final
+        best path violates that constraint, NaN without the column; a run can
+        violate several, so the shares need not add up to ``1 - feasible_rate``;
+        ``n_reached_feasible`` (runs with an ``evals_to_feasible``; NaN without
+        the column), ``median_evals_to_feasible`` and ``mean_evals_to_feasible``
+        over those runs; ``mean_rank`` (as in :func:`summarize`).  Sorted by
+        feasible rate (highest first), then mean rank, then agent.
+    """
+    df = _check_results(results)
+    if df.empty:
+        return pd.DataFrame({c: pd.Series(dtype=object if c == "agent" else float)
+                             for c in INFEASIBILITY_COLUMNS})
+    df["_feasible"] = _feasible_col(df)
+    df["_rank"] = _block_ranks(df)
+    df["_etf"] = _num_col(df, "evals_to_feasible")
+    cols: dict[str, pd.Series] = {}
+    for key, raw, _ in CONSTRAINTS:
+        v = _num_col(df, raw)
+        df[key] = (v > 0.0).astype(float).where(v.notna())
+    g = df.groupby("agent", sort=False)
+    cols["n_runs"] = g.size().astype(int)
+    cols["feasible_rate"] = g["_feasible"].mean()
+    for key, _, _ in CONSTRAINTS:
+        cols[key] = g[key].mean()
+    cols["n_reached_feasible"] = (g["_etf"].count().astype(float)
+                                  if "evals_to_feasible" in df.columns
+                                  else pd.Series(np.nan, index=cols["n_runs"].index))
+    cols["median_evals_to_feasible"] = g["_etf"].median()
+    cols["mean_evals_to_feasible"] = g["_etf"].mean()
+    cols["mean_rank"] = g["_rank"].mean()
+    out = pd.DataFrame(cols).reset_index()
+    out["_neg_feasible"] = -out["feasible_rate"]
+    out = out.sort_values(["_neg_feasible", "mean_rank", "agent"], na_position="last",
+                          kind="mergesort")
+    out = out[list(INFEASIBILITY_COLUMNS)].reset_index(drop=True)
     out["n_runs"] = out["n_runs"].astype(int)
     return out
 
@@ -777,14 +902,35 @@ def boxplot(results: pd.DataFrame, scenario: str, path: Path, *,
 
 
 def _best_path_plot(scenario_obj: Any, name: str, agent: str, seed: Any, points: Any,
-                    total: float | None, path: Path) -> Path:
-    from uavpath_env.render import plot_scenario
+                    total: float | None, path: Path) -> tuple[Path, Any]:
+    """Plan view and clearance profile of a best path, violating samples marked.
 
-    cost = f", total {total:.4g}" if total is not None else ""
-    fig = plot_scenario(scenario_obj, np.asarray(points, dtype=float),
-                        title=f"{name}: best path \u2014 {agent}, seed {seed}{cost}")
+    Both panels mark the cost samples that violate C1–C4 with red crosses
+    (:func:`uavpath_env.render.violations`); the title says feasible or
+    infeasible and which constraints fail.
+
+    :return: ``(path, violations)``, the :class:`uavpath_env.render.Violations`
+        of the drawn path.
+    """
+    from uavpath_env.render import plot_clearance, plot_scenario, violations
+
+    pts = np.asarray(points, dtype=float)
+    viol = violations(scenario_obj, pts)
+    cost = viol.detail.cost
+    parts = [f"total {total:.4g}" if total is not None else f"total {float(cost.total):.4g}"]
+    for attr, sym in (("objective", "J"), ("violation", "V")):
+        v = _num(getattr(cost, attr, None))
+        if v is not None:
+            parts.append(f"{sym} {v:.4g}")
+    fig = _new_figure((15.0, 6.8))
+    ax_plan, ax_prof = fig.subplots(1, 2, width_ratios=(1.0, 1.15))
+    plot_scenario(scenario_obj, pts, ax=ax_plan, title="plan view")
+    plot_clearance(scenario_obj, pts, ax=ax_prof, title="clearance along the path")
+    fig.suptitle(f"{name}: best path \u2014 {agent}, seed {seed}, {', '.join(parts)}\n"
+                 f"{viol.summary}",
+                 color="black" if viol.feasible else "#b2182b")
     fig.canvas.draw()  # let constrained layout settle the legend under the map
-    return _save(fig, Path(path))
+    return _save(fig, Path(path)), viol
 
 
 # --------------------------------------------------------------------------- documents
@@ -914,6 +1060,86 @@ def _points(x: Any) -> str:
     return "n/a" if v is None else f"{v:g}"
 
 
+_MODES = ("feasibility_first", "weighted")
+
+
+def _constraints_mode(lookup: Mapping[str, Any], scen_order: Sequence[str],
+                      cfg: Any) -> str | None:
+    """``"feasibility_first"``, ``"weighted"``, ``"mixed"`` or ``None`` (unknown).
+
+    An explicit ``constraints`` in the configuration wins; otherwise the
+    scenarios' own ``constraints`` fields decide.
+    """
+    if isinstance(cfg, Mapping) and cfg.get("constraints") in _MODES:
+        return str(cfg["constraints"])
+    modes = {getattr(lookup[s], "constraints", None) for s in scen_order if s in lookup}
+    modes = {m for m in modes if m in _MODES}
+    if len(modes) == 1:
+        return modes.pop()
+    return "mixed" if modes else None
+
+
+def _reading_note(mode: str | None) -> str:
+    """How to read the totals, honest about the constraint mode."""
+    ranks = ("Mean rank is the rank among agents within each (scenario, seed) block (1 = best, "
+             "ties averaged); F1 points follow CHeSC (10, 8, 6, 5, 4, 3, 2, 1 by median total "
+             "per scenario). A path is feasible when it violates none of the hard constraints "
+             "C1 collision, C2 clearance, C3 curvature, C4 threats (SPEC \u00a74); mean J is "
+             "the mean objective J = w5\u00b7n5 + w6\u00b7n6 (length, line of sight) over the "
+             "feasible runs only.")
+    ff = ("Totals are feasibility first: a feasible final path costs its objective "
+          "J \u2264 J_max = w5 + w6, an infeasible one J_max + 1 + V (V its weighted "
+          "violation), so every feasible path beats every infeasible one. Means of totals mix "
+          "these two ranges and are no measure of quality; read the feasible rate first, then "
+          "the mean rank (rank-based, so it orders feasibility first correctly) and the mean "
+          "J of the feasible runs.")
+    if mode == "feasibility_first":
+        return "All numbers are final best total costs (lower is better). " + ff + " " + ranks
+    if mode == "weighted":
+        return ("All numbers are final best total costs, the paper's weighted sum of the six "
+                "normalized terms (Eq. 1; lower is better): a path may cost less than a "
+                "feasible one while crossing a threat, so read the feasible rate beside "
+                "it. " + ranks)
+    lead = ("Scenarios differ in their `constraints` mode. " if mode == "mixed"
+            else "The scenarios' `constraints` mode was not given. ")
+    return ("All numbers are final best total costs (lower is better). " + lead
+            + "Under `feasibility_first` (the default): " + ff + " " + ranks)
+
+
+def _etf(x: Any) -> str:
+    v = _num(x)
+    if v is None:
+        return "n/a"
+    return f"{v:.0f}" if abs(v) >= 100 else f"{v:.4g}"
+
+
+def _reached(n_reached: Any, n_runs: Any) -> str:
+    v = _num(n_reached)
+    return "n/a" if v is None else f"{int(v)} of {int(n_runs)}"
+
+
+def _infeasibility_blocks(inf: pd.DataFrame, focus: Sequence[str]) -> list[_Block]:
+    B = [_Block("h", "Why infeasible", 2)]
+    B.append(_Block("p", (
+        "Per agent over all its runs: the share of runs whose final best path violates each "
+        "hard constraint (raw term f1..f4 > 0: C1 a sample at or under the ground, C2 a "
+        "clearance test failed \u2014 3 \u00d7 3 node neighbourhood under d_min or above "
+        "d_max, C3 an angle below theta_min, C4 a sample inside a threat). A run can violate "
+        "several, so the shares need not add up to 1 \u2212 feasible. Evaluations to "
+        "feasible: the cost evaluation at which a run first held a feasible path, over the "
+        "runs that reached one. Sorted by feasible rate, then mean rank.")))
+    names = [c[2] for c in CONSTRAINTS]
+    B.append(_Block("table", header=["agent", "feasible", *names, "reached feasible",
+                                     "evals to feasible (median)", "(mean)", "runs"],
+                    rows=[[r.agent + (" \u2605" if r.agent in focus else ""),
+                           _pct(r.feasible_rate), *(_pct(getattr(r, c[0])) for c in CONSTRAINTS),
+                           _reached(r.n_reached_feasible, r.n_runs),
+                           _etf(r.median_evals_to_feasible), _etf(r.mean_evals_to_feasible),
+                           str(int(r.n_runs))] for r in inf.itertuples(index=False)],
+                    align="lrrrrrrrrr"))
+    return B
+
+
 def _test_rows(tests: Sequence[Mapping[str, Any]], alpha: float) -> list[list[str]]:
     rows = []
     for t in tests:
@@ -929,14 +1155,34 @@ def _test_rows(tests: Sequence[Mapping[str, Any]], alpha: float) -> list[list[st
     return rows
 
 
-def _statistics_blocks(st: Mapping[str, Any], scen_order: Sequence[str]) -> list[_Block]:
+def _feasibility_of(overall: pd.DataFrame | None, agent: str) -> str:
+    """``"feasible 80%, mean J 0.123"`` from the summary's ``"ALL"`` rows."""
+    if overall is None or agent not in overall.index:
+        return "feasible n/a, mean J n/a"
+    r = overall.loc[agent]
+    return f"feasible {_pct(r['feasible_rate'])}, mean J {_fmt(r['mean_objective_feasible'])}"
+
+
+def _statistics_blocks(st: Mapping[str, Any], scen_order: Sequence[str],
+                       mode: str | None = None,
+                       overall: pd.DataFrame | None = None) -> list[_Block]:
+    """The statistics section; ``overall``: the summary's ``"ALL"`` rows indexed by agent."""
     alpha = st["alpha"]
     B: list[_Block] = [_Block("h", "Statistics", 2)]
+    if mode == "weighted":
+        order = "lower total is better."
+    else:
+        order = ("lower total is better"
+                 + (" and, under `feasibility_first`" if mode != "feasibility_first" else "")
+                 + ", any feasible run beats any infeasible one. The Friedman and Wilcoxon "
+                 "signed-rank tests work on ranks, so they respect that order; the means in the "
+                 "tables (and the ANOVA and Tukey HSD, which compare means) mix the feasible "
+                 "range with the infeasible one and are only a rough guide.")
     B.append(_Block("p", (
         f"Blocks are (scenario, seed) pairs: {st['n_blocks']} in all, "
         f"{st['n_complete_blocks']} complete (every agent has a finite total), "
         f"{st['n_dropped_blocks']} incomplete block(s) dropped from the paired tests. "
-        f"Significance level \u03b1 = {alpha:g}; lower cost is better.")))
+        f"Significance level \u03b1 = {alpha:g}; " + order)))
     if st.get("n_nonfinite_totals"):
         B.append(_Block("p", f"{st['n_nonfinite_totals']} non-finite total(s) were treated as "
                              "missing runs."))
@@ -964,8 +1210,8 @@ def _statistics_blocks(st: Mapping[str, Any], scen_order: Sequence[str]) -> list
         best = bvo["best"]
         B.append(_Block("p", (
             f"Best agent by mean rank: **{best}** (mean rank "
-            f"{_fmt(st['mean_ranks'].get(best), 3)}, mean total "
-            f"{_fmt(st['mean_totals'].get(best))}). Two-sided Wilcoxon signed-rank tests "
+            f"{_fmt(st['mean_ranks'].get(best), 3)}, {_feasibility_of(overall, best)}, mean "
+            f"total {_fmt(st['mean_totals'].get(best))}). Two-sided Wilcoxon signed-rank tests "
             f"paired on {bvo['n_blocks']} blocks, Holm-corrected; median diff = median of "
             f"({best} \u2212 agent).")))
         B.append(_Block("table", header=header, rows=_test_rows(bvo["tests"], alpha),
@@ -982,6 +1228,12 @@ def _statistics_blocks(st: Mapping[str, Any], scen_order: Sequence[str]) -> list
             B.append(_Block("p", f"{f}: n/a ({fo['reason']})."))
             continue
         B.append(_Block("p", "**Headline:** " + fo["one_sided"]["sentence"]))
+        bc = fo["best_classic"]
+        B.append(_Block("p", (
+            f"Beside it: {f} mean rank {_fmt(st['mean_ranks'].get(f), 3)}, "
+            f"{_feasibility_of(overall, f)}; {bc} mean rank "
+            f"{_fmt(st['mean_ranks'].get(bc), 3)}, {_feasibility_of(overall, bc)} "
+            f"(best classic = lowest mean total over the complete blocks).")))
         B.append(_Block("p", (
             f"Two-sided Wilcoxon signed-rank tests of {f} against each classic agent, paired "
             f"on {fo['n_blocks']} blocks, Holm-corrected; median diff = median of "
@@ -1052,10 +1304,12 @@ def write_report(results: pd.DataFrame, traces: Mapping[tuple, np.ndarray] | Non
     focus = [str(f) for f in focus]
     traces = traces or {}
     summ = summarize(df)
+    inf = infeasibility(df)
     st = statistics(df, focus)
     scen_order = _unique(df["scenario"])
     lookup = _scenario_lookup(scenarios)
     cfg = _plain(config) if config is not None else None
+    mode = _constraints_mode(lookup, scen_order, cfg)
     budget = cfg.get("budget") if isinstance(cfg, dict) else None
     if isinstance(cfg, dict) and cfg.get("budget_mode", "evaluations") != "evaluations":
         budget = None  # an iteration budget does not bound the traces' lengths
@@ -1070,10 +1324,9 @@ def write_report(results: pd.DataFrame, traces: Mapping[tuple, np.ndarray] | Non
     agents = _unique(df["agent"])
     B: list[_Block] = [_Block("h", title, 1)]
     B.append(_Block("p", (
-        f"{len(agents)} agents, {len(scen_order)} scenarios, {seeds} seeds, {len(df)} runs. "
-        "All numbers are final best total costs (lower is better); mean rank is the rank "
-        "among agents within each (scenario, seed) block (1 = best, ties averaged); F1 points "
-        "follow CHeSC (10, 8, 6, 5, 4, 3, 2, 1 by median total per scenario).")))
+        f"{len(agents)} agents, {len(scen_order)} scenarios, {seeds} seeds, {len(df)} runs"
+        + (f", constraints `{mode}`" if mode in _MODES else "") + ". "
+        + _reading_note(mode))))
     if focus:
         B.append(_Block("p", "Focus agents: " + ", ".join(focus) + "."))
     B.append(_Block("h", "Configuration", 2))
@@ -1084,17 +1337,20 @@ def write_report(results: pd.DataFrame, traces: Mapping[tuple, np.ndarray] | Non
 
     overall = summ[summ["scenario"] == ALL]
     B.append(_Block("h", "Overall", 2))
-    B.append(_Block("p", "Mean of the per-scenario means, mean rank over all blocks, total "
-                         "F1 points, feasible rate over all runs; sorted by mean rank."))
-    B.append(_Block("table", header=["#", "agent", "mean of means", "mean rank", "F1 points",
-                                     "feasible", "runs"],
+    B.append(_Block("p", "Mean rank over all blocks, feasible rate over all runs, mean J "
+                         "over all feasible runs, mean of the per-scenario mean totals, total "
+                         "F1 points; sorted by mean rank."))
+    B.append(_Block("table", header=["#", "agent", "mean rank", "feasible", "mean J (feasible)",
+                                     "mean of means", "F1 points", "runs"],
                     rows=[[str(i + 1), r.agent + (" \u2605" if r.agent in focus else ""),
-                           _fmt(r.mean), _fmt(r.mean_rank, 3), _points(r.f1_points),
-                           _pct(r.feasible_rate), str(int(r.n_runs))]
+                           _fmt(r.mean_rank, 3), _pct(r.feasible_rate),
+                           _fmt(r.mean_objective_feasible), _fmt(r.mean), _points(r.f1_points),
+                           str(int(r.n_runs))]
                           for i, r in enumerate(overall.itertuples(index=False))],
-                    align="rlrrrrr"))
+                    align="rlrrrrrr"))
     if focus:
         B.append(_Block("p", "\u2605 focus agent."))
+    B.extend(_infeasibility_blocks(inf, focus))
 
     plots: list[Path] = []
     B.append(_Block("h", "Scenarios", 2))
@@ -1102,14 +1358,16 @@ def write_report(results: pd.DataFrame, traces: Mapping[tuple, np.ndarray] | Non
     for scen in scen_order:
         B.append(_Block("h", scen, 3))
         rows = summ[summ["scenario"] == scen]
-        B.append(_Block("table", header=["#", "agent", "mean \u00b1 sd", "median", "feasible",
-                                         "mean rank", "F1 points", "runs"],
+        B.append(_Block("table", header=["#", "agent", "mean rank", "feasible",
+                                         "mean J (feasible)", "best feasible total", "median",
+                                         "mean \u00b1 sd", "F1 points", "runs"],
                         rows=[[str(i + 1), r.agent + (" \u2605" if r.agent in focus else ""),
-                               f"{_fmt(r.mean)} \u00b1 {_fmt(r.sd, 2)}", _fmt(r.median),
-                               _pct(r.feasible_rate), _fmt(r.mean_rank, 3),
+                               _fmt(r.mean_rank, 3), _pct(r.feasible_rate),
+                               _fmt(r.mean_objective_feasible), _fmt(r.best_feasible_total),
+                               _fmt(r.median), f"{_fmt(r.mean)} \u00b1 {_fmt(r.sd, 2)}",
                                _points(r.f1_points), str(int(r.n_runs))]
                               for i, r in enumerate(rows.itertuples(index=False))],
-                        align="rlrrrrrr"))
+                        align="rlrrrrrrrr"))
         slug, k = _slug(scen), 1
         while slug in used:  # distinct names may share a slug ("a b", "a_b")
             k += 1
@@ -1138,16 +1396,17 @@ def write_report(results: pd.DataFrame, traces: Mapping[tuple, np.ndarray] | Non
                 hit = df[(df["scenario"] == scen) & (df["agent"] == str(agent))
                          & (df["seed"] == seed)]["total"]
                 total = _num(hit.iloc[0]) if len(hit) else None
-                pp = _best_path_plot(lookup[scen], scen, str(agent), seed, pts, total,
-                                     plots_dir / f"best_path_{slug}.png")
+                pp, viol = _best_path_plot(lookup[scen], scen, str(agent), seed, pts, total,
+                                           plots_dir / f"best_path_{slug}.png")
                 plots.append(pp)
-                B.append(_Block("img", f"{scen}: best path ({agent}, seed {seed})",
+                B.append(_Block("img", f"{scen}: best path ({agent}, seed {seed}), "
+                                       f"{viol.summary}; red crosses: violating samples",
                                 header=[f"plots/{pp.name}"]))
             else:
                 B.append(_Block("p", f"Best path ({agent}, seed {seed}) not drawn: scenario "
                                      f"{scen!r} was not given in `scenarios`."))
 
-    B.extend(_statistics_blocks(st, scen_order))
+    B.extend(_statistics_blocks(st, scen_order, mode, overall.set_index("agent")))
 
     md = atomic_write_text(out_dir / "report.md", _to_markdown(B))
     page = atomic_write_text(out_dir / "report.html", _to_html(B, title))

@@ -197,6 +197,82 @@ def test_underground_path_coloured_as_collision(scenario, underground_path):
     assert any("collision" in label for label in labels)
 
 
+def _expected_violations(scenario, points):
+    """Violating samples straight from the cost model: sample_terms[:, :4] > 0."""
+    detail = ue.CostModel(scenario).evaluate_detailed(points)
+    return detail, np.asarray(detail.sample_terms)[:, :4] > 0
+
+
+def test_violation_marks_are_exactly_the_violating_samples(scenario, high_path):
+    detail, per = _expected_violations(scenario, high_path)
+    mask = per.any(axis=1)
+    assert per[:, 3].any(), "the path is built to cross the sphere threat"
+    assert 0 < mask.sum() < mask.size
+    v = render.violations(scenario, high_path)
+    np.testing.assert_array_equal(v.mask, mask)
+    np.testing.assert_array_equal(v.per_constraint, per)
+    assert not v.feasible and "C4 threats" in v.failed
+    assert v.failed == tuple(name for name, f in zip(render.CONSTRAINT_NAMES, detail.cost.raw[:4])
+                             if f > 0)
+    assert v.summary == "infeasible: " + ", ".join(v.failed)
+
+    # plan view: crosses at the (x, y) of exactly those cost samples
+    ax = render.plot_scenario(scenario, high_path).axes[0]
+    marks = _by_gid(ax, "violations")
+    np.testing.assert_allclose(np.asarray(marks.get_offsets()),
+                               np.asarray(detail.samples)[mask, :2])
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert f"{render.VIOLATION_LABEL}: {int(mask.sum())} of {mask.size}" in labels
+    assert render.VIOLATION_LABEL == "violating sample (C1\u2013C4)"
+
+    # clearance profile: crosses at (distance along the path, clearance) of the same samples
+    ax = render.plot_clearance(scenario, high_path).axes[0]
+    line = _by_gid(ax, "clearance")
+    marks = _by_gid(ax, "violations")
+    want = np.column_stack([np.asarray(line.get_xdata())[mask], detail.clearance[mask]])
+    np.testing.assert_allclose(np.asarray(marks.get_offsets()), want)
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert any(label.startswith(render.VIOLATION_LABEL) for label in labels)
+    title = ax.get_title()
+    assert "infeasible" in title and "C4 threats" in title
+
+
+def test_violation_marks_cover_collision_and_clearance(scenario, underground_path):
+    detail, per = _expected_violations(scenario, underground_path)
+    assert per[:, 0].any() and per[:, 1].any()  # under the ground, and too low beside it
+    # every collision sample is a violating one, and more than those are marked
+    assert np.all(per[:, 0] == (detail.clearance <= 0))
+    ax = render.plot_clearance(scenario, underground_path).axes[0]
+    offsets = np.asarray(_by_gid(ax, "violations").get_offsets())
+    assert len(offsets) == int(per.any(axis=1).sum()) > int(per[:, 0].sum())
+    np.testing.assert_allclose(offsets[:, 1], detail.clearance[per.any(axis=1)])
+    assert "C1 collision" in ax.get_title() and "C2 clearance" in ax.get_title()
+
+
+def test_feasible_path_has_no_marks():
+    flat = ue.Terrain(np.zeros((41, 41)), cell_size=1.0)
+    s = ue.Scenario(terrain=flat, source=(2.0, 2.0, 20.0), destination=(38.0, 38.0, 20.0),
+                    threats=[ue.Threat(centre=(5.0, 35.0, 0.0), radius=3.0, shape="cylinder")],
+                    d_min=5.0, d_max=40.0, n_samples=30, name="flat")
+    p = np.column_stack([np.linspace(2.0, 38.0, 5), np.linspace(2.0, 38.0, 5), np.full(5, 20.0)])
+    _, per = _expected_violations(s, p)
+    assert not per.any()
+    v = render.violations(s, p)
+    assert v.feasible and v.failed == () and v.summary == "feasible"
+    plan = render.plot_scenario(s, p).axes[0]
+    assert len(_by_gid(plan, "violations").get_offsets()) == 0
+    labels = [t.get_text() for t in plan.get_legend().get_texts()]
+    assert f"{render.VIOLATION_LABEL}: 0 of 30" in labels
+    prof = render.plot_clearance(s, p).axes[0]
+    assert len(_by_gid(prof, "violations").get_offsets()) == 0
+    assert prof.get_title().endswith("\nfeasible")
+    # without a path, or when asked not to, nothing is marked
+    assert not [a for a in render.plot_scenario(s).axes[0].get_children()
+                if a.get_gid() == "violations"]
+    off = render.plot_scenario(s, p, mark_violations=False).axes[0]
+    assert not [a for a in off.get_children() if a.get_gid() == "violations"]
+
+
 # --------------------------------------------------------------------------- atomic writes
 def test_save_overwrites_atomically(scenario, tmp_path):
     target = tmp_path / "x.png"

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import re
 import statistics as pystats
 import struct
@@ -146,6 +147,141 @@ def test_f1_points_share_ties():
 def test_summarize_rejects_missing_columns():
     with pytest.raises(ValueError, match="total"):
         report.summarize(pd.DataFrame({"agent": ["a"], "scenario": ["s"], "seed": [0]}))
+
+
+# --------------------------------------------------------------------------- feasibility
+J_MAX = 1.0  # w5 + w6 of the synthetic weights below
+
+
+def _ff_synthetic(seed: int = 7) -> pd.DataFrame:
+    """New-format results in feasibility_first mode: raw terms decide feasibility,
+    total = J if feasible else J_max + 1 + V, evals_to_feasible only for feasible runs.
+
+    FIXED-K1 is never feasible on C-rough; PPO-IE always is on A-smooth; one f2 and one
+    total are missing."""
+    rng = np.random.default_rng(seed)
+    p_bad = {"PPO-IE": 0.05, "SR-IE": 0.15, "RCF-AM": 0.25, "FIXED-K1": 0.35}  # per term
+    rows = []
+    for scen in SCENARIOS:
+        for seed_ in SEEDS:
+            for a in AGENTS:
+                f = [float(rng.random() < p_bad[a]) * rng.integers(1, 5) for _ in range(4)]
+                if a == "FIXED-K1" and scen == "C-rough" and not any(f):
+                    f[1] = 2.0
+                if a == "PPO-IE" and scen == "A-smooth":
+                    f = [0.0] * 4
+                feasible = not any(f)
+                v = 0.0 if feasible else 0.01 * sum(f) + 0.05 * rng.random()
+                j = 0.3 + 0.4 * rng.random()
+                rows.append({"agent": a, "scenario": scen, "seed": seed_,
+                             "total": j if feasible else J_MAX + 1.0 + v,
+                             "feasible": feasible, "violation": v, "objective": j,
+                             "evals_to_feasible": float(rng.integers(1, 900)) if feasible
+                             else np.nan,
+                             "evaluations": 1000, "steps": 500, "wall_seconds": 0.1,
+                             **{f"f{k + 1}": f[k] for k in range(4)}, "f5": 100.0, "f6": 3.0,
+                             **{f"n{k}": 0.1 for k in range(1, 7)}})
+    df = pd.DataFrame(rows)
+    df.loc[3, "f2"] = np.nan
+    df.loc[6, "total"] = np.nan
+    return df
+
+
+def _old_format(df: pd.DataFrame) -> pd.DataFrame:
+    return df.drop(columns=["violation", "objective", "evals_to_feasible"])
+
+
+def test_infeasibility_matches_naive_recomputation():
+    df = _ff_synthetic()
+    inf = report.infeasibility(df)
+    assert list(inf.columns) == list(report.INFEASIBILITY_COLUMNS)
+    assert sorted(inf["agent"]) == sorted(AGENTS)
+    recs = df.to_dict("records")
+    for row in inf.itertuples(index=False):
+        mine = [r for r in recs if r["agent"] == row.agent]
+        assert row.n_runs == len(mine) == len(SCENARIOS) * len(SEEDS)
+        assert row.feasible_rate == pytest.approx(sum(r["feasible"] for r in mine) / len(mine))
+        for q, col in enumerate(("c1_collision", "c2_clearance", "c3_curvature", "c4_threats")):
+            known = [r[f"f{q + 1}"] for r in mine if not math.isnan(r[f"f{q + 1}"])]
+            want = sum(1 for v in known if v > 0) / len(known)
+            assert getattr(row, col) == pytest.approx(want, abs=1e-12), (row.agent, col)
+        reached = [r["evals_to_feasible"] for r in mine if not math.isnan(r["evals_to_feasible"])]
+        assert row.n_reached_feasible == len(reached)
+        if reached:
+            assert row.median_evals_to_feasible == pytest.approx(pystats.median(reached))
+            assert row.mean_evals_to_feasible == pytest.approx(sum(reached) / len(reached))
+        else:  # FIXED-K1 never gets there
+            assert row.agent == "FIXED-K1" and row.feasible_rate == 0.0
+            assert math.isnan(row.median_evals_to_feasible)
+            assert math.isnan(row.mean_evals_to_feasible)
+    # the f2 gap shrinks that agent's denominator only for C2
+    gap = df.loc[3, "agent"]
+    assert inf.set_index("agent").loc[gap, "c2_clearance"] * 9 == pytest.approx(
+        sum(1 for r in recs if r["agent"] == gap and r["f2"] > 0))
+    # highest feasible rate first
+    assert inf["feasible_rate"].is_monotonic_decreasing
+
+
+def test_summary_feasibility_columns_match_naive_loop():
+    df = _ff_synthetic()
+    summ = report.summarize(df)
+    assert list(summ.columns) == list(report.SUMMARY_COLUMNS)
+    for col in ("best_feasible_total", "mean_objective_feasible", "median_evals_to_feasible"):
+        assert col in report.SUMMARY_COLUMNS
+    recs = df.to_dict("records")
+    seen_nan = False
+    for row in summ.itertuples(index=False):
+        mine = [r for r in recs if r["agent"] == row.agent
+                and (row.scenario == "ALL" or r["scenario"] == row.scenario)]
+        best = math.inf
+        for r in mine:
+            if r["feasible"] and math.isfinite(r["total"]) and r["total"] < best:
+                best = r["total"]
+        objs = [r["objective"] for r in mine if r["feasible"]]
+        etf = [r["evals_to_feasible"] for r in mine if not math.isnan(r["evals_to_feasible"])]
+        if row.scenario == "ALL":
+            assert math.isnan(row.best_feasible_total)
+        elif best == math.inf:
+            assert math.isnan(row.best_feasible_total)
+            seen_nan = True
+        else:
+            assert row.best_feasible_total == best
+            assert best <= J_MAX  # feasibility first: a feasible total is J
+        if objs:
+            assert row.mean_objective_feasible == pytest.approx(sum(objs) / len(objs))
+            assert row.median_evals_to_feasible == pytest.approx(pystats.median(etf))
+        else:
+            assert math.isnan(row.mean_objective_feasible)
+            assert math.isnan(row.median_evals_to_feasible)
+    assert seen_nan  # FIXED-K1 on C-rough
+    fk = summ[(summ["agent"] == "FIXED-K1") & (summ["scenario"] == "C-rough")].iloc[0]
+    assert fk.feasible_rate == 0.0 and math.isnan(fk.mean_objective_feasible)
+
+
+def test_old_format_results_still_summarize():
+    old = _old_format(_ff_synthetic())
+    summ = report.summarize(old)
+    assert list(summ.columns) == list(report.SUMMARY_COLUMNS)
+    assert summ["mean_objective_feasible"].isna().all()
+    assert summ["median_evals_to_feasible"].isna().all()
+    assert summ["best_feasible_total"].notna().any()  # needs only feasible and total
+    inf = report.infeasibility(old)
+    assert inf["n_reached_feasible"].isna().all() and inf["c4_threats"].notna().all()
+    bare = old[["agent", "scenario", "seed", "total"]]
+    inf = report.infeasibility(bare)
+    assert inf[["feasible_rate", "c1_collision", "c4_threats"]].isna().all().all()
+    assert report.summarize(bare)["best_feasible_total"].isna().all()
+
+
+def test_feasible_strings_from_csv(tmp_path):
+    df = _ff_synthetic()
+    df["feasible"] = df["feasible"].astype(object)
+    df.loc[0, "feasible"] = np.nan  # an object column: "True"/"False"/"" after a CSV trip
+    df.to_csv(tmp_path / "r.csv", index=False)
+    back = pd.read_csv(tmp_path / "r.csv")
+    back["feasible"] = back["feasible"].astype(str).replace("nan", "")
+    pd.testing.assert_frame_equal(report.summarize(back), report.summarize(df),
+                                  check_dtype=False)
 
 
 # --------------------------------------------------------------------------- statistics
@@ -395,3 +531,151 @@ def test_write_report_degenerate(tmp_path, case):
     assert all(p.name.startswith("boxplot_") for p in paths.plots)
     assert paths.html.read_text().startswith("<!DOCTYPE html>")
     assert not [p for p in tmp_path.rglob("*") if p.suffix == ".tmp"]
+
+
+# ----------------------------------------------------------------- feasibility in the report
+def _table_after(md: str, heading: str) -> tuple[list[str], dict[str, list[str]]]:
+    """Header and rows (keyed by the agent cell, star removed) of the first table after
+    ``heading``."""
+    lines = md[md.index(heading):].splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith("|"))
+    table = []
+    for line in lines[start:]:
+        if not line.startswith("|"):
+            break
+        table.append([c.strip() for c in line.strip("|").split("|")])
+    header, rows = table[0], table[2:]
+    col = header.index("agent")
+    return header, {r[col].replace(" \u2605", ""): r for r in rows}
+
+
+@pytest.fixture(scope="module")
+def written_ff(tmp_path_factory):
+    df = _ff_synthetic()
+    bench = ue.benchmark_scenarios()
+    scen = bench.get("A-smooth")
+    # straight through the benchmark's sphere threat, mid-band over the ground
+    t = np.linspace(0.0, 1.0, 7)[:, None]
+    centre = np.asarray(scen.threats[0].centre, dtype=float)
+    cp = scen.source + t * (scen.destination - scen.source)
+    cp[3] = centre
+    out = tmp_path_factory.mktemp("report_ff")
+    paths = report.write_report(df, {}, out, scenarios=bench,
+                                best_paths={"A-smooth": ("PPO-IE", 2, cp)}, focus=["PPO-IE"],
+                                title="ff report")
+    return df, out, paths, scen, cp
+
+
+def test_report_why_infeasible_table(written_ff):
+    df, _, paths, _, _ = written_ff
+    md = paths.markdown.read_text()
+    assert "## Why infeasible" in md
+    header, rows = _table_after(md, "## Why infeasible")
+    assert header == ["agent", "feasible", "C1 collision", "C2 clearance", "C3 curvature",
+                      "C4 threats", "reached feasible", "evals to feasible (median)", "(mean)",
+                      "runs"]
+    assert set(rows) == set(AGENTS)
+    for a in AGENTS:
+        sub = df[df["agent"] == a]
+        row = rows[a]
+        assert row[1] == f"{100 * sub['feasible'].mean():.0f}%"
+        for q in range(4):
+            known = sub[f"f{q + 1}"].dropna()
+            assert row[2 + q] == f"{100 * (known > 0).mean():.0f}%", (a, q)
+        etf = sub["evals_to_feasible"].dropna()
+        assert row[6] == f"{len(etf)} of {len(sub)}"
+        assert row[7] == (f"{etf.median():.0f}" if len(etf) else "n/a")
+        assert row[9] == str(len(sub))
+    assert rows["FIXED-K1"][7] == "n/a"  # never feasible
+
+
+def test_report_summary_tables_show_feasibility(written_ff):
+    df, _, paths, _, _ = written_ff
+    md = paths.markdown.read_text()
+    header, rows = _table_after(md, "## Overall")
+    assert header[:5] == ["#", "agent", "mean rank", "feasible", "mean J (feasible)"]
+    for a in AGENTS:
+        sub = df[df["agent"] == a]
+        feas = sub[sub["feasible"]]
+        assert rows[a][3] == f"{100 * sub['feasible'].mean():.0f}%"
+        assert rows[a][4] == (f"{feas['objective'].mean():.4g}" if len(feas) else "n/a")
+    for scen in SCENARIOS:
+        header, rows = _table_after(md, f"### {scen}")
+        assert {"feasible", "mean J (feasible)", "best feasible total"} <= set(header)
+        for a in AGENTS:
+            sub = df[(df["agent"] == a) & (df["scenario"] == scen)]
+            feas = sub[sub["feasible"]]
+            r = dict(zip(header, rows[a]))
+            assert r["feasible"] == f"{100 * sub['feasible'].mean():.0f}%"
+            assert r["best feasible total"] == (f"{feas['total'].min():.4g}" if len(feas)
+                                                else "n/a")
+    header, rows = _table_after(md, "### C-rough")
+    r = dict(zip(header, rows["FIXED-K1"]))
+    assert r["feasible"] == "0%" and r["mean J (feasible)"] == r["best feasible total"] == "n/a"
+    page = paths.html.read_text()
+    assert "<h2>Why infeasible</h2>" in page and "mean J (feasible)" in page
+    assert page.count("<table>") == page.count("</table>")
+
+
+def test_report_prose_is_feasibility_first(written_ff, tmp_path):
+    df, _, paths, _, _ = written_ff
+    md = paths.markdown.read_text()
+    intro = md.split("\n\n")[1]
+    assert "constraints `feasibility_first`" in intro
+    assert "Means of totals mix" in intro and "feasible rate first" in intro
+    assert "any feasible run beats any infeasible one" in md
+    weighted = report.write_report(df, {}, tmp_path, config={"constraints": "weighted"})
+    text = weighted.markdown.read_text().split("\n\n")[1]
+    assert "constraints `weighted`" in text and "Means of totals mix" not in text
+
+
+def test_report_summary_csv_best_feasible_total(written_ff):
+    df, _, paths, _, _ = written_ff
+    summ = pd.read_csv(paths.summary_csv)
+    assert list(summ.columns) == list(report.SUMMARY_COLUMNS)
+    for row in summ.itertuples(index=False):
+        if row.scenario == "ALL":
+            continue
+        best = None
+        for r in df.itertuples(index=False):
+            if (r.agent == row.agent and r.scenario == row.scenario and r.feasible
+                    and np.isfinite(r.total) and (best is None or r.total < best)):
+                best = r.total
+        if best is None:
+            assert math.isnan(row.best_feasible_total)
+        else:
+            assert row.best_feasible_total == pytest.approx(best, rel=1e-15)
+
+
+def test_report_best_path_says_why_infeasible(written_ff):
+    from uavpath_env import render
+
+    _, out, paths, scen, cp = written_ff
+    v = render.violations(scen, cp)
+    assert not v.feasible and "C4 threats" in v.failed
+    md = paths.markdown.read_text()
+    assert f"best path (PPO-IE, seed 2), {v.summary}; red crosses" in md
+    png = out / "plots" / "best_path_A-smooth.png"
+    assert png in paths.plots
+    w, h = _png_size(png)
+    assert w > 1.5 * h  # plan view and clearance profile side by side
+
+
+def test_old_format_results_still_report(tmp_path):
+    old = _old_format(_ff_synthetic())
+    paths = report.write_report(old, {}, tmp_path, focus=["PPO-IE"])
+    md = paths.markdown.read_text()
+    _, rows = _table_after(md, "## Why infeasible")
+    for a in AGENTS:
+        assert rows[a][6] == rows[a][7] == rows[a][8] == "n/a"  # no evals_to_feasible
+        assert rows[a][2].endswith("%")  # f1..f4 are there
+    _, rows = _table_after(md, "## Overall")
+    assert all(r[4] == "n/a" for r in rows.values())  # no objective column
+    summ = pd.read_csv(paths.summary_csv)
+    assert list(summ.columns) == list(report.SUMMARY_COLUMNS)
+    assert summ["mean_objective_feasible"].isna().all()
+    # the oldest tables: no feasibility columns at all
+    bare = old[["agent", "scenario", "seed", "total"]]
+    md = report.write_report(bare, {}, tmp_path / "bare").markdown.read_text()
+    _, rows = _table_after(md, "## Why infeasible")
+    assert all(set(r[1:9]) == {"n/a"} for r in rows.values())

@@ -14,6 +14,9 @@ plot_scenario
     (optionally) a path and its control polygon.
 plot_clearance
     Height above ground along a path against the feasible band.
+violations
+    Which cost samples of a path violate which hard constraint (C1–C4), for
+    the red crosses both pictures draw and for their titles.
 scenario_overview
     Both pictures side by side in one PNG.
 render_rgb
@@ -27,6 +30,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Literal
 
@@ -43,18 +47,22 @@ from matplotlib.patches import Circle, Patch
 from matplotlib.transforms import offset_copy
 
 from .atomic import atomic_write
-from .cost import CostModel
+from .cost import CostDetail, CostModel
 from .paths import curve
 
 if TYPE_CHECKING:
     from .scenario import Scenario
 
 __all__ = [
+    "CONSTRAINT_NAMES",
+    "VIOLATION_LABEL",
+    "Violations",
     "plot_scenario",
     "plot_clearance",
     "render_rgb",
     "save_figure",
     "scenario_overview",
+    "violations",
 ]
 
 #: Colour map of the terrain under the hillshade: muted map colours from green
@@ -71,6 +79,80 @@ CLEARANCE_CLASSES: tuple[tuple[str, str], ...] = (
     ("too high, d > d_max", "#2b4bff"),
 )
 _THREAT_COLOUR = "#8e24aa"
+#: The hard constraints of SPEC §4 (terms 1–4), as pictures and reports name them.
+CONSTRAINT_NAMES: tuple[str, ...] = ("C1 collision", "C2 clearance", "C3 curvature",
+                                     "C4 threats")
+#: Legend label (before its count) of the marks on samples that violate C1–C4.
+VIOLATION_LABEL = "violating sample (C1\u2013C4)"
+_VIOLATION_COLOUR = "#e41a1c"
+_VIOLATION_HALO = [patheffects.withStroke(linewidth=3.2, foreground="white")]
+
+
+@dataclass(frozen=True)
+class Violations:
+    """Where a path breaks the hard constraints C1–C4 (SPEC §4).
+
+    Attributes
+    ----------
+    detail : CostDetail
+        :meth:`CostModel.evaluate_detailed` of the path.
+    per_constraint : (m, 4) bool ndarray
+        ``detail.sample_terms[:, :4] > 0``: sample ``i`` violates C1 collision,
+        C2 clearance (3 x 3 neighbourhood or ``d_max``), C3 curvature or C4
+        threats.
+    mask : (m,) bool ndarray
+        ``per_constraint.any(axis=1)``: the samples the pictures mark.
+    failed : tuple of str
+        The :data:`CONSTRAINT_NAMES` whose raw term ``f1..f4`` is positive.
+    feasible : bool
+        ``f1 = f2 = f3 = f4 = 0`` (no name in ``failed``).
+    """
+
+    detail: CostDetail
+    per_constraint: np.ndarray
+    mask: np.ndarray
+    failed: tuple[str, ...]
+    feasible: bool
+
+    @property
+    def samples(self) -> np.ndarray:
+        """(m, 3) cost samples of the path, metres."""
+        return self.detail.samples
+
+    @property
+    def summary(self) -> str:
+        """``"feasible"`` or ``"infeasible: C2 clearance, C4 threats"``."""
+        return "feasible" if self.feasible else "infeasible: " + ", ".join(self.failed)
+
+
+def violations(scenario: Scenario, control_points: object) -> Violations:
+    """The samples of a path that violate C1–C4, and which constraints fail.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    control_points : (n, 3) array_like of float
+        Path control points in metres, ``n >= 2``.
+
+    Returns
+    -------
+    Violations
+
+    Raises
+    ------
+    ValueError
+        If ``control_points`` is not a finite ``(n, 3)`` array with ``n >= 2``.
+    """
+    p = _as_control_points(control_points)
+    return _violations_of(CostModel(scenario).evaluate_detailed(p))
+
+
+def _violations_of(detail: CostDetail) -> Violations:
+    per = np.asarray(detail.sample_terms, dtype=np.float64)[:, :4] > 0.0
+    raw = np.asarray(detail.cost.raw, dtype=np.float64)[:4]
+    failed = tuple(name for name, f in zip(CONSTRAINT_NAMES, raw) if f > 0.0)
+    return Violations(detail=detail, per_constraint=per, mask=per.any(axis=1), failed=failed,
+                      feasible=not failed)
 
 
 # --------------------------------------------------------------------------- helpers
@@ -287,6 +369,24 @@ def _draw_path(ax: Axes, scenario: Scenario, p: np.ndarray, color_by: str) -> li
     return handles
 
 
+def _draw_violations(ax: Axes, v: Violations):
+    """Red crosses on the violating cost samples (plan view); returns the artist."""
+    xy = np.asarray(v.samples, dtype=np.float64)[v.mask, :2].reshape(-1, 2)
+    marks = ax.scatter(
+        xy[:, 0],
+        xy[:, 1],
+        s=34,
+        marker="x",
+        color=_VIOLATION_COLOUR,
+        linewidths=1.6,
+        zorder=6,
+        label=f"{VIOLATION_LABEL}: {int(v.mask.sum())} of {v.mask.size}",
+    )
+    marks.set_path_effects(_VIOLATION_HALO)
+    marks.set_gid("violations")
+    return marks
+
+
 def _draw_endpoints(ax: Axes, scenario: Scenario) -> list:
     s = np.asarray(scenario.source, dtype=np.float64)
     t = np.asarray(scenario.destination, dtype=np.float64)
@@ -344,6 +444,7 @@ def plot_scenario(
     color_by: Literal["clearance", "none"] = "clearance",
     legend: bool | Literal["below", "right"] = True,
     colorbar: bool = True,
+    mark_violations: bool = True,
 ) -> Figure:
     """Plan view of a scenario, optionally with a path.
 
@@ -354,7 +455,10 @@ def plot_scenario(
     line-of-sight observer (drawn when it differs from the source or when
     ``weights[5] > 0``), and, when ``control_points`` is given, the B-spline
     curve sampled at ``4 * scenario.n_samples`` points together with its
-    control polygon.
+    control polygon.  With ``mark_violations`` the ``scenario.n_samples``
+    cost samples that violate a hard constraint (C1–C4, see
+    :func:`violations`) get red crosses (gid ``"violations"``, legend
+    ``"violating sample (C1–C4): k of m"``).
 
     Parameters
     ----------
@@ -377,6 +481,9 @@ def plot_scenario(
         the map (colour bar under it), which suits landscape pictures.
     colorbar : bool
         Whether to add the terrain-height colour bar (metres).
+    mark_violations : bool
+        Whether to mark the path's violating cost samples (one cost
+        evaluation); ignored without ``control_points``.
 
     Returns
     -------
@@ -400,7 +507,8 @@ def plot_scenario(
     mappable = _draw_terrain(ax, scenario)
     handles = _draw_threats(ax, scenario)
     if p is not None:
-        handles = _draw_path(ax, scenario, p, color_by) + handles
+        marks = [_draw_violations(ax, violations(scenario, p))] if mark_violations else []
+        handles = _draw_path(ax, scenario, p, color_by) + marks + handles
     handles = _draw_endpoints(ax, scenario) + handles
     ax.set_title(scenario.name if title is None else title)
     if colorbar:
@@ -452,9 +560,12 @@ def plot_clearance(
     ``scenario.n_samples`` cost samples (SPEC §3) against the distance along
     the sampled curve (metres, cumulative chord length), over the shaded
     feasible band ``[d_min, d_max]`` and the ground line ``d = 0``.  Samples
-    with ``d <= 0`` (collisions, term f1) are marked with red dots, samples
-    inside a threat zone (term f4) with purple crosses.  The title carries the
-    total cost and feasibility from :meth:`CostModel.evaluate_detailed`.
+    with ``d <= 0`` (collisions, term f1) are marked with pale red discs, samples
+    inside a threat zone (term f4) with purple rings, and every sample that
+    violates a hard constraint C1–C4 (:func:`violations`: collision, the
+    3 x 3 clearance test or ``d_max``, curvature, threat) with a red cross.
+    The default title carries the total cost, feasible or infeasible, and
+    which constraints fail.
 
     Parameters
     ----------
@@ -479,10 +590,12 @@ def plot_clearance(
     Notes
     -----
     The artists carry gids for tests and tooling: ``"clearance"`` (the line),
-    ``"collisions"`` and ``"in_threat"`` (the scatter marks), ``"band"``.
+    ``"collisions"``, ``"in_threat"`` and ``"violations"`` (the scatter
+    marks), ``"band"``.
     """
     p = _as_control_points(control_points)
-    detail = CostModel(scenario).evaluate_detailed(p)
+    viol = violations(scenario, p)
+    detail = viol.detail
     samples = np.asarray(detail.samples, dtype=np.float64)
     d = np.asarray(detail.clearance, dtype=np.float64)
     step = np.linalg.norm(np.diff(samples, axis=0), axis=1)
@@ -516,10 +629,10 @@ def plot_clearance(
     coll = ax.scatter(
         s[hit],
         d[hit],
-        s=36,
-        color="#d62728",
-        edgecolors="black",
-        linewidths=0.5,
+        s=90,
+        facecolors="#fcbba1",
+        edgecolors="#d62728",
+        linewidths=1.0,
         zorder=4,
         label=f"collision, d \u2264 0 ({int(hit.sum())})",
     )
@@ -528,14 +641,28 @@ def plot_clearance(
     thr = ax.scatter(
         s[inside],
         d[inside],
-        s=48,
-        marker="x",
-        color=_THREAT_COLOUR,
-        linewidths=1.6,
+        s=90,
+        marker="o",
+        facecolors="none",
+        edgecolors=_THREAT_COLOUR,
+        linewidths=1.4,
         zorder=3,
         label=f"inside threat ({int(inside.sum())})",
     )
     thr.set_gid("in_threat")
+    bad = viol.mask
+    marks = ax.scatter(
+        s[bad],
+        d[bad],
+        s=52,
+        marker="x",
+        color=_VIOLATION_COLOUR,
+        linewidths=1.8,
+        zorder=5,
+        label=f"{VIOLATION_LABEL}: {int(bad.sum())} of {bad.size}",
+    )
+    marks.set_path_effects(_VIOLATION_HALO)
+    marks.set_gid("violations")
 
     lo = min(0.0, float(d.min())) if d.size else 0.0
     hi = max(d_max, float(d.max())) if d.size else d_max
@@ -549,7 +676,7 @@ def plot_clearance(
     if title is None:
         title = (
             f"{scenario.name}: clearance at m = {d.size} samples \u2014 total cost "
-            f"{float(cost.total):.4f}, {'feasible' if cost.feasible else 'infeasible'}"
+            f"{float(cost.total):.4f}\n{viol.summary}"
         )
     ax.set_title(title, fontsize="medium")
     ax.legend(loc="best", fontsize="small", framealpha=0.9)
