@@ -66,7 +66,7 @@ from typing import Any
 
 import numpy as np
 
-from uavpath_env.cost import BatchCost, Cost, CostModel, population_normalized
+from uavpath_env.cost import BatchCost, Cost, CostModel, population_totals
 from uavpath_env.datasets import resolve_scenario
 from uavpath_env.heuristics import HeuristicContext, Solution, apply_heuristic
 from uavpath_env.paths import initial_path
@@ -162,16 +162,23 @@ def auto_control_points(scenario: Scenario) -> int:
 
 
 def _selection_cost(raw: np.ndarray, totals: np.ndarray, weights: np.ndarray,
-                    normalization: str) -> np.ndarray:
-    """(N,) cost that selection minimises: fixed totals or Eq. 10 totals."""
+                    normalization: str, feasible: np.ndarray | None = None,
+                    constraints: str = "weighted") -> np.ndarray:
+    """(N,) cost that selection minimises: fixed totals or Eq. 10 totals.
+
+    Eq. 10 totals follow the scenario's ``constraints`` (SPEC §4:
+    :func:`uavpath_env.cost.population_totals`; ``feasible`` is needed for
+    ``"feasibility_first"``).
+    """
     if normalization == "fixed":
         return totals
-    return population_normalized(raw) @ weights
+    if feasible is None:
+        feasible = np.zeros(len(raw), dtype=bool)
+    return population_totals(raw, feasible, weights, constraints)
 
 
 def _cost_row(batch: BatchCost, i: int) -> Cost:
-    return Cost(batch.raw[i].copy(), batch.normalized[i].copy(), float(batch.total[i]),
-                bool(batch.feasible[i]))
+    return batch[i].copy()
 
 
 @dataclass
@@ -194,6 +201,9 @@ class GAResult:
         Best path found, metres.
     cost : uavpath_env.Cost
         Its cost (fixed normalization); ``cost.total == trace[-1]``.
+    evals_to_feasible : int or None
+        The evaluation count at which the best path first was feasible
+        (``None``: never).
     evaluations : int
         Cost evaluations spent (``== budget``).
     generations : int
@@ -217,6 +227,7 @@ class GAResult:
     wall_seconds: float
     population_best: np.ndarray
     config: Any = field(default=None, repr=False)
+    evals_to_feasible: int | None = None
 
     @property
     def best_total(self) -> float:
@@ -244,6 +255,7 @@ class _Tracker:
         self.best_total = np.inf
         self.best_points: np.ndarray | None = None
         self.best_cost: Cost | None = None
+        self.evals_to_feasible: int | None = None
 
     @property
     def remaining(self) -> int:
@@ -252,6 +264,14 @@ class _Tracker:
     def record_batch(self, points: list[np.ndarray] | np.ndarray, batch: BatchCost) -> None:
         k = len(batch)
         tot = batch.total
+        if self.evals_to_feasible is None and k and batch.feasible.any():
+            run = self.best_total  # the first evaluation after which the best is feasible
+            for i in range(k):
+                if tot[i] < run:
+                    run = tot[i]
+                    if batch.feasible[i]:
+                        self.evals_to_feasible = self.used + i + 1
+                        break
         j = int(np.argmin(tot)) if k else 0
         if k and tot[j] < self.best_total:
             self.best_total = float(tot[j])
@@ -273,8 +293,9 @@ class _Tracker:
         if cost.total < self.best_total:
             self.best_total = cost.total
             self.best_points = np.array(points, dtype=np.float64)
-            self.best_cost = Cost(cost.raw.copy(), cost.normalized.copy(), cost.total,
-                                  cost.feasible)
+            self.best_cost = cost.copy()
+            if self.evals_to_feasible is None and cost.feasible:
+                self.evals_to_feasible = self.used + 1
         self.trace[self.used] = self.best_total
         self.used += 1
 
@@ -443,11 +464,7 @@ def _evaluate(model: CostModel, paths: list[np.ndarray], batch: bool) -> BatchCo
         if all(p.shape[0] == n for p in paths):
             return model.evaluate_batch(np.stack(paths))    # one (N, n, 3) block: no grouping
         return model.evaluate_batch(paths)
-    costs = [model.evaluate(p) for p in paths]
-    return BatchCost(np.array([c.raw for c in costs]).reshape(-1, 6),
-                     np.array([c.normalized for c in costs]).reshape(-1, 6),
-                     np.array([c.total for c in costs], dtype=np.float64),
-                     np.array([c.feasible for c in costs], dtype=bool))
+    return BatchCost.stack([model.evaluate(p) for p in paths])
 
 
 # --------------------------------------------------------------------- run
@@ -488,7 +505,9 @@ def run_ga(scenario: Scenario | str | None, seed: int | np.random.SeedSequence, 
     tr.record_batch(pop, bc)
     raw = np.array(bc.raw)
     tot = np.array(bc.total)
-    sel = _selection_cost(raw, tot, w, cfg.normalization)
+    feas = np.array(bc.feasible)
+    mode = scen.constraints
+    sel = _selection_cost(raw, tot, w, cfg.normalization, feas, mode)
     elite = int(np.argmin(tot))
     pop_best = [float(tot[elite])]
 
@@ -550,7 +569,8 @@ def run_ga(scenario: Scenario | str | None, seed: int | np.random.SeedSequence, 
         if cfg.normalization == "fixed":
             o_sel = oc.total
         else:
-            o_sel = (population_normalized(np.concatenate([raw, oc.raw])) @ w)[P:]
+            o_sel = population_totals(np.concatenate([raw, oc.raw]),
+                                      np.concatenate([feas, oc.feasible]), w, mode)[P:]
         j = int(np.argmin(o_sel))
         masked = sel.copy()
         masked[elite] = -np.inf
@@ -558,10 +578,11 @@ def run_ga(scenario: Scenario | str | None, seed: int | np.random.SeedSequence, 
         pop[worst] = offspring[j]
         raw[worst] = oc.raw[j]
         tot[worst] = oc.total[j]
+        feas[worst] = oc.feasible[j]
         if tot[worst] < tot[elite]:
             elite = worst
         sel = tot if cfg.normalization == "fixed" else _selection_cost(
-            raw, tot, w, cfg.normalization)
+            raw, tot, w, cfg.normalization, feas, mode)
         generations += 1
         pop_best.append(float(tot[elite]))
 
@@ -572,4 +593,5 @@ def run_ga(scenario: Scenario | str | None, seed: int | np.random.SeedSequence, 
         control_points=best_points, cost=best_cost, evaluations=tr.used,
         generations=generations, wall_seconds=wall,
         population_best=np.asarray(pop_best, dtype=np.float64), config=cfg,
+        evals_to_feasible=tr.evals_to_feasible,
     )

@@ -232,14 +232,14 @@ def run_reference_ga(scenario: Scenario | str | None, seed: int | np.random.Seed
     X = np.stack([initial_path(scen, n, rng) for _ in range(P)])        # (P, n, 3)
     bc = model.evaluate_batch(X)
     tr.record_batch(X, bc)
-    raw, tot = np.array(bc.raw), np.array(bc.total)
+    raw, tot, feas = np.array(bc.raw), np.array(bc.total), np.array(bc.feasible)
     pop_best = [float(tot.min())]
     n_keep = max(1, min(P - 1, int(round(cfg.truncation * cfg.population))))
     p_hc = cfg.heuristic_crossover
     p_cx = p_hc + cfg.classical_crossover
     generations = 0
     while tr.remaining > 0:
-        sel = _selection_cost(raw, tot, w, cfg.normalization)
+        sel = _selection_cost(raw, tot, w, cfg.normalization, feas, scen.constraints)
         keep = np.argsort(sel, kind="stable")[:n_keep]
         elite = int(np.argmin(tot))
         if elite not in keep:
@@ -301,7 +301,8 @@ def run_reference_ga(scenario: Scenario | str | None, seed: int | np.random.Seed
         Xn[n_keep:, -1] = scen.destination
         raw_n = np.empty((n_keep + m, 6))
         tot_n = np.empty(n_keep + m)
-        raw_n[:n_keep], tot_n[:n_keep] = raw[keep], tot[keep]
+        feas_n = np.empty(n_keep + m, dtype=bool)
+        raw_n[:n_keep], tot_n[:n_keep], feas_n[:n_keep] = raw[keep], tot[keep], feas[keep]
         todo = []
         for i, (g, ev, parent) in enumerate(zip(kids, kid_evaluate, kid_parent)):
             Xn[n_keep + i, 1:-1] = g
@@ -309,6 +310,7 @@ def run_reference_ga(scenario: Scenario | str | None, seed: int | np.random.Seed
                 todo.append(n_keep + i)
             else:
                 raw_n[n_keep + i], tot_n[n_keep + i] = raw[parent], tot[parent]
+                feas_n[n_keep + i] = feas[parent]
         if todo:
             idx = np.asarray(todo)
             G = Xn[idx, 1:-1].reshape(-1, 3)        # repair every changed child at once
@@ -316,8 +318,8 @@ def run_reference_ga(scenario: Scenario | str | None, seed: int | np.random.Seed
             Xn[idx, 1:-1] = G.reshape(idx.size, k, 3)
             oc = model.evaluate_batch(Xn[idx])
             tr.record_batch(Xn[idx], oc)
-            raw_n[idx], tot_n[idx] = oc.raw, oc.total
-        X, raw, tot = Xn, raw_n, tot_n
+            raw_n[idx], tot_n[idx], feas_n[idx] = oc.raw, oc.total, oc.feasible
+        X, raw, tot, feas = Xn, raw_n, tot_n, feas_n
         generations += 1
         pop_best.append(float(tot.min()))
 
@@ -328,4 +330,5 @@ def run_reference_ga(scenario: Scenario | str | None, seed: int | np.random.Seed
         control_points=best_points, cost=best_cost, evaluations=tr.used,
         generations=generations, wall_seconds=wall,
         population_best=np.asarray(pop_best, dtype=np.float64), config=cfg,
+        evals_to_feasible=tr.evals_to_feasible,
     )

@@ -53,6 +53,9 @@ class RunResult:
     wall_seconds : float
     actions : (steps,) int64 ndarray
         Heuristic applied at each step (empty with ``record_actions=False``).
+    evals_to_feasible : int or None
+        The evaluation count at which the best path first was feasible
+        (``None``: never).
     """
 
     agent: str
@@ -65,6 +68,7 @@ class RunResult:
     evaluations: int
     wall_seconds: float
     actions: np.ndarray = field(default_factory=lambda: np.empty(0, dtype=np.int64))
+    evals_to_feasible: int | None = None
 
     @property
     def best_total(self) -> float:
@@ -142,6 +146,7 @@ def run_agent(agent: Selector | str, scenario: Scenario | str | os.PathLike[str]
         evaluations=int(env.evaluations),
         wall_seconds=wall,
         actions=np.asarray(actions, dtype=np.int64),
+        evals_to_feasible=env.evals_to_feasible,
     )
 
 

@@ -91,7 +91,9 @@ def protocol(seeds: int, n_jobs: int, results: str = "") -> tuple[float, int]:
     from uavpath_env.datasets import benchmark_scenarios, data_path
 
     sfile = str(data_path("scenarios", "benchmark.yaml"))
-    opts = {"budget": 1000, "budget_mode": "iterations", "n_control_points": "auto"}
+    # the paper's protocol runs the paper's cost: the weighted sum (SPEC §4)
+    opts = {"budget": 1000, "budget_mode": "iterations", "n_control_points": "auto",
+            "constraints": "weighted"}
     jobs = [(a, sfile, s.name, seed, opts) for a in CLASSIC_AGENTS
             for s in benchmark_scenarios() for seed in range(seeds)]
     t0 = time.perf_counter()

@@ -184,6 +184,7 @@ class RefScenario:
     theta_min: float = 50.0
     m: int = 50
     weights: np.ndarray = field(default_factory=lambda: np.array([0.2] * 5 + [0.0]))
+    constraints: str = "feasibility_first"
     _V: np.ndarray | None = None
 
     @property
@@ -254,6 +255,8 @@ class RefResult:
     normalized: np.ndarray
     total: float
     feasible: bool
+    violation: float
+    objective: float
     samples: np.ndarray
     clearance: np.ndarray
     sample_terms: np.ndarray
@@ -313,8 +316,16 @@ def evaluate(sc: RefScenario, P) -> RefResult:
         ]
     )
     w = np.asarray(sc.weights, dtype=float)
-    total = float(sum(w[q] * normalized[q] for q in range(6)))
-    feasible = bool(f1 == 0 and f4 == 0 and all(sc.d_min <= d[i] <= sc.d_max for i in range(m)))
+    # SPEC §4 "Violation and objective": C1-C4 are hard constraints.
+    feasible = bool(f1 == 0 and f2 == 0 and f3 == 0 and f4 == 0)
+    violation = float(sum(w[q] * normalized[q] for q in range(4)))
+    objective = float(w[4] * normalized[4] + w[5] * normalized[5])
+    if sc.constraints == "weighted":
+        total = float(sum(w[q] * normalized[q] for q in range(6)))
+    elif feasible:
+        total = objective
+    else:
+        total = float(w[4] + w[5] + 1.0 + violation)
 
     # §5: per-sample shares of normalized terms 1, 2, 3, 4, 6 (length left out).
     terms = np.zeros((m, 6))
@@ -324,7 +335,13 @@ def evaluate(sc: RefScenario, P) -> RefResult:
         terms[i, 2] = p3[i] / (m - 2) if m >= 3 else 0.0
         terms[i, 3] = min(1.0, p4[i]) / m
         terms[i, 5] = (1.0 if hidden[i] else 0.0) / m
-    penalty = np.array([sum(w[q] * terms[i, q] for q in range(6)) for i in range(m)])
+    if sc.constraints == "weighted":
+        shares = (0, 1, 2, 3, 5)
+    elif feasible:
+        shares = (5,)                      # once feasible: line of sight only
+    else:
+        shares = (0, 1, 2, 3)              # while infeasible: the violation only
+    penalty = np.array([sum(w[q] * terms[i, q] for q in shares) for i in range(m)])
     seg = sample_segments(n, m)
     segment_cost = np.zeros(n - 1)
     for i in range(m):
@@ -338,6 +355,8 @@ def evaluate(sc: RefScenario, P) -> RefResult:
         normalized=normalized,
         total=total,
         feasible=feasible,
+        violation=violation,
+        objective=objective,
         samples=c,
         clearance=d,
         sample_terms=terms,

@@ -48,6 +48,7 @@ def make_pair(p: dict):
         theta_min=p.get("theta_min", 50.0),
         n_samples=p.get("m", 50),
         weights=tuple(p.get("weights", (0.2, 0.2, 0.2, 0.2, 0.2, 0.0))),
+        constraints=p.get("constraints", "feasibility_first"),
     )
     rs = ref.RefScenario(
         heights=np.array(p["heights"], dtype=float),
@@ -61,6 +62,7 @@ def make_pair(p: dict):
         theta_min=p.get("theta_min", 50.0),
         m=p.get("m", 50),
         weights=np.array(p.get("weights", (0.2, 0.2, 0.2, 0.2, 0.2, 0.0)), dtype=float),
+        constraints=p.get("constraints", "feasibility_first"),
     )
     return sc, rs
 
@@ -149,6 +151,7 @@ def random_case(
         "theta_min": float(rng.uniform(20.0, 150.0)),
         "m": int(m if m is not None else rng.choice([3, 5, 20, 50, 50, 50])),
         "weights": weights,
+        "constraints": "weighted" if rng.random() < 0.5 else "feasibility_first",
     }
     return params, P
 
@@ -160,6 +163,8 @@ def assert_cost_matches(c, r: ref.RefResult):
     np.testing.assert_allclose(np.asarray(c.normalized), r.normalized, **TOL, err_msg="normalized")
     assert float(c.total) == pytest.approx(r.total, rel=1e-9, abs=1e-9)
     assert bool(c.feasible) == r.feasible
+    assert float(c.violation) == pytest.approx(r.violation, rel=1e-9, abs=1e-9)
+    assert float(c.objective) == pytest.approx(r.objective, rel=1e-9, abs=1e-9)
 
 
 # ----------------------------------------------------------------------------
@@ -536,7 +541,10 @@ def test_border_neighbourhood_at_a_corner_has_four_nodes(corner):
         true_nodes = [(4, 4, 10.0), (3, 4, 0.0), (4, 3, 0.0), (3, 3, 0.0)]
         ghost_nodes = [(a, b, 10.0) for a in (4, 5) for b in (4, 5) if (a, b) != (4, 4)]
         wrap_nodes = [(a, b, 50.0) for a in (3, 4, 5) for b in (3, 4, 5) if 5 in (a, b)]
-    params = {"heights": H, "cell": 1.0, "source": src, "destination": dst, "m": m}
+    # the path under test dips under the ground at the corner; the scenario's own
+    # endpoints (which only enter L0, the length term) must be above it (SPEC §4)
+    params = {"heights": H, "cell": 1.0, "source": (2.0, 2.0, 60.0),
+              "destination": (2.1, 2.0, 60.0), "m": m}
     sc, rs = make_pair(params)
     P = np.array([src, dst])
     samples = [np.array(src) + (i / (m - 1)) * (np.array(dst) - np.array(src)) for i in range(m)]
@@ -556,7 +564,8 @@ def test_border_neighbourhood_on_an_edge_has_six_nodes():
     H[0, 1] = H[0, 3] = H[1, 1] = H[1, 2] = H[1, 3] = 0.0
     src, dst = (2.0, 0.0, 2.0), (2.2, 0.3, 2.0)
     m = 5
-    params = {"heights": H, "cell": 1.0, "source": src, "destination": dst, "m": m}
+    params = {"heights": H, "cell": 1.0, "source": (2.0, 3.0, 60.0),
+              "destination": (2.1, 3.0, 60.0), "m": m}
     sc, rs = make_pair(params)
     samples = [np.array(src) + (i / (m - 1)) * (np.array(dst) - np.array(src)) for i in range(m)]
     nodes = [(a, b, H[b, a]) for a in (1, 2, 3) for b in (0, 1)]
@@ -715,6 +724,7 @@ def test_segments_and_point_costs_hand_case():
         "m": 10,
         "weights": PRESET_LOS,
         "threats": [((15.0, 5.0, 10.0), 3.0, "sphere")],
+        "constraints": "weighted",  # the paper's §5 penalty: every share of terms 1-4 and 6
     }
     sc, rs = make_pair(params)
     P = np.array([(2.0, 5.0, 10.0), (7.0, 2.0, 12.0), (13.0, 8.0, 12.0), (18.0, 5.0, 10.0)])
@@ -758,8 +768,18 @@ def test_normalized_in_unit_interval_and_total_is_weighted_sum(seed, n, border, 
     assert np.all(nz >= 0.0) and np.all(nz <= 1.0), nz
     assert np.all(np.asarray(c.raw) >= 0.0)
     w = np.asarray(params["weights"])
-    assert float(c.total) == pytest.approx(float(w @ nz), rel=1e-12, abs=1e-12)
-    assert float(c.total) == pytest.approx(float(np.asarray(sc.weights) @ nz), rel=1e-12, abs=1e-12)
+    V, J = float(w[:4] @ nz[:4]), float(w[4:] @ nz[4:])
+    assert c.violation == pytest.approx(V, rel=1e-12, abs=1e-12)
+    assert c.objective == pytest.approx(J, rel=1e-12, abs=1e-12)
+    assert c.feasible == bool(np.all(np.asarray(c.raw)[:4] == 0.0))
+    if sc.constraints == "weighted":
+        assert float(c.total) == pytest.approx(float(w @ nz), rel=1e-12, abs=1e-12)
+    elif c.feasible:
+        assert c.total == pytest.approx(J, rel=1e-12, abs=1e-12)
+        assert c.total <= w[4] + w[5] + 1e-12
+    else:
+        assert c.total == pytest.approx(w[4] + w[5] + 1.0 + V, rel=1e-12, abs=1e-12)
+        assert c.total >= w[4] + w[5] + 1.0
 
 
 def _scaled(params, P, lam):

@@ -269,6 +269,7 @@ def reference_observation(env: UAVPathEnv, stats: dict, info: dict | None) -> np
             stats["succ"][a] += 0.1 * (float(info["improved"]) - stats["succ"][a])
             stats["gain"][a] += 0.1 * (-delta / env.initial_cost - stats["gain"][a])
     scale = env.initial_cost
+    vscale = float(np.sum(env.scenario.weights[:4]))
     cur, best = env.current.cost, env.best.cost
     if env.budget is not None:
         used = env.evaluations / env.budget
@@ -280,6 +281,8 @@ def reference_observation(env: UAVPathEnv, stats: dict, info: dict | None) -> np
             min(max(delta / scale, -1.0), 1.0), float(accepted), float(improved_best),
             min(math.log1p(stats["stall"]) / math.log1p(1000.0), 1.0), min(used, 1.0),
             min(env.current.n / env.context.n_cap, 1.0), float(cur.feasible),
+            min(cur.violation / vscale, 1.0), min(best.violation / vscale, 1.0),
+            float(best.feasible),
             *onehot, *stats["succ"], *np.clip(stats["gain"], -1.0, 1.0)]
     assert len(vals) == len(OBS_NAMES)
     return np.array(vals, dtype=np.float32)

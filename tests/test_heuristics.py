@@ -51,6 +51,12 @@ PROP = settings(max_examples=250, deadline=None)
 
 @functools.cache
 def scenarios() -> tuple[ue.Scenario, ...]:
+    """The paper's operators exactly: every scenario in ``constraints="weighted"``
+    (the feasibility-first placement is tested in tests/test_feasibility.py)."""
+    return tuple(s.with_(constraints="weighted") for s in _scenarios())
+
+
+def _scenarios() -> tuple[ue.Scenario, ...]:
     bench = tuple(ue.benchmark_scenarios())
     rough = ue.random_scenario(np.random.default_rng(7), size=48, kind="rough", name="rand-rough")
     # a random one with a tight threshold band, a non-unit cell and its own band
@@ -68,8 +74,9 @@ def scenarios() -> tuple[ue.Scenario, ...]:
     cell2 = ue.Terrain(t.heights, cell_size=2.5)
     scaled = ue.Scenario(
         terrain=cell2,
-        source=(3.0, 4.0, t.heights[1, 1] + 5.0),
-        destination=(cell2.x_max - 3.0, cell2.y_max - 2.0, t.heights[-1, -2] + 5.0),
+        source=(3.0, 4.0, float(cell2.height(3.0, 4.0)) + 5.0),
+        destination=(cell2.x_max - 3.0, cell2.y_max - 2.0,
+                     float(cell2.height(cell2.x_max - 3.0, cell2.y_max - 2.0)) + 5.0),
         threats=[ue.Threat(centre=(50.0, 50.0, 30.0), radius=20.0)],
         n_min=4,
         n_max=8,

@@ -233,17 +233,20 @@ def test_observer_point_defaults_to_source(terrain):
 
 def test_ceiling(terrain):
     top = terrain.max_height
-    s = make(terrain, source=(2, 3, 10.0), destination=(38, 36, 12.0), d_max=25.0)
+    z0 = float(terrain.height(2, 3)) + 1.0
+    z1 = float(terrain.height(38, 36)) + 1.0
+    s = make(terrain, source=(2, 3, z0), destination=(38, 36, z1), d_max=25.0)
     assert s.ceiling == pytest.approx(top + 25.0)
     high = top + 100.0
-    s = make(terrain, source=(2, 3, 10.0), destination=(38, 36, high), d_max=25.0)
+    s = make(terrain, source=(2, 3, z0), destination=(38, 36, high), d_max=25.0)
     assert s.ceiling == pytest.approx(high)
     s = make(terrain, source=(2, 3, high + 1), destination=(38, 36, high), d_max=25.0)
     assert s.ceiling == pytest.approx(high + 1)
 
 
 def test_straight_length(terrain):
-    s = make(terrain, source=(0, 0, 0), destination=(3, 4, 12))
+    z = float(terrain.max_height)
+    s = make(terrain, source=(0, 0, z), destination=(3, 4, z + 12))
     assert s.straight_length == pytest.approx(13.0)
 
 

@@ -40,13 +40,16 @@ PAPER_T4 = np.array([
 TERRAINS = ["A-smooth", "B-smooth", "C-rough", "D-rough"]
 
 
-def _run(agents: list[str], out: str, seeds: int, budget: int, mode: str, jobs: int) -> Path:
+def _run(agents: list[str], out: str, seeds: int, budget: int, mode: str, jobs: int,
+         constraints: str = "weighted") -> Path:
+    """Run the agents on the benchmark set; the paper's tables use the paper's cost
+    (``constraints="weighted"``, set as an override: benchmark.yaml keeps the default)."""
     from agents.evaluation import EvalConfig, evaluate
     from uavpath_env.datasets import data_path
 
     cfg = EvalConfig(agents=agents, scenarios=str(data_path("scenarios", "benchmark.yaml")),
                      seeds=seeds, budget=budget, budget_mode=mode, n_jobs=jobs, out=out,
-                     title=f"paper tables: {' '.join(agents[:4])}...")
+                     title=f"paper tables: {' '.join(agents[:4])}...", constraints=constraints)
     return evaluate(cfg, command=sys.argv).results_csv
 
 
@@ -130,16 +133,18 @@ def main(argv: list[str] | None = None) -> int:
                     help="table4: iterations (1000); table567: evaluations (5000)")
     ap.add_argument("--jobs", type=int, default=0)
     ap.add_argument("--from-results", default="")
+    ap.add_argument("--constraints", default="weighted", choices=["weighted", "feasibility_first"],
+                    help="cost mode (SPEC §4); the paper's tables use its weighted sum")
     args = ap.parse_args(argv)
     if args.table == "table4":
         csv = Path(args.from_results) if args.from_results else _run(
             ORDER, args.out or "reports/table4", args.seeds, args.budget or 1000, "iterations",
-            args.jobs)
+            args.jobs, args.constraints)
         print(table4(csv))
     else:
         csv = Path(args.from_results) if args.from_results else _run(
             ["GA", "SCF-IE", "RCF-IE", "REF-GA"], args.out or "reports/table567", args.seeds,
-            args.budget or 5000, "evaluations", args.jobs)
+            args.budget or 5000, "evaluations", args.jobs, args.constraints)
         print(table567(csv))
     return 0
 

@@ -14,9 +14,18 @@ index      content
 =========  ===============================================
 0 .. 5     raw terms f1 .. f6 (SPEC §4)
 6 .. 11    normalized terms 1 .. 6
-12         total cost ``weights . normalized``
-13         1.0 when feasible, else 0.0
+12         total cost: ``weights . normalized`` (``weighted``), or ``J`` when
+           feasible and ``J_max + 1 + V`` otherwise (``feasibility_first``)
+13         1.0 when feasible (f1 = f2 = f3 = f4 = 0), else 0.0
+14         violation ``V = w1 n1 + w2 n2 + w3 n3 + w4 n4``
+15         objective ``J = w5 n5 + w6 n6``
 =========  ===============================================
+
+``mode`` (an argument of the cost kernels, the last entry of ``prm``) is
+:data:`MODE_WEIGHTED` or :data:`MODE_FEASIBILITY_FIRST` (SPEC §4).  It also
+sets each sample's weighted §5 penalty: all of terms 1–4 and 6 in
+``weighted``; terms 1–4 while the path is infeasible and term 6 once it is
+feasible in ``feasibility_first``.
 
 Per-sample output ``terms`` (m, 6): the share of sample ``i`` in each
 normalized term (unweighted); column 4 (length) is always 0.
@@ -29,7 +38,9 @@ import math
 import numba as nb
 import numpy as np
 
-RES_LEN = 14
+RES_LEN = 16
+#: Codes of the ``constraints`` modes (SPEC §4 total cost).
+MODE_WEIGHTED, MODE_FEASIBILITY_FIRST = 0, 1
 
 # Threat rows: (cx, cy, cz, radius, is_cylinder)
 THREAT_COLS = 5
@@ -101,16 +112,84 @@ def _samples(P, B, S):
 
 
 @_jit
-def _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0,
+def _p21(H, cell, d_min, x, y, z):
+    """Per-sample summand of f2,1 at ``(x, y, z)``: the 3 x 3 node neighbourhood (SPEC §4)."""
+    ny, nx = H.shape
+    dmin2 = d_min * d_min
+    ri = _rint(x / cell)
+    rj = _rint(y / cell)
+    p21 = 0.0
+    for b in range(rj - 1, rj + 2):
+        if b < 0 or b >= ny:
+            continue
+        qy = b * cell
+        for a in range(ri - 1, ri + 2):
+            if a < 0 or a >= nx:
+                continue
+            hq = H[b, a]
+            dx = x - a * cell
+            dy = y - qy
+            dz = z - hq
+            r2 = dx * dx + dy * dy + dz * dz
+            if z >= hq:
+                if r2 >= dmin2:
+                    continue
+                s = math.sqrt(r2)
+            else:
+                s = -math.sqrt(r2)
+            v = (d_min - s) / d_min
+            if v > p21:
+                p21 = v
+    return p21
+
+
+@_jit
+def _p4(threats, x, y, z):
+    """Per-sample summand of f4 at ``(x, y, z)`` over every threat (SPEC §4)."""
+    p4 = 0.0
+    for t in range(threats.shape[0]):
+        dx = x - threats[t, 0]
+        dy = y - threats[t, 1]
+        if threats[t, 4] != 0.0:
+            dist = math.sqrt(dx * dx + dy * dy)
+        else:
+            dz = z - threats[t, 2]
+            dist = math.sqrt(dx * dx + dy * dy + dz * dz)
+        r = threats[t, 3]
+        if dist < r:
+            p4 += (r - dist) / r
+    return p4
+
+
+@_jit
+def point_terms(pts, H, cell, d_min, d_max, threats, out):
+    """Constraint tests of single points ``pts`` (k, 3) as curve samples (SPEC §4).
+
+    Writes ``out`` (k, 4): clearance ``z - h``, the f2,1 and f2,2 summands
+    and the f4 summand.  A point passes its own sample's tests iff
+    ``clearance > 0`` and the three summands are 0.
+    """
+    for k in range(pts.shape[0]):
+        x = pts[k, 0]
+        y = pts[k, 1]
+        z = pts[k, 2]
+        d = z - _bilinear1(H, cell, x, y)
+        out[k, 0] = d
+        out[k, 1] = _p21(H, cell, d_min, x, y, z)
+        p22 = (d - d_max) / d_max
+        out[k, 2] = p22 if p22 > 0.0 else 0.0
+        out[k, 3] = _p4(threats, x, y, z)
+
+
+@_jit
+def _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0, mode,
            terms, samp, res):
     """Cost terms of one sampled curve ``S`` (m, 3); see the module docstring.
 
     ``samp`` (m, 2) receives each sample's clearance ``z - h`` (column 0) and
-    its weighted penalty ``terms[i] . weights`` (column 1; length excluded).
+    its weighted §5 penalty (column 1; length excluded; by ``mode``).
     """
     m = S.shape[0]
-    ny, nx = H.shape
-    dmin2 = d_min * d_min
     f1 = 0.0
     f21 = 0.0
     f22 = 0.0
@@ -120,8 +199,7 @@ def _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0
     f6 = 0.0
     s2 = 0.0
     s4 = 0.0
-    feasible = True
-    n_thr = threats.shape[0]
+    clear_ok = True
     inv_m = 1.0 / m
     inv_m2 = 1.0 / (m - 2) if m >= 3 else 0.0
     for i in range(m):
@@ -134,56 +212,22 @@ def _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0
         # f1: collision
         c1 = 1.0 if d <= 0.0 else 0.0
         f1 += c1
-        if d < d_min or d > d_max:
-            feasible = False
         # f2,1: safety distance over the 3 x 3 node neighbourhood
-        ri = _rint(x / cell)
-        rj = _rint(y / cell)
-        p21 = 0.0
-        for b in range(rj - 1, rj + 2):
-            if b < 0 or b >= ny:
-                continue
-            qy = b * cell
-            for a in range(ri - 1, ri + 2):
-                if a < 0 or a >= nx:
-                    continue
-                hq = H[b, a]
-                dx = x - a * cell
-                dy = y - qy
-                dz = z - hq
-                r2 = dx * dx + dy * dy + dz * dz
-                if z >= hq:
-                    if r2 >= dmin2:
-                        continue
-                    s = math.sqrt(r2)
-                else:
-                    s = -math.sqrt(r2)
-                v = (d_min - s) / d_min
-                if v > p21:
-                    p21 = v
+        p21 = _p21(H, cell, d_min, x, y, z)
         f21 += p21
         # f2,2: maximum distance
         p22 = (d - d_max) / d_max
         if p22 < 0.0:
             p22 = 0.0
         f22 += p22
+        if p21 > 0.0 or p22 > 0.0:
+            clear_ok = False
         q2 = p21 + p22
         if q2 > 1.0:
             q2 = 1.0
         s2 += q2
         # f4: threats
-        p4 = 0.0
-        for t in range(n_thr):
-            dx = x - threats[t, 0]
-            dy = y - threats[t, 1]
-            if threats[t, 4] != 0.0:
-                dist = math.sqrt(dx * dx + dy * dy)
-            else:
-                dz = z - threats[t, 2]
-                dist = math.sqrt(dx * dx + dy * dy + dz * dz)
-            r = threats[t, 3]
-            if dist < r:
-                p4 += (r - dist) / r
+        p4 = _p4(threats, x, y, z)
         f4 += p4
         q4 = p4 if p4 < 1.0 else 1.0
         s4 += q4
@@ -234,12 +278,18 @@ def _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0
         if p3 > 0.0:
             f3 += p3
             terms[i, 2] = p3 * inv_m2
+    feasible = f1 == 0.0 and clear_ok and f3 == 0.0 and f4 == 0.0
     w0, w1, w2, w3, w5 = weights[0], weights[1], weights[2], weights[3], weights[5]
-    for i in range(m):
-        samp[i, 1] = (w0 * terms[i, 0] + w1 * terms[i, 1] + w2 * terms[i, 2]
-                      + w3 * terms[i, 3] + w5 * terms[i, 5])
-    if f4 > 0.0:
-        feasible = False
+    if mode == MODE_WEIGHTED:
+        for i in range(m):
+            samp[i, 1] = (w0 * terms[i, 0] + w1 * terms[i, 1] + w2 * terms[i, 2]
+                          + w3 * terms[i, 3] + w5 * terms[i, 5])
+    elif feasible:
+        for i in range(m):
+            samp[i, 1] = w5 * terms[i, 5]
+    else:
+        for i in range(m):
+            samp[i, 1] = w0 * terms[i, 0] + w1 * terms[i, 1] + w2 * terms[i, 2] + w3 * terms[i, 3]
     res[0] = f1
     res[1] = f21 + f22
     res[2] = f3
@@ -257,28 +307,37 @@ def _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0
             n5 = 0.0
     res[10] = n5
     res[11] = f6 * inv_m
-    tot = 0.0
-    for q in range(6):
-        tot += weights[q] * res[6 + q]
+    viol = w0 * res[6] + w1 * res[7] + w2 * res[8] + w3 * res[9]
+    obj = weights[4] * res[10] + w5 * res[11]
+    if mode == MODE_WEIGHTED:
+        tot = 0.0
+        for q in range(6):
+            tot += weights[q] * res[6 + q]
+    elif feasible:
+        tot = obj
+    else:
+        tot = weights[4] + w5 + 1.0 + viol
     res[12] = tot
     res[13] = 1.0 if feasible else 0.0
+    res[14] = viol
+    res[15] = obj
 
 
 @_jit
 def evaluate_one(P, B, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0,
-                 S, terms, samp, res):
+                 mode, S, terms, samp, res):
     """Sample the B-spline of ``P`` (n, 3) with design matrix ``B`` (m, n) and
     write its cost into ``res`` (RES_LEN,), per-sample shares into ``terms``
     (m, 6), clearances and weighted penalties into ``samp`` (m, 2) and
     samples into ``S`` (m, 3)."""
     _samples(P, B, S)
-    _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0,
+    _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0, mode,
            terms, samp, res)
 
 
 @_jit
 def evaluate_many(Ps, B, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0,
-                  out):
+                  mode, out):
     """Cost of each path ``Ps[k]`` (N, n, 3) into ``out[k]`` (N, RES_LEN)."""
     m = B.shape[0]
     S = np.empty((m, 3))
@@ -286,33 +345,136 @@ def evaluate_many(Ps, B, H, cell, d_min, d_max, theta_min, weights, threats, V, 
     samp = np.empty((m, 2))
     for k in range(Ps.shape[0]):
         _samples(Ps[k], B, S)
-        _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0,
+        _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0, mode,
                terms, samp, out[k])
 
 
 #: Layout of the ``prm`` argument of :func:`propose` and :func:`propose_evaluate`.
-PRM_LEN = 9  # x_max, y_max, ceiling, cell, d_min, d_max, theta_min, L0, use_los (1/0)
+PRM_LEN = 10  # x_max, y_max, ceiling, cell, d_min, d_max, theta_min, L0, use_los (1/0), mode
 #: Elementary operator codes of :func:`propose`.
 OP_UPDATE, OP_INSERT, OP_DELETE = 0, 1, 2
+#: In ``feasibility_first``, a new point pushed out of a threat lands this
+#: fraction of the radius beyond its border (curve samples cut the corners
+#: between control points, so a point just outside would leave them inside).
+THREAT_MARGIN = 0.1
 
 
 @_jit
-def propose(P, pen, seg, op, knowledge, pos, u, H, prm):
+def band_floor(H, cell, d_min, x, y):
+    """Lowest altitude at ``(x, y)`` that passes the clearance test of term 2 (SPEC §4).
+
+    ``h(x, y) + d_min``, raised until every node of the 3 x 3 neighbourhood
+    is at least ``d_min`` away (plus a rounding margin), metres.
+    """
+    ny, nx = H.shape
+    dmin2 = d_min * d_min
+    lo = _bilinear1(H, cell, x, y) + d_min
+    ri = _rint(x / cell)
+    rj = _rint(y / cell)
+    for b in range(rj - 1, rj + 2):
+        if b < 0 or b >= ny:
+            continue
+        dy = y - b * cell
+        for a in range(ri - 1, ri + 2):
+            if a < 0 or a >= nx:
+                continue
+            dx = x - a * cell
+            r2 = dx * dx + dy * dy
+            if r2 < dmin2:
+                need = H[b, a] + math.sqrt(dmin2 - r2)
+                if need > lo:
+                    lo = need
+    return lo + 1e-7 * (d_min + abs(lo))
+
+
+@_jit
+def _feasible_z(H, cell, d_min, d_max, x, y, uz):
+    """A height drawn by ``uz`` in [0, 1) from the clearance band at ``(x, y)`` that
+    passes the 3 x 3 test: ``[band_floor, h + d_max]`` (the band's top alone where
+    the two cross, on slopes steeper than the band allows: SPEC §6 keeps every new
+    point in the band ``h + [d_min, d_max]``)."""
+    lo = band_floor(H, cell, d_min, x, y)
+    hi = _bilinear1(H, cell, x, y) + d_max
+    if hi < lo:
+        return hi
+    return lo + (hi - lo) * uz
+
+
+@_jit
+def feasible_point(H, cell, threats, x_max, y_max, d_min, d_max, x, y, uz):
+    """Place a new point "in a feasible region" (paper §5.1.3; ``feasibility_first``).
+
+    ``(x, y)`` is moved horizontally out of every threat it falls in (radially
+    from the threat's axis to ``(1 + THREAT_MARGIN)`` times the radius it
+    needs at its height), clamped to the extent, and its height drawn by
+    ``uz`` from the band that passes the clearance tests (:func:`_feasible_z`);
+    repeated a few times, since a move changes the ground under the point.
+    Returns ``(x, y, z)``, metres.
+    """
+    z = _feasible_z(H, cell, d_min, d_max, x, y, uz)
+    for _ in range(4):
+        moved = False
+        for t in range(threats.shape[0]):
+            cx = threats[t, 0]
+            cy = threats[t, 1]
+            r = threats[t, 3]
+            if threats[t, 4] != 0.0:
+                need = r
+            else:
+                dz = z - threats[t, 2]
+                if abs(dz) >= r:
+                    continue
+                need = math.sqrt(r * r - dz * dz)
+            dx = x - cx
+            dy = y - cy
+            rxy = math.sqrt(dx * dx + dy * dy)
+            if rxy >= need:
+                continue
+            if rxy > 0.0:
+                ux = dx / rxy
+                uy = dy / rxy
+            else:
+                ux = 1.0
+                uy = 0.0
+            x = min(max(cx + ux * need * (1.0 + THREAT_MARGIN), 0.0), x_max)
+            y = min(max(cy + uy * need * (1.0 + THREAT_MARGIN), 0.0), y_max)
+            moved = True
+        if not moved:
+            break
+        z = _feasible_z(H, cell, d_min, d_max, x, y, uz)
+    return x, y, z
+
+
+@_jit
+def feasible_points(H, cell, threats, x_max, y_max, d_min, d_max, xs, ys, uzs, out):
+    """:func:`feasible_point` for many points: ``out`` (k, 3) from ``xs, ys, uzs`` (k,)."""
+    for k in range(xs.shape[0]):
+        x, y, z = feasible_point(H, cell, threats, x_max, y_max, d_min, d_max, xs[k], ys[k],
+                                 uzs[k])
+        out[k, 0] = x
+        out[k, 1] = y
+        out[k, 2] = z
+
+
+@_jit
+def propose(P, pen, seg, op, knowledge, pos, u, H, threats, prm):
     """One elementary move of a low-level heuristic (SPEC §6) on ``P`` (n, 3).
 
     ``op`` is :data:`OP_UPDATE`, :data:`OP_INSERT` or :data:`OP_DELETE`.  With
-    ``knowledge`` the point (or gap) is the one of highest §5 cost, from each
-    sample's penalty ``pen`` (m,) and its segment ``seg`` (m,) int64, first
-    maximum on ties; otherwise it is ``pos``.  The uniforms ``u`` are, for a
-    knowledge-based point, ``(k, eps_x, eps_y, z)`` and for a random one
-    ``(x, y, z)`` (unused by a delete), each in [0, 1), turned into the
-    heuristic's draws exactly as ``Generator.uniform`` would.  ``prm`` holds
-    the scenario's scalars (:data:`PRM_LEN`).  Returns the new points and the
-    index updated, inserted or deleted.
+    ``knowledge`` and ``pos < 0`` the point (or gap) is the one of highest §5
+    cost, from each sample's penalty ``pen`` (m,) and its segment ``seg``
+    (m,) int64, first maximum on ties; otherwise it is ``pos``.  The uniforms
+    ``u`` are, for a knowledge-based point, ``(k, eps_x, eps_y, z)`` and for
+    a random one ``(x, y, z)`` (unused by a delete), each in [0, 1), turned
+    into the heuristic's draws exactly as ``Generator.uniform`` would.
+    ``prm`` holds the scenario's scalars (:data:`PRM_LEN`); in
+    ``feasibility_first`` the new point is placed by :func:`feasible_point`
+    (same uniforms).  Returns the new points and the index updated, inserted
+    or deleted.
     """
     x_max, y_max, ceiling, cell, d_min, d_max = prm[0], prm[1], prm[2], prm[3], prm[4], prm[5]
     n = P.shape[0]
-    if knowledge:
+    if knowledge and pos < 0:
         segc = np.zeros(n - 1)
         for i in range(pen.shape[0]):
             segc[seg[i]] += pen[i]
@@ -356,7 +518,10 @@ def propose(P, pen, seg, op, knowledge, pos, u, H, prm):
         y = 0.0
     if y > y_max:
         y = y_max
-    z = _bilinear1(H, cell, x, y) + (d_min + (d_max - d_min) * uz)
+    if prm[9] == MODE_WEIGHTED:
+        z = _bilinear1(H, cell, x, y) + (d_min + (d_max - d_min) * uz)
+    else:
+        x, y, z = feasible_point(H, cell, threats, x_max, y_max, d_min, d_max, x, y, uz)
     if z > ceiling:
         z = ceiling
     if op == OP_INSERT:
@@ -371,8 +536,6 @@ def propose(P, pen, seg, op, knowledge, pos, u, H, prm):
     return out, at
 
 
-
-
 @_jit
 def propose_evaluate(P, pen, seg, op, knowledge, pos, u, B, H, V, weights, threats, prm, S, terms,
                      samp, res):
@@ -384,21 +547,27 @@ def propose_evaluate(P, pen, seg, op, knowledge, pos, u, B, H, V, weights, threa
     and returns the new points and each sample's weighted penalty (m,).
     """
     cell, d_min, d_max, theta_min, L0 = prm[3], prm[4], prm[5], prm[6], prm[7]
-    out, _ = propose(P, pen, seg, op, knowledge, pos, u, H, prm)
+    out, _ = propose(P, pen, seg, op, knowledge, pos, u, H, threats, prm)
     _samples(out, B, S)
-    _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, prm[8] != 0.0, L0, terms,
-           samp, res)
+    _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, prm[8] != 0.0, L0,
+           int(prm[9]), terms, samp, res)
     return out, samp[:, 1].copy()
+
+
+#: First observation index of the per-heuristic blocks (one-hot, success, gain).
+OBS_HEURISTICS = 24
 
 
 @_jit
 def observe(obs, cur_n, best_n, cur_total, best_total, cur_feasible, scale, delta, accepted,
-            improved_best, stall, used, n_frac, a, acted, improved, ema, succ, gain, gain_obs):
-    """Update the per-heuristic statistics and write ``UAVPath-v0``'s observation (57,).
+            improved_best, stall, used, n_frac, a, acted, improved, ema, succ, gain, gain_obs,
+            cur_viol, best_viol, best_feasible, viol_scale):
+    """Update the per-heuristic statistics and write ``UAVPath-v0``'s observation (60,).
 
     ``a`` is the last action (-1 at reset: no one-hot); when it ``acted``,
     its EMAs move by ``ema`` towards ``improved`` and ``-delta / scale``.
-    The layout is ``uavpath_env.env.OBS_NAMES``.
+    Violations are divided by ``viol_scale`` (``w1 + w2 + w3 + w4``, their
+    bound).  The layout is ``uavpath_env.env.OBS_NAMES``.
     """
     nh = succ.shape[0]
     if acted:
@@ -417,10 +586,13 @@ def observe(obs, cur_n, best_n, cur_total, best_total, cur_feasible, scale, delt
     obs[18] = min(used, 1.0)
     obs[19] = min(n_frac, 1.0)
     obs[20] = 1.0 if cur_feasible else 0.0
+    obs[21] = min(cur_viol / viol_scale, 1.0)
+    obs[22] = min(best_viol / viol_scale, 1.0)
+    obs[23] = 1.0 if best_feasible else 0.0
     for h in range(nh):
-        obs[21 + h] = 1.0 if h == a else 0.0
-        obs[21 + nh + h] = succ[h]
-        obs[21 + 2 * nh + h] = gain_obs[h]
+        obs[OBS_HEURISTICS + h] = 1.0 if h == a else 0.0
+        obs[OBS_HEURISTICS + nh + h] = succ[h]
+        obs[OBS_HEURISTICS + 2 * nh + h] = gain_obs[h]
 
 
 @nb.njit(cache=True, nogil=True, parallel=True)

@@ -8,9 +8,15 @@
   penalty, f4 threat penalty, f5 length (metres), f6 hidden samples (count);
 - ``normalized`` (6,): the fixed-scale normalized terms of SPEC §4, each in
   [0, 1];
-- ``total``: ``weights . normalized``;
-- ``feasible``: no collision, no threat, every sample inside
-  ``[d_min, d_max]`` above the ground.
+- ``violation`` ``V = w1 n1 + w2 n2 + w3 n3 + w4 n4`` (constraints C1–C4)
+  and ``objective`` ``J = w5 n5 + w6 n6`` (Obj1–Obj2), ``J <= J_max = w5 + w6``;
+- ``feasible``: ``f1 = f2 = f3 = f4 = 0`` — no sample under the ground, every
+  sample's clearance test passed (3 x 3 node neighbourhood and ``d_max``), no
+  angle below ``theta_min``, no sample inside a threat;
+- ``total``, by the scenario's ``constraints``: ``J`` when feasible and
+  ``J_max + 1 + V`` otherwise (``"feasibility_first"``, the default: every
+  feasible path costs less than every infeasible one), or the paper's
+  weighted sum ``weights . normalized`` (``"weighted"``, Eq. 1).
 
 The work is done by compiled kernels in :mod:`uavpath_env._kernels`; this
 module validates once and dispatches.
@@ -29,7 +35,7 @@ from uavpath_env.paths import as_control_points, design_matrix, sample_segments
 from uavpath_env.scenario import Scenario
 
 __all__ = ["BatchCost", "Cost", "CostDetail", "CostModel", "TERM_NAMES",
-           "population_normalized"]
+           "population_normalized", "population_totals"]
 
 #: Short names of the six cost terms, in order.
 TERM_NAMES = ("collision", "clearance", "curvature", "threat", "length", "line_of_sight")
@@ -46,22 +52,39 @@ class Cost:
     normalized : (6,) float64
         The six normalized terms, each in [0, 1].
     total : float
-        ``weights . normalized``.
+        By the scenario's ``constraints`` (SPEC §4): ``objective`` when
+        feasible, else ``w5 + w6 + 1 + violation`` (``"feasibility_first"``);
+        ``weights . normalized`` (``"weighted"``).
     feasible : bool
+        ``f1 = f2 = f3 = f4 = 0``.
+    violation : float
+        ``V = w1 n1 + w2 n2 + w3 n3 + w4 n4``.
+    objective : float
+        ``J = w5 n5 + w6 n6``.
     """
 
     raw: np.ndarray
     normalized: np.ndarray
     total: float
     feasible: bool
+    violation: float
+    objective: float
 
     @classmethod
     def _from_row(cls, res: np.ndarray) -> Cost:
-        return cls(res[0:6], res[6:12], float(res[12]), bool(res[13] != 0.0))
+        return cls(res[0:6], res[6:12], float(res[12]), bool(res[13] != 0.0), float(res[14]),
+                   float(res[15]))
+
+    def copy(self) -> Cost:
+        """A copy that owns its arrays."""
+        return Cost(self.raw.copy(), self.normalized.copy(), self.total, self.feasible,
+                    self.violation, self.objective)
 
     def as_dict(self) -> dict[str, float | bool]:
-        """Flat mapping ``{"total", "feasible", "f1".."f6", "n1".."n6"}``."""
-        d: dict[str, float | bool] = {"total": self.total, "feasible": self.feasible}
+        """Flat mapping ``{"total", "violation", "objective", "feasible", "f1".."f6",
+        "n1".."n6"}``."""
+        d: dict[str, float | bool] = {"total": self.total, "violation": self.violation,
+                                      "objective": self.objective, "feasible": self.feasible}
         for q in range(6):
             d[f"f{q + 1}"] = float(self.raw[q])
         for q in range(6):
@@ -85,7 +108,9 @@ class CostDetail:
         Share of each sample in each normalized term (unweighted); column 4
         (length) is 0, as the paper leaves length out of segment costs.
     sample_penalty : (m,) float64
-        ``sample_terms @ weights``.
+        Each sample's weighted §5 penalty: ``sample_terms @ weights`` in
+        ``"weighted"``; in ``"feasibility_first"`` the share of terms 1–4
+        while the path is infeasible and of term 6 once it is feasible.
     segment_cost : (n - 1,) float64
         Sum of ``sample_penalty`` over the samples of each segment.
     point_cost : (n,) float64
@@ -112,19 +137,32 @@ class BatchCost:
     raw, normalized : (N, 6) float64
     total : (N,) float64
     feasible : (N,) bool
+    violation, objective : (N,) float64
     """
 
     raw: np.ndarray
     normalized: np.ndarray
     total: np.ndarray
     feasible: np.ndarray
+    violation: np.ndarray
+    objective: np.ndarray
 
     def __len__(self) -> int:
         return int(self.total.shape[0])
 
     def __getitem__(self, i: int) -> Cost:
         return Cost(self.raw[i], self.normalized[i], float(self.total[i]),
-                    bool(self.feasible[i]))
+                    bool(self.feasible[i]), float(self.violation[i]), float(self.objective[i]))
+
+    @classmethod
+    def stack(cls, costs: Sequence[Cost]) -> BatchCost:
+        """The costs of single evaluations as one batch."""
+        return cls(np.array([c.raw for c in costs], dtype=np.float64).reshape(-1, 6),
+                   np.array([c.normalized for c in costs], dtype=np.float64).reshape(-1, 6),
+                   np.array([c.total for c in costs], dtype=np.float64),
+                   np.array([c.feasible for c in costs], dtype=bool),
+                   np.array([c.violation for c in costs], dtype=np.float64),
+                   np.array([c.objective for c in costs], dtype=np.float64))
 
 
 def population_normalized(raw: ArrayLike) -> np.ndarray:
@@ -149,6 +187,38 @@ def population_normalized(raw: ArrayLike) -> np.ndarray:
     out = np.zeros_like(r)
     np.divide(r, mx, out=out, where=mx > 0)
     return out
+
+
+def population_totals(raw: ArrayLike, feasible: ArrayLike, weights: ArrayLike,
+                      constraints: str = "weighted") -> np.ndarray:
+    """Totals of a population under Eq. 10 normalization (SPEC §4, the GAs' option).
+
+    ``"weighted"``: ``population_normalized(raw) @ weights`` (the paper).
+    ``"feasibility_first"``: ``feasible`` from the raw terms (as given), ``V``
+    and ``J`` from the population-normalized terms, then the same total
+    formula as :class:`Cost` (``J`` if feasible, else ``w5 + w6 + 1 + V``).
+
+    Parameters
+    ----------
+    raw : (N, 6) array_like
+    feasible : (N,) array_like of bool
+    weights : (6,) array_like
+    constraints : {"weighted", "feasibility_first"}
+
+    Returns
+    -------
+    (N,) float64 ndarray
+    """
+    w = np.asarray(weights, dtype=np.float64)
+    pn = population_normalized(raw)
+    if constraints == "weighted":
+        return pn @ w
+    if constraints != "feasibility_first":
+        raise ValueError(f"constraints must be 'feasibility_first' or 'weighted', "
+                         f"got {constraints!r}")
+    V = pn[:, :4] @ w[:4]
+    J = pn[:, 4:] @ w[4:]
+    return np.where(np.asarray(feasible, dtype=bool), J, w[4] + w[5] + 1.0 + V)
 
 
 class CostModel:
@@ -182,9 +252,11 @@ class CostModel:
         self._use_los = True
         V = s.visibility
         m = s.n_samples
+        self.mode = (_kernels.MODE_WEIGHTED if s.constraints == "weighted"
+                     else _kernels.MODE_FEASIBILITY_FIRST)
         self._args = (t.heights, t.cell_size, s.d_min, s.d_max, s.theta_min,
                       np.ascontiguousarray(s.weights), s.threat_array, V, self._use_los,
-                      s.straight_length)
+                      s.straight_length, self.mode)
         self._S = np.empty((m, 3))
         self._terms = np.empty((m, 6))
         self._samp = np.empty((m, 2))
@@ -287,4 +359,5 @@ class CostModel:
 
 
 def _batch_from(out: np.ndarray) -> BatchCost:
-    return BatchCost(out[:, 0:6], out[:, 6:12], out[:, 12].copy(), out[:, 13] != 0.0)
+    return BatchCost(out[:, 0:6], out[:, 6:12], out[:, 12].copy(), out[:, 13] != 0.0,
+                     out[:, 14].copy(), out[:, 15].copy())

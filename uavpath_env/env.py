@@ -13,7 +13,7 @@ from gymnasium import spaces
 
 from uavpath_env import _kernels
 from uavpath_env.cost import Cost, CostModel
-from uavpath_env.datasets import default_scenario
+from uavpath_env.datasets import benchmark_scenarios, default_scenario, resolve_scenario
 from uavpath_env.heuristics import (
     HEURISTIC_NAMES,
     N_HEURISTICS,
@@ -61,6 +61,10 @@ def _obs_layout() -> tuple[list[str], np.ndarray, np.ndarray]:
     add("budget_used", 0.0, 1.0)
     add("n_points", 0.0, 1.0)
     add("feasible", 0.0, 1.0)
+    add("current_violation", 0.0, 1.0)
+    add("best_violation", 0.0, 1.0)
+    add("best_feasible", 0.0, 1.0)
+    assert len(names) == _kernels.OBS_HEURISTICS
     for h in HEURISTIC_NAMES:
         add(f"last_{h}", 0.0, 1.0)
     for h in HEURISTIC_NAMES:
@@ -119,7 +123,7 @@ class UAVPathEnv(gym.Env):
 
     ## Observation Space
 
-    ``Box(57,)`` float32, problem-independent search state (``OBS_NAMES``):
+    ``Box(60,)`` float32, problem-independent search state (``OBS_NAMES``):
 
     =======  ====================  =====  ====  ==========================================
     index    name                  min    max   meaning
@@ -134,13 +138,20 @@ class UAVPathEnv(gym.Env):
     17       stall                 0      1     log1p(steps since best improved) / log1p(1000)
     18       budget_used           0      1     evaluations / budget (no budget: steps / max_steps)
     19       n_points              0      1     control points / cap (n_samples)
-    20       feasible              0      1     current path is feasible
-    21–32    last_K1..last_R6      0      1     one-hot of the last action
-    33–44    success_K1..R6        0      1     per-heuristic EMA (0.1) of "improved current"
-    45–56    gain_K1..R6           -1     1     per-heuristic EMA of -delta / initial, clipped
+    20       feasible              0      1     current path is feasible (f1 = .. = f4 = 0)
+    21       current_violation     0      1     current V / (w1 + w2 + w3 + w4)
+    22       best_violation        0      1     best V / (w1 + w2 + w3 + w4)
+    23       best_feasible         0      1     best path is feasible
+    24–35    last_K1..last_R6      0      1     one-hot of the last action
+    36–47    success_K1..R6        0      1     per-heuristic EMA (0.1) of "improved current"
+    48–59    gain_K1..R6           -1     1     per-heuristic EMA of -delta / initial, clipped
     =======  ====================  =====  ====  ==========================================
 
     ## Rewards
+
+    Every reward tracks the *total* cost of SPEC §4, so under the default
+    ``constraints="feasibility_first"`` reaching feasibility (total below
+    ``J_max + 1``) is the largest improvement an episode can make.
 
     ``"best_improvement"`` (default): ``(best_before - best_after) /
     initial_total`` — non-negative, and an episode's return is the relative
@@ -148,6 +159,16 @@ class UAVPathEnv(gym.Env):
     ``"current_improvement"``: the same for the current solution (may be
     negative under AM).  ``"log_best"``: ``log(best_before / best_after)``,
     so the return is ``log(initial / best_final)``.
+
+    ## Info
+
+    ``cost``, ``best_cost`` (totals), ``violation``, ``objective`` and
+    ``feasible`` of the current path, ``best_feasible``,
+    ``evals_to_feasible`` (the evaluation count at which the best path
+    first was feasible; ``None`` until then), ``evaluations``, ``raw`` and
+    ``normalized`` terms, ``n_control_points``; a step adds ``action``,
+    ``acted``, ``op``, ``accepted``, ``improved``, ``delta`` and
+    ``step_evaluations``.
 
     ## Starting State
 
@@ -182,7 +203,15 @@ class UAVPathEnv(gym.Env):
 
     ## Version History
 
-    * v0: initial version.
+    * v0: initial version (observation of 57 entries).
+    * v0, later: observation 18 counts steps / ``max_steps`` without a budget (it
+      was always 0 under ``gym.make``).
+    * v0, feasibility first: the scenario's ``constraints`` (default
+      ``"feasibility_first"``) sets the total cost; the observation gains
+      ``current_violation``, ``best_violation`` and ``best_feasible`` (60
+      entries; the per-heuristic blocks move to 24–59); ``info`` gains
+      ``violation``, ``objective`` and ``evals_to_feasible``.  Policies
+      trained on the 57-entry observation do not load.
 
     ## Example
 
@@ -210,13 +239,21 @@ class UAVPathEnv(gym.Env):
         elif isinstance(scenario, str) and scenario == "random":
             self._set = None
             self._random = True
+        elif isinstance(scenario, str) and scenario in benchmark_scenarios().names:
+            self._set = ScenarioSet([resolve_scenario(scenario)], name=scenario)
         elif isinstance(scenario, (str, os.PathLike)):
             self._set = load_scenario_set(scenario)
         elif isinstance(scenario, Sequence):
-            self._set = ScenarioSet(list(scenario))
+            items = [s if isinstance(s, Scenario) else resolve_scenario(s)
+                     if isinstance(s, (str, os.PathLike)) else s for s in scenario]
+            bad = [type(s).__name__ for s in items if not isinstance(s, Scenario)]
+            if bad:
+                raise ValueError(f"scenario: a list must hold Scenario objects, benchmark names "
+                                 f"or scenario files, got {bad[0]}")
+            self._set = ScenarioSet(items)
         else:
-            raise ValueError(f"scenario must be a Scenario, ScenarioSet, file path, 'random' "
-                             f"or None, got {type(scenario).__name__}")
+                raise ValueError(f"scenario must be a Scenario, ScenarioSet, benchmark name, file "
+                             f"path, 'random' or None, got {type(scenario).__name__}")
         if acceptance not in ACCEPTANCE:
             raise ValueError(f"acceptance must be one of {ACCEPTANCE}, got {acceptance!r}")
         if reward not in REWARDS:
@@ -324,6 +361,9 @@ class UAVPathEnv(gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
               ) -> tuple[np.ndarray, dict[str, Any]]:
+        if seed is not None and (isinstance(seed, (bool, np.bool_))
+                                 or not isinstance(seed, (int, np.integer)) or seed < 0):
+            raise ValueError(f"seed must be None or a non-negative integer, got {seed!r}")
         super().reset(seed=seed)
         if seed is not None:
             self._rr = 0  # a seeded reset restarts the round robin: same seed, same episode
@@ -339,7 +379,8 @@ class UAVPathEnv(gym.Env):
             pts = initial_path(s, int(n), self.np_random)
         self.evaluations = 0
         self.steps = 0
-        self._lookahead: dict[int, tuple[str, Solution | None]] = {}  # action -> (op, candidate)
+        # action -> (op, candidate, the evaluation count that produced it)
+        self._lookahead: dict[int, tuple[str, Solution | None, int]] = {}
         self._pending_evals = 0
         sol = self._evaluate(pts)
         self._current = sol
@@ -347,6 +388,8 @@ class UAVPathEnv(gym.Env):
         self.initial_cost = sol.cost.total
         self._scale = max(self.initial_cost, 1e-12)
         self.trace: list[float] = [sol.cost.total]
+        self.evals_to_feasible: int | None = 1 if sol.cost.feasible else None
+        self._viol_scale = max(float(np.sum(s.weights[:4])), 1e-12)
         self._pending_evals = 0
         self._stall = 0
         self._succ = np.zeros(N_HEURISTICS)
@@ -368,6 +411,12 @@ class UAVPathEnv(gym.Env):
             self.evaluations += 1
             self._pending_evals += 1
         return op, pts, res, pen
+
+    def _new_best(self, cand: Solution, at_eval: int) -> None:
+        """Make ``cand`` the best; ``at_eval`` is the evaluation count that produced it."""
+        self._best = cand
+        if self.evals_to_feasible is None and cand.cost.feasible:
+            self.evals_to_feasible = at_eval
 
     def _budget_left(self) -> int | None:
         return None if self.budget is None else self.budget - self.evaluations
@@ -400,25 +449,25 @@ class UAVPathEnv(gym.Env):
             if res is not None:
                 sol = _solution(pts, res, pen)
                 out[i] = sol.cost.total
-            self._lookahead[a] = (op, sol)
+            self._lookahead[a] = (op, sol, self.evaluations)
         return out
 
     def action_masks(self) -> np.ndarray:
         """``(12,)`` bool: which heuristics can change the current solution."""
-        return self._ctx.mask(self._current.n).copy()  # type: ignore[union-attr]
+        if self._current is None:
+            raise RuntimeError("call reset() before action_masks()")
+        return self._ctx.mask(self._current.n).copy()
 
     def _check_action(self, action: Any) -> int:
         if type(action) in _INT_TYPES and 0 <= action < N_HEURISTICS:
             return int(action)  # the common case, checked first
-        if isinstance(action, (bool, np.bool_)):
+        a = action
+        if isinstance(a, np.ndarray) and a.size == 1 and a.dtype.kind in "iu":
+            a = a.reshape(-1)[0]  # a 0-d or one-element integer array (a policy's output)
+        if isinstance(a, (bool, np.bool_)) or not isinstance(a, (int, np.integer)) \
+                or not 0 <= a < N_HEURISTICS:
             raise ValueError(f"action must be an integer in [0, 11], got {action!r}")
-        try:
-            a = int(action)
-        except (TypeError, ValueError) as exc:
-            raise ValueError(f"action must be an integer in [0, 11], got {action!r}") from exc
-        if a != action or not 0 <= a < N_HEURISTICS:
-            raise ValueError(f"action must be an integer in [0, 11], got {action!r}")
-        return a
+        return int(a)
 
     # ----------------------------------------------------------------- step
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
@@ -430,8 +479,9 @@ class UAVPathEnv(gym.Env):
         prev_cur = cur.cost.total
         cand: Solution | None = None
         cached = self._lookahead.get(a) if self._lookahead else None
+        cand_eval = 0
         if cached is not None:
-            op, cand = cached
+            op, cand, cand_eval = cached
             self._lookahead = {}
         else:
             if self._lookahead:
@@ -441,6 +491,7 @@ class UAVPathEnv(gym.Env):
                 op = "none"
             else:
                 op, pts, res, pen = self._move(a)
+                cand_eval = self.evaluations
         acted = op != "none"
         step_evals = self._pending_evals
         self._pending_evals = 0
@@ -460,7 +511,7 @@ class UAVPathEnv(gym.Env):
                     cand = _solution(pts, res, pen)
                 self._current = cand
                 if ct < prev_best:
-                    self._best = cand
+                    self._new_best(cand, cand_eval)
         # trace: best total after each evaluation of this step
         if step_evals:
             self.trace.extend([self._best.cost.total] * step_evals)
@@ -476,14 +527,9 @@ class UAVPathEnv(gym.Env):
         self._observe(a, acted, improved, delta, accepted, improved_best)
         left = self._budget_left()
         truncated = left is not None and left <= 0
-        c = self._current.cost
-        info = StepInfo({
-            "action": a, "acted": acted, "op": op, "accepted": accepted,
-            "improved": improved, "delta": delta, "cost": c.total, "best_cost": best,
-            "evaluations": self.evaluations, "step_evaluations": step_evals,
-            "feasible": c.feasible, "raw": c.raw.copy(), "normalized": c.normalized.copy(),
-            "n_control_points": self._current.n,
-        })
+        info = self._info()
+        info.update(action=a, acted=acted, op=op, accepted=accepted, improved=improved,
+                    delta=delta, step_evaluations=step_evals)
         return self._obs.copy(), float(reward), False, truncated, info
 
     def _observe(self, a: int, acted: bool, improved: bool, delta: float, accepted: bool,
@@ -497,14 +543,24 @@ class UAVPathEnv(gym.Env):
         _kernels.observe(self._obs, cur.normalized, best.normalized, cur.total, best.total,
                          cur.feasible, self._scale, delta, accepted, improved_best, self._stall,
                          used, self._current.n / self._ctx.n_cap,  # type: ignore[union-attr]
-                         a, acted, improved, _EMA, self._succ, self._gain, self._gain_obs)
+                         a, acted, improved, _EMA, self._succ, self._gain, self._gain_obs,
+                         cur.violation, best.violation, best.feasible, self._viol_scale)
+
+    def _info(self) -> StepInfo:
+        c = self._current.cost  # type: ignore[union-attr]
+        b = self._best.cost
+        return StepInfo({
+            "cost": c.total, "best_cost": b.total, "violation": c.violation,
+            "objective": c.objective, "feasible": c.feasible, "best_feasible": b.feasible,
+            "evals_to_feasible": self.evals_to_feasible, "evaluations": self.evaluations,
+            "raw": c.raw.copy(), "normalized": c.normalized.copy(),
+            "n_control_points": self._current.n,  # type: ignore[union-attr]
+        })
 
     def _info_reset(self) -> dict[str, Any]:
-        c = self._current.cost  # type: ignore[union-attr]
-        return StepInfo({"cost": c.total, "best_cost": c.total, "evaluations": self.evaluations,
-                "feasible": c.feasible, "raw": c.raw.copy(), "normalized": c.normalized.copy(),
-                "n_control_points": self._current.n,  # type: ignore[union-attr]
-                "scenario": self.scenario.name})  # type: ignore[union-attr]
+        info = self._info()
+        info["scenario"] = self.scenario.name  # type: ignore[union-attr]
+        return info
 
     # --------------------------------------------------------------- render
     def render(self) -> np.ndarray | None:

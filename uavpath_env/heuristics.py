@@ -24,13 +24,24 @@ Placement rules
 - Every new point gets its altitude from the feasible band
   ``h(x, y) + U(d_min, d_max)``, capped at the scenario's ceiling, and its
   ``x, y`` clamped to the terrain extent.
+- Under ``constraints="feasibility_first"`` (the default) "in a feasible
+  region" (§5.1.3) holds for the threats and the clearance test too, with
+  the same draws: the new point is moved horizontally out of any threat it
+  falls in (to 1.1 times the radius it needs there) and its height is drawn
+  from the part of the band that passes the 3 x 3 test of term 2
+  (``_kernels.feasible_point``).  The §5 costs that choose a knowledge-based
+  operator's point are the violation shares while the path is infeasible and
+  the line-of-sight shares once it is feasible; where every point costs 0,
+  the point is drawn uniformly (one ``integers`` draw, as a random
+  operator's).  ``"weighted"`` keeps the paper's rules exactly.
 - Combinations: K4/R4 insert or delete, K5/R5 insert, delete or update (each
   drawn uniformly among the operators that can act); K6/R6 *threshold*:
   insert when ``n < n_min``, delete when ``n > n_max``, otherwise an update,
   insert or delete drawn among those that keep ``n_min <= n <= n_max``.
 
 Random numbers come from the generator passed in, in this order: the operator
-(only when several can act), then a random operator's position, then the new
+(only when several can act), then a random operator's position (or a
+knowledge-based one's where every point costs 0), then the new
 point's uniforms in one ``rng.random`` call.  The move itself (the costliest
 point or segment, the new point, the new array) is a compiled kernel
 (``_kernels.propose``); in the env it is fused with the evaluation of the new
@@ -166,10 +177,12 @@ class HeuristicContext:
         self.n_min, self.n_max = scenario.n_min, scenario.n_max
         self.n_cap = max(scenario.n_samples, scenario.n_max, 3)
         self._h = t.heights
-        H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0 = self.model._args
+        H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0, mode = \
+            self.model._args
         self._karrays = (H, V, weights, threats)
+        self.feasibility_first = mode == _kernels.MODE_FEASIBILITY_FIRST
         self._prm = np.array([self.x_max, self.y_max, self.ceiling, cell, d_min, d_max,
-                              theta_min, L0, 1.0 if use_los else 0.0])
+                              theta_min, L0, 1.0 if use_los else 0.0, float(mode)])
         self._ops: dict[tuple[int, int], tuple[str, ...]] = {}
         self._masks: dict[int, np.ndarray] = {}
         self._seg: dict[int, np.ndarray] = {}
@@ -274,18 +287,20 @@ def _penalty(sol: Solution, ctx: HeuristicContext) -> np.ndarray:
     return pen
 
 
-def _draws(op: str, knowledge: bool, n: int, rng: np.random.Generator
-           ) -> tuple[int, np.ndarray]:
+def _draws(op: str, knowledge: bool, n: int, rng: np.random.Generator,
+           pen: np.ndarray | None = None) -> tuple[int, np.ndarray]:
     """The random numbers of one move, drawn in the documented order.
 
-    A random operator first draws its position (``integers``); a new point
-    then takes its uniforms in one call — ``(k, eps_x, eps_y, z)`` between two
-    points (Eqs. 18–19), ``(x, y, z)`` anywhere — the same stream as drawing
-    them one at a time.  Returns the position (-1: chosen by cost) and the
+    A random operator first draws its position (``integers``), and so does a
+    knowledge-based one whose every point costs 0 (``pen`` given and all
+    zero: SPEC §5 in ``feasibility_first``); a new point then takes its
+    uniforms in one call — ``(k, eps_x, eps_y, z)`` between two points
+    (Eqs. 18–19), ``(x, y, z)`` anywhere — the same stream as drawing them
+    one at a time.  Returns the position (-1: chosen by cost) and the
     uniforms.
     """
     pos = -1
-    if not knowledge:
+    if not knowledge or (pen is not None and not pen.any()):
         pos = int(rng.integers(1, n)) if op == INSERT else int(rng.integers(1, n - 1))
     u = _NO_DRAWS if op == DELETE else rng.random(4 if knowledge else 3)
     return pos, u
@@ -295,10 +310,10 @@ def _apply_op(op: str, knowledge: bool, sol: Solution, ctx: HeuristicContext,
               rng: np.random.Generator) -> tuple[np.ndarray, int]:
     P = sol.points
     n = P.shape[0]
-    pos, u = _draws(op, knowledge, n, rng)
     pen = _penalty(sol, ctx) if knowledge else _NO_DRAWS  # random moves read only the points
+    pos, u = _draws(op, knowledge, n, rng, pen if knowledge and ctx.feasibility_first else None)
     return _kernels.propose(P, pen, ctx._segments(n), _OP_CODE[op], knowledge, pos, u, ctx._h,
-                            ctx._prm)
+                            ctx._karrays[3], ctx._prm)
 
 
 def _apply_evaluated(action: int, sol: Solution, ctx: HeuristicContext,
@@ -318,13 +333,13 @@ def _apply_evaluated(action: int, sol: Solution, ctx: HeuristicContext,
     if op is None:
         return "none", None, None, None
     knowledge = action < 6
-    pos, u = _draws(op, knowledge, n, rng)
+    pen0 = _penalty(sol, ctx) if knowledge else _NO_DRAWS
+    pos, u = _draws(op, knowledge, n, rng, pen0 if knowledge and ctx.feasibility_first else None)
     model = ctx.model
     res = np.empty(_kernels.RES_LEN)
     H, V, weights, threats = ctx._karrays
     pts, pen = _kernels.propose_evaluate(
-        P, _penalty(sol, ctx) if knowledge else _NO_DRAWS, ctx._segments(n), _OP_CODE[op],
-        knowledge, pos, u,
+        P, pen0, ctx._segments(n), _OP_CODE[op], knowledge, pos, u,
         model._design(n + 1 if op == INSERT else n - 1 if op == DELETE else n),
         H, V, weights, threats, ctx._prm, model._S, model._terms, model._samp, res)
     model.n_evaluations += 1

@@ -15,6 +15,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.interpolate import BSpline
 
+from uavpath_env import _kernels
+
 if TYPE_CHECKING:
     from uavpath_env.scenario import Scenario
 
@@ -139,6 +141,14 @@ def initial_path(scenario: Scenario, n_points: int, rng: np.random.Generator) ->
     ``h(x, y) + [d_min, d_max]``, between the scenario's source and
     destination.
 
+    Under ``constraints="feasibility_first"`` the same draws avoid the
+    violations they cheaply can: the interior points are taken in the order
+    of their projection on the line source–destination (a random order
+    zig-zags, and its sharp angles break the curvature limit), each is moved
+    out of the threats it falls in and its height is drawn from the band that
+    passes the 3 x 3 clearance test (``_kernels.feasible_point``).  The
+    ``"weighted"`` mode keeps the paper's rule exactly.
+
     Returns
     -------
     (n_points, 3) float64 ndarray
@@ -148,10 +158,20 @@ def initial_path(scenario: Scenario, n_points: int, rng: np.random.Generator) ->
     k = n - 2
     x = rng.uniform(0.0, t.x_max, k)
     y = rng.uniform(0.0, t.y_max, k)
-    z = t.height(x, y) + rng.uniform(scenario.d_min, scenario.d_max, k)
-    z = np.minimum(z, scenario.ceiling)
     P = np.empty((n, 3))
     P[0] = scenario.source
     P[-1] = scenario.destination
-    P[1:-1, 0], P[1:-1, 1], P[1:-1, 2] = x, y, z
+    if scenario.constraints == "weighted":
+        z = t.height(x, y) + rng.uniform(scenario.d_min, scenario.d_max, k)
+        z = np.minimum(z, scenario.ceiling)
+        P[1:-1, 0], P[1:-1, 1], P[1:-1, 2] = x, y, z
+        return P
+    uz = rng.random(k)
+    d = scenario.destination[:2] - scenario.source[:2]
+    order = np.argsort((x - scenario.source[0]) * d[0] + (y - scenario.source[1]) * d[1],
+                       kind="stable")
+    _kernels.feasible_points(t.heights, t.cell_size, scenario.threat_array, t.x_max, t.y_max,
+                             scenario.d_min, scenario.d_max, x[order], y[order], uz[order],
+                             P[1:-1])
+    np.minimum(P[1:-1, 2], scenario.ceiling, out=P[1:-1, 2])
     return P

@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import warnings
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -43,6 +44,10 @@ WEIGHT_PRESETS: dict[str, tuple[float, ...]] = {
 
 THREAT_SHAPES = ("sphere", "cylinder")
 GENERATORS = ("diamond_square", "hills")
+#: Constraint handling modes (SPEC §4 "Total cost"); the first is the default.
+CONSTRAINTS = ("feasibility_first", "weighted")
+#: Most curve samples a scenario may ask for (the cost of one evaluation grows with it).
+MAX_SAMPLES = 10_000
 
 
 def _point(value: ArrayLike, field: str, dim: int = 3) -> np.ndarray:
@@ -146,11 +151,24 @@ class Scenario:
         Thresholds on the number of control points (``2 <= n_min <= n_max``).
     name : str
         A label used in reports.
+    constraints : {"feasibility_first", "weighted"}
+        How the total cost treats the constraints C1–C4 (SPEC §4):
+        feasible paths first (default), or the paper's weighted sum.
 
     Raises
     ------
     ValueError
-        Naming the invalid field.
+        Naming the invalid field: among others a source or destination
+        below the ground, source == destination, ``n_samples`` above
+        :data:`MAX_SAMPLES`, an unknown ``constraints``.
+
+    Warns
+    -----
+    UserWarning
+        An endpoint that fails its own curve sample's constraint tests
+        (clearance band with the 3 x 3 test, threats): no path can be
+        feasible.  In ``feasibility_first``, weights with ``w5 = w6 = 0`` or
+        with a constraint weight of 0.
     """
 
     terrain: Terrain
@@ -166,6 +184,7 @@ class Scenario:
     n_min: int = 3
     n_max: int = 15
     name: str = "scenario"
+    constraints: str = "feasibility_first"
     _cache: dict[str, Any] = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -204,6 +223,9 @@ class Scenario:
         m = _integer(self.n_samples, "n_samples")
         if m < 2:
             raise ValueError(f"n_samples must be >= 2, got {self.n_samples!r}")
+        if m > MAX_SAMPLES:
+            raise ValueError(f"n_samples must be <= {MAX_SAMPLES:,} (each evaluation samples "
+                             f"the curve that often), got {self.n_samples!r}")
         setv(self, "d_min", d_min)
         setv(self, "d_max", d_max)
         setv(self, "theta_min", theta)
@@ -219,6 +241,40 @@ class Scenario:
         setv(self, "n_max", n_max)
         if not isinstance(self.name, str) or not self.name:
             raise ValueError(f"name must be a non-empty string, got {self.name!r}")
+        if not isinstance(self.constraints, str) or self.constraints not in CONSTRAINTS:
+            raise ValueError(f"constraints must be one of {CONSTRAINTS}, got "
+                             f"{self.constraints!r}")
+        if np.array_equal(self.source, self.destination):
+            raise ValueError(f"source and destination must differ (the length term divides by "
+                             f"|destination - source|), both are {self.source.tolist()}")
+        self._check_endpoints()
+        if self.constraints == "feasibility_first":
+            _warn_weights(self.weights)
+
+    def endpoint_tests(self) -> dict[str, list[str]]:
+        """The constraint tests each endpoint fails as a curve sample (SPEC §4).
+
+        Returns ``{"source": [...], "destination": [...]}`` with test names
+        among ``"collision"``, ``"clearance (3 x 3 within d_min)"``,
+        ``"clearance (above d_max)"`` and ``"threat"``; empty lists when the
+        endpoints pass.
+        """
+        out = _point_tests(self, np.stack([self.source, self.destination]))
+        return {"source": out[0], "destination": out[1]}
+
+    def _check_endpoints(self) -> None:
+        t = self.terrain
+        for fname in ("source", "destination"):
+            p = getattr(self, fname)
+            h = float(t.height(p[0], p[1]))
+            if p[2] < h:
+                raise ValueError(f"{fname} is below the ground: z = {p[2]:g} m under the "
+                                 f"terrain height {h:g} m at ({p[0]:g}, {p[1]:g})")
+        for fname, failed in self.endpoint_tests().items():
+            if failed:
+                warnings.warn(f"scenario {self.name!r}: the {fname} fails its own sample's "
+                              f"test{'s' if len(failed) > 1 else ''} {', '.join(failed)}, so no "
+                              "path can be feasible", UserWarning, stacklevel=4)
 
     # -------------------------------------------------------------- derived
     @property
@@ -234,6 +290,11 @@ class Scenario:
         """
         return float(max(self.terrain.max_height + self.d_max, self.source[2],
                          self.destination[2]))
+
+    @property
+    def objective_bound(self) -> float:
+        """``J_max = w5 + w6``: every feasible path costs at most this (SPEC §4)."""
+        return float(self.weights[4] + self.weights[5])
 
     @property
     def straight_length(self) -> float:
@@ -313,6 +374,7 @@ class Scenario:
         d["weights"] = [float(w) for w in self.weights]
         d["n_min"] = self.n_min
         d["n_max"] = self.n_max
+        d["constraints"] = self.constraints
         return d
 
     def to_file(self, path: str | os.PathLike[str]) -> None:
@@ -355,7 +417,42 @@ class Scenario:
 
 
 _FIELDS = ("terrain", "source", "destination", "threats", "observer", "d_min", "d_max",
-           "theta_min", "n_samples", "weights", "n_min", "n_max", "name")
+           "theta_min", "n_samples", "weights", "n_min", "n_max", "name", "constraints")
+
+
+_TEST_NAMES = ("collision", "clearance (3 x 3 within d_min)", "clearance (above d_max)",
+               "threat")
+
+
+def _point_tests(s: Scenario, pts: np.ndarray) -> list[list[str]]:
+    """For each point ``(k, 3)``, the names of the sample tests of SPEC §4 it fails."""
+    t = s.terrain
+    out = np.empty((pts.shape[0], 4))
+    _kernels.point_terms(np.ascontiguousarray(pts, dtype=np.float64), t.heights, t.cell_size,
+                         s.d_min, s.d_max, s.threat_array, out)
+    fails = np.column_stack([out[:, 0] <= 0.0, out[:, 1] > 0.0, out[:, 2] > 0.0,
+                             out[:, 3] > 0.0])
+    return [[_TEST_NAMES[q] for q in range(4) if row[q]] for row in fails]
+
+
+def _warn_weights(w: np.ndarray) -> None:
+    """SPEC §4: weights that leave ``feasibility_first`` without an objective or a
+    constraint gradient build with a warning naming them."""
+    if w[4] == 0.0 and w[5] == 0.0:
+        warnings.warn(f"weights {w.tolist()}: w5 = w6 = 0 leaves no objective under "
+                      "constraints='feasibility_first' (every feasible path costs 0)",
+                      UserWarning, stacklevel=5)
+    zero = [f"w{q + 1}" for q in range(4) if w[q] == 0.0]
+    if len(zero) == 4:
+        warnings.warn(f"weights {w.tolist()}: every constraint weight (w1..w4) is 0, so under "
+                      "constraints='feasibility_first' all infeasible paths cost the same "
+                      "and the search gets no pull towards feasibility; give the "
+                      "constraints weights or use constraints='weighted'",
+                      UserWarning, stacklevel=5)
+    elif zero:
+        warnings.warn(f"weights {w.tolist()}: {', '.join(zero)} = 0, so that constraint gives "
+                      "no gradient under constraints='feasibility_first' (it still decides "
+                      "feasibility)", UserWarning, stacklevel=5)
 
 
 #: Visibility rasters computed in this process, by content key (heights, cell, observer):
@@ -428,7 +525,8 @@ def _weights(w: Any) -> np.ndarray:
 
 # --------------------------------------------------------------------- files
 _SCENARIO_KEYS = {"name", "terrain", "source", "destination", "threats", "observer", "d_min",
-                  "d_max", "theta_min", "n_samples", "weights", "n_min", "n_max", "seed"}
+                  "d_max", "theta_min", "n_samples", "weights", "n_min", "n_max", "seed",
+                  "constraints"}
 _TERRAIN_KEYS = {
     "diamond_square": {"generator", "size", "roughness", "max_height", "seed", "cell_size"},
     "hills": {"generator", "size", "n_hills", "max_height", "seed", "radius_range", "cell_size"},
@@ -496,8 +594,14 @@ def _terrain_from_spec(spec: Any, base: Path, where: str) -> Terrain:
         raise ValueError(f"{where}: terrain: {exc}") from exc
 
 
-def _endpoint(v: Any, terrain: Terrain, field: str, where: str) -> np.ndarray:
-    """``[x, y, z]`` or ``{xy: [x, y], clearance: c}`` (z = ground + c)."""
+def _endpoint(v: Any, terrain: Terrain, field: str, where: str, d_min: float | None = None
+              ) -> np.ndarray:
+    """``[x, y, z]`` or ``{xy: [x, y], clearance: c}``.
+
+    With a mapping, ``z = h(x, y) + c``, raised where needed to the lowest
+    altitude that passes the 3 x 3 clearance test with ``d_min``
+    (:func:`band_floor`), so that a generated endpoint is a feasible sample.
+    """
     if isinstance(v, Mapping):
         unknown = set(v) - {"xy", "clearance"}
         if unknown or "xy" not in v or "clearance" not in v:
@@ -505,8 +609,21 @@ def _endpoint(v: Any, terrain: Terrain, field: str, where: str) -> np.ndarray:
         xy = _point(v["xy"], f"{where}: {field} xy", dim=2)
         c = _number(v["clearance"], f"{where}: {field} clearance")
         z = float(terrain.height(xy[0], xy[1])) + c
+        if d_min is not None and d_min > 0 and c >= d_min:
+            z = max(z, band_floor(terrain, d_min, xy[0], xy[1]))
         return np.array([xy[0], xy[1], z])
     return _point(v, f"{where}: {field}")
+
+
+def band_floor(terrain: Terrain, d_min: float, x: float, y: float) -> float:
+    """Lowest altitude at ``(x, y)`` that passes term 2's 3 x 3 test with ``d_min``, metres.
+
+    ``h(x, y) + d_min``, raised until every grid node of the 3 x 3
+    neighbourhood of SPEC §4 is at least ``d_min`` away (plus a rounding
+    margin of about 1e-7 relative).
+    """
+    return float(_kernels.band_floor(terrain.heights, terrain.cell_size, float(d_min),
+                                     float(x), float(y)))
 
 
 def _scenario_from_mapping(d: Any, base: Path, where: str,
@@ -527,7 +644,8 @@ def _scenario_from_mapping(d: Any, base: Path, where: str,
         terrain_cache[key] = _terrain_from_spec(d["terrain"], base, where)
     terrain = terrain_cache[key]
     kw: dict[str, Any] = {k: d[k] for k in ("d_min", "d_max", "theta_min", "n_samples",
-                                          "weights", "n_min", "n_max", "name") if k in d}
+                                          "weights", "n_min", "n_max", "name", "constraints")
+                          if k in d}
     if "source" not in d or "destination" not in d:
         if "seed" not in d:
             missing = "source" if "source" not in d else "destination"
@@ -539,14 +657,17 @@ def _scenario_from_mapping(d: Any, base: Path, where: str,
         except ValueError as exc:
             raise ValueError(f"{where}: {exc}") from exc
         kw["source"], kw["destination"] = src, dst
+    dmin = _number(d.get("d_min", 5.0), f"{where}: d_min")
     if "source" in d:
-        kw["source"] = _endpoint(d["source"], terrain, "source", where)
+        kw["source"] = _endpoint(d["source"], terrain, "source", where, dmin)
     if "destination" in d:
-        kw["destination"] = _endpoint(d["destination"], terrain, "destination", where)
+        kw["destination"] = _endpoint(d["destination"], terrain, "destination", where, dmin)
     if d.get("observer") is not None:
         kw["observer"] = _endpoint(d["observer"], terrain, "observer", where)
     try:
-        probe = Scenario(terrain=terrain, **kw)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)  # said once, by the full scenario
+            probe = Scenario(terrain=terrain, **kw)
     except ValueError as exc:
         raise ValueError(f"{where}: {exc}") from exc
     threats = d.get("threats", [])
@@ -732,7 +853,9 @@ def place_threats(scenario: Scenario, count: int, rng: np.random.Generator,
     Each centre lies near the segment source–destination at a fraction drawn
     from ``[0.3, 0.7]`` of its length, moved sideways by up to a third of
     its radius, with radius ``[0.06, 0.12]`` of the terrain's diagonal.
-    Sphere centres sit at the altitude of the straight route there.
+    Sphere centres sit at the altitude of the straight route there.  A
+    radius that would cover an endpoint is shrunk to leave it 10 % of the
+    distance outside (no draw changes), so every endpoint stays feasible.
     """
     if count < 0:
         raise ValueError(f"threats count must be >= 0, got {count}")
@@ -750,6 +873,14 @@ def place_threats(scenario: Scenario, count: int, rng: np.random.Generator,
         cxy = a[:2] + f * d + off * perp
         cxy = np.clip(cxy, 0.0, [t.x_max, t.y_max])
         cz = float(a[2] + f * (b[2] - a[2])) if shape == "sphere" else 0.0
+        c = np.array([cxy[0], cxy[1], cz])
+        for e in (a, b):
+            dist = float(np.hypot(*(e[:2] - c[:2]))) if shape == "cylinder" else \
+                float(np.linalg.norm(e - c))
+            if dist < 1.1 * r:
+                r = dist / 1.1
+        if r <= 0.0:
+            continue
         out.append(Threat(centre=(float(cxy[0]), float(cxy[1]), cz), radius=float(r),
                           shape=shape))
     return out
@@ -760,7 +891,10 @@ def random_endpoints(terrain: Terrain, rng: np.random.Generator, d_min: float = 
     """Source and destination near opposite corners, at a feasible height.
 
     A random diagonal and direction, each point 5–15 % in from the edges,
-    ``z = h(x, y) + U(d_min, d_max)``.  Returns two ``(3,)`` arrays, metres.
+    ``z`` uniform in ``[band_floor, h(x, y) + d_max]`` (the clearance band,
+    raised where the 3 x 3 test of term 2 needs it: :func:`band_floor`), so
+    each endpoint passes its own sample's clearance tests.  Returns two
+    ``(3,)`` arrays, metres.
     """
     ext = np.array([terrain.x_max, terrain.y_max])
     lo = rng.uniform(0.05, 0.15, 2) * ext
@@ -769,9 +903,17 @@ def random_endpoints(terrain: Terrain, rng: np.random.Generator, d_min: float = 
         lo[1], hi[1] = hi[1], lo[1]
     if rng.random() < 0.5:  # the other direction
         lo, hi = hi, lo
-    z = terrain.height(np.array([lo[0], hi[0]]), np.array([lo[1], hi[1]]))
-    z = z + rng.uniform(d_min, d_max, 2)
+    u = rng.random(2)
+    z = [_band_draw(terrain, d_min, d_max, p[0], p[1], uz) for p, uz in ((lo, u[0]), (hi, u[1]))]
     return np.array([lo[0], lo[1], z[0]]), np.array([hi[0], hi[1], z[1]])
+
+
+def _band_draw(terrain: Terrain, d_min: float, d_max: float, x: float, y: float,
+               u: float) -> float:
+    """A height ``u`` of the way up the band that passes the clearance tests at ``(x, y)``."""
+    lo = band_floor(terrain, d_min, x, y)
+    hi = float(terrain.height(x, y)) + d_max
+    return hi if hi <= lo else lo + (hi - lo) * float(u)
 
 
 def random_scenario(rng: SeedLike = None, size: int = 128, kind: str = "smooth",
