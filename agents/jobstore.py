@@ -153,7 +153,7 @@ class PartialStore:
                     same = str(z["job"]) == key
             except Exception:  # noqa: BLE001 - missing or broken: run it again
                 continue
-            if same and isinstance(row, dict) and list(row) == self.columns:
+            if same and isinstance(row, dict) and set(row) == set(self.columns):
                 found[i] = (row, trace, pts)
         return found
 
