@@ -11,18 +11,23 @@ processes, and writes to the output folder::
     config.yaml      the resolved EvalConfig
     run.json         command line, package versions, wall time
 
-Rows are also appended to ``results.partial.csv`` as runs finish, so a crash
-loses nothing that was already computed.
+Rows are also appended to ``results.partial.csv`` as runs finish (header
+flushed at once, see :mod:`agents.jobstore`), so a crash or a kill loses
+nothing that was already computed, and a rerun with the same ``out``
+continues: runs already there (same agent, scenario, seed and options) are
+skipped.  An earlier evaluation's results, report and plots in ``out`` are
+removed first, so nothing stale is left.  Pool workers exit when the
+evaluating process dies.
 
 Agent names: the 21 classic ``"SCF-IE"``-style names, ``"FIXED-K1"`` ..
-``"FIXED-R6"``, ``"GA"``, ``"REF-GA"``, ``"PPO"`` (the shipped policy) or
-``"PPO:<run dir or model.zip>"``; the groups ``"classic"`` (21),
-``"fixed"`` (12) and ``"ga"`` (both GAs) expand.
+``"FIXED-R6"``, ``"GA"`` (the paper's GA), ``"REF-GA"``, ``"PPO"`` (the
+shipped policy) or ``"PPO:<run dir or model.zip>"``; the groups
+``"classic"`` (21), ``"fixed"`` (12) and ``"ga"`` (both GAs; this group only
+in lower case, since ``"GA"`` is the paper's GA alone) expand.
 """
 
 from __future__ import annotations
 
-import csv
 import json
 import multiprocessing as mp
 import os
@@ -37,9 +42,15 @@ from typing import Any
 import numpy as np
 
 from agents.config import to_mapping
+from agents.jobstore import PartialStore, clean_previous, watch_parent
 from agents.registry import CLASSIC_AGENTS, FIXED_AGENTS, make_agent
 from agents.training import package_versions
-from uavpath_env.atomic import atomic_save, atomic_write_text
+from uavpath_env.atomic import (
+    atomic_save,
+    atomic_write_text,
+    check_output_dir,
+    prepare_output_dir,
+)
 from uavpath_env.datasets import data_path
 from uavpath_env.scenario import Scenario, load_scenario_set
 
@@ -125,7 +136,7 @@ def expand_agents(names: list[str]) -> list[str]:
             out.extend(CLASSIC_AGENTS)
         elif low == "fixed":
             out.extend(FIXED_AGENTS)
-        elif low == "ga":
+        elif name == "ga":  # lower case only: "GA" is the paper's GA alone
             out.extend(GA_AGENTS)
         elif name.upper() in GA_AGENTS:
             out.append(name.upper())
@@ -230,6 +241,7 @@ def _init_worker() -> None:
     # next compilation fail; numba.set_num_threads is the runtime switch.
     import numba
 
+    watch_parent()  # a killed eval.py leaves no worker behind
     numba.set_num_threads(1)
     try:
         import torch
@@ -242,35 +254,44 @@ def _init_worker() -> None:
 def run_jobs(jobs: list[tuple[str, str, str, int, dict[str, Any]]], n_jobs: int,
              progress: bool = True, partial: Path | None = None,
              desc: str = "evaluate") -> list[tuple[dict[str, Any], np.ndarray, np.ndarray]]:
-    """Run jobs over ``n_jobs`` processes (1: in this process), results in job order."""
+    """Run jobs over ``n_jobs`` processes (1: in this process), results in job order.
+
+    With ``partial`` (a CSV path) finished runs are stored as they finish
+    (:class:`agents.jobstore.PartialStore`), and runs already stored there by
+    an interrupted call with the same jobs are reused, not run again.
+    """
     from tqdm.auto import tqdm
 
     results: list[Any] = [None] * len(jobs)
-    bar = tqdm(total=len(jobs), desc=desc, unit="run", disable=not progress, dynamic_ncols=True)
-    writer = None
-    fh = None
+    store = None
     if partial is not None:
-        partial.parent.mkdir(parents=True, exist_ok=True)
-        fh = open(partial, "w", newline="")
-        writer = csv.DictWriter(fh, fieldnames=list(RESULT_COLUMNS))
-        writer.writeheader()
+        store = PartialStore(partial.parent, RESULT_COLUMNS, partial.name)
+        kept = store.load(jobs)
+        if kept:
+            print(f"resuming: {len(kept)} of {len(jobs)} runs already in {partial}",
+                  file=sys.stderr)
+        for i, res in kept.items():
+            results[i] = res
+        store.start(jobs, kept)
+    todo = [i for i in range(len(jobs)) if results[i] is None]
+    bar = tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc=desc, unit="run",
+               disable=not progress, dynamic_ncols=True)
 
     def done(i: int, res: Any) -> None:
         results[i] = res
-        if writer is not None:
-            writer.writerow(res[0])
-            fh.flush()  # type: ignore[union-attr]
+        if store is not None:
+            store.add(jobs[i], res)
         bar.update(1)
 
     try:
-        if n_jobs <= 1:
-            for i, job in enumerate(jobs):
-                done(i, run_job(job))
+        if n_jobs <= 1 or len(todo) <= 1:
+            for i in todo:
+                done(i, run_job(jobs[i]))
         else:
             ctx = mp.get_context("spawn")
             with ProcessPoolExecutor(n_jobs, mp_context=ctx, initializer=_init_worker) as pool:
                 # longest jobs first keeps both cores busy at the end
-                order = sorted(range(len(jobs)), key=lambda i: _weight(jobs[i]), reverse=True)
+                order = sorted(todo, key=lambda i: _weight(jobs[i]), reverse=True)
                 futs = {pool.submit(run_job, jobs[i]): i for i in order}
                 from concurrent.futures import as_completed
 
@@ -278,8 +299,8 @@ def run_jobs(jobs: list[tuple[str, str, str, int, dict[str, Any]]], n_jobs: int,
                     done(futs[f], f.result())
     finally:
         bar.close()
-        if fh is not None:
-            fh.close()
+        if store is not None:
+            store.close()
     return results
 
 
@@ -306,7 +327,9 @@ def evaluate(cfg: EvalConfig, *, command: list[str] | None = None) -> EvalOutput
     sfile = cfg.scenario_file()
     sset = load_scenario_set(sfile)  # validates the file (and raises on an empty set)
     out = Path(cfg.out) if cfg.out else _default_out()
-    out.mkdir(parents=True, exist_ok=True)
+    check_output_dir(out, "out")
+    prepare_output_dir(out, "out")
+    clean_previous(out)  # nothing stale from an earlier evaluation in the same folder
     cfg.out = str(out)
     atomic_write_text(out / "config.yaml", yaml.safe_dump(to_mapping(cfg), sort_keys=False))
     meta = {"command": command if command is not None else sys.argv,
@@ -322,7 +345,6 @@ def evaluate(cfg: EvalConfig, *, command: list[str] | None = None) -> EvalOutput
     res = run_jobs(jobs, min(n_jobs, len(jobs)), cfg.progress, out / "results.partial.csv")
     df = pd.DataFrame([r[0] for r in res], columns=list(RESULT_COLUMNS))
     atomic_save(out / "results.csv", lambda tmp: df.to_csv(tmp, index=False))
-    (out / "results.partial.csv").unlink(missing_ok=True)
     traces = {(r[0]["agent"], r[0]["scenario"], r[0]["seed"]): r[1] for r in res}
     arrays = {f"{a}|{s}|{seed}": t for (a, s, seed), t in traces.items()}
     atomic_save(out / "traces.npz", lambda tmp: np.savez_compressed(tmp, **arrays))
@@ -343,4 +365,6 @@ def evaluate(cfg: EvalConfig, *, command: list[str] | None = None) -> EvalOutput
     meta.update({"finished": time.strftime("%Y-%m-%dT%H:%M:%S"),
                  "wall_seconds": time.time() - t0, "runs": len(jobs)})
     atomic_write_text(out / "run.json", json.dumps(meta, indent=2))
+    # complete: the partial results are no longer needed
+    PartialStore(out, RESULT_COLUMNS).remove()
     return EvalOutput(out, out / "results.csv", md, html, df)

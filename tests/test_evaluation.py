@@ -173,8 +173,10 @@ def test_expand_groups():
     assert expand_agents(["classic"]) == list(CLASSIC_AGENTS) and len(CLASSIC_AGENTS) == 21
     assert expand_agents(["fixed"]) == list(FIXED_AGENTS) and len(FIXED_AGENTS) == 12
     assert expand_agents(["ga"]) == ["GA", "REF-GA"] == list(GA_AGENTS)
-    assert expand_agents(["Classic", "FIXED", "GA"]) == [*CLASSIC_AGENTS, *FIXED_AGENTS,
-                                                         *GA_AGENTS]
+    # "GA" (any case but all lower) is the paper's GA alone; only "ga" is the group
+    assert expand_agents(["Classic", "FIXED", "GA"]) == [*CLASSIC_AGENTS, *FIXED_AGENTS, "GA"]
+    assert expand_agents(["GA"]) == ["GA"] and expand_agents(["Ga"]) == ["GA"]
+    assert expand_agents(["ref-ga"]) == ["REF-GA"]
 
 
 def test_expand_normalizes_and_deduplicates():
@@ -284,5 +286,9 @@ def test_ppo_model_zip_with_another_name(ppo_run, tmp_path):
     import shutil
 
     shutil.copy2(ppo_run / "model.zip", tmp_path / "renamed.zip")
+    # its statistics must be beside it (not silently unnormalized)
+    with pytest.raises(ValueError, match="vecnormalize.pkl"):
+        PPOSelector(tmp_path / "renamed.zip")
+    shutil.copy2(ppo_run / "vecnormalize.pkl", tmp_path / "vecnormalize.pkl")
     sel = PPOSelector(tmp_path / "renamed.zip")
-    assert sel.model.num_timesteps == 256
+    assert sel.model.num_timesteps == 256 and sel.obs_rms is not None
