@@ -43,6 +43,10 @@ def main(argv: list[str]) -> int:
                       eval_freq=max(args.timesteps // 3, 1), checkpoint_freq=10_000,
                       reward="log_best")  # validates before anything is removed
     EvalConfig(seeds=args.seeds, budget=args.budget, n_jobs=args.jobs)
+    from uavpath_env.atomic import check_output_dir
+
+    check_output_dir(run_dir, "--runs")
+    check_output_dir(args.out, "--out")
     if run_dir.exists():
         shutil.rmtree(run_dir)
     res = train(cfg, command=["python", "-m", "agents.mainjob", *argv])
