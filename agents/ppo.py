@@ -149,7 +149,8 @@ class PPOSelector(Selector):
         if getattr(space, "shape", None) != _OBS_LO.shape or not (
                 np.allclose(space.low, _OBS_LO) and np.allclose(space.high, _OBS_HI)):
             raise ValueError(f"incompatible model {self.model_file}: observation space "
-                             f"{space} differs from UAVPath-v0's Box({_OBS_LO.shape[0]},)")
+                             f"{type(space).__name__}{getattr(space, 'shape', '')} differs "
+                             f"from UAVPath-v0's Box({_OBS_LO.shape[0]},)")
         if getattr(self.model.action_space, "n", None) != 12:
             raise ValueError(f"incompatible model {self.model_file}: action space "
                              f"{self.model.action_space} is not Discrete(12)")
