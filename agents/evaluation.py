@@ -57,9 +57,12 @@ from uavpath_env.scenario import Scenario, load_scenario_set
 __all__ = ["EvalConfig", "EvalOutput", "GA_AGENTS", "evaluate", "expand_agents", "run_job"]
 
 GA_AGENTS = ("GA", "REF-GA")
-RESULT_COLUMNS = (["agent", "scenario", "seed", "total"] + [f"n{q}" for q in range(1, 7)]
-                  + [f"f{q}" for q in range(1, 7)]
-                  + ["feasible", "evaluations", "steps", "n_control_points", "wall_seconds"])
+RESULT_COLUMNS = (["agent", "scenario", "seed", "total", "violation", "objective"]
+                  + [f"n{q}" for q in range(1, 7)] + [f"f{q}" for q in range(1, 7)]
+                  + ["feasible", "evals_to_feasible", "evaluations", "steps", "n_control_points",
+                     "wall_seconds"])
+#: Values of ``EvalConfig.constraints``: keep each scenario's own, or set one mode for all.
+CONSTRAINT_CHOICES = ("", "feasibility_first", "weighted")
 
 
 @dataclass
@@ -80,6 +83,10 @@ class EvalConfig:
     :param progress: show a progress bar.
     :param report: write report.md/.html and plots.
     :param title: report title.
+    :param constraints: ``""`` keeps each scenario's own ``constraints`` (SPEC
+        §4; ``"feasibility_first"`` unless its file says otherwise);
+        ``"feasibility_first"`` or ``"weighted"`` (the paper's weighted sum,
+        which the paper's tables use) sets it for every scenario.
     """
 
     agents: list[str] = field(default_factory=lambda: ["PPO", "classic", "fixed", "ga"])
@@ -94,6 +101,7 @@ class EvalConfig:
     progress: bool = True
     report: bool = True
     title: str = "uavpath: heuristic selectors at equal work"
+    constraints: str = ""
 
     def __post_init__(self) -> None:
         if self.seeds <= 0:
@@ -109,6 +117,9 @@ class EvalConfig:
             raise ValueError(f"n_jobs must be >= 0, got {self.n_jobs}")
         if not self.agents:
             raise ValueError("agents must name at least one agent")
+        if self.constraints not in CONSTRAINT_CHOICES:
+            raise ValueError(f"constraints must be one of {CONSTRAINT_CHOICES[1:]} (or empty: "
+                             f"each scenario's own), got {self.constraints!r}")
 
     def scenario_file(self) -> Path:
         """The scenario-set file."""
@@ -177,6 +188,15 @@ def _scenario_set(path: str) -> Any:
     return load_scenario_set(path)
 
 
+@lru_cache(maxsize=64)
+def _scenario(path: str, name: str, constraints: str) -> Scenario:
+    """Scenario ``name`` of the set file ``path``, with ``constraints`` set where not empty
+    (cached: the copy keeps its visibility raster across runs)."""
+    s = _scenario_set(path).get(name)
+    return s if not constraints or s.constraints == constraints else \
+        s.with_(constraints=constraints)
+
+
 @lru_cache(maxsize=8)
 def _ppo(spec: str) -> Any:
     from agents.ppo import PPOSelector
@@ -193,7 +213,7 @@ def run_job(job: tuple[str, str, str, int, dict[str, Any]]) -> tuple[dict[str, A
     the best control points ``(n, 3)``.
     """
     spec, sfile, sname, seed, opts = job
-    scen: Scenario = _scenario_set(sfile).get(sname)
+    scen: Scenario = _scenario(sfile, sname, opts.get("constraints") or "")
     budget, mode = int(opts["budget"]), opts["budget_mode"]
     ncp = opts.get("n_control_points", "auto")
     t0 = time.perf_counter()
@@ -213,6 +233,7 @@ def run_job(job: tuple[str, str, str, int, dict[str, Any]]) -> tuple[dict[str, A
         r = fn(scen, int(seed), budget=ga_budget, **kw)
         trace, pts, cost, steps, evals = r.trace, r.control_points, r.cost, r.generations, \
             r.evaluations
+        to_feasible = r.evals_to_feasible
         label = spec
     else:
         from agents.runner import run_agent
@@ -226,10 +247,12 @@ def run_job(job: tuple[str, str, str, int, dict[str, Any]]) -> tuple[dict[str, A
                           n_control_points=ncp, record_actions=False)
         trace, pts, cost, steps, evals = r.trace, r.best_points, r.best_cost, r.steps, \
             r.evaluations
+        to_feasible = r.evals_to_feasible
         label = agent.name if not spec.upper().startswith("PPO") else agent_label(spec)
     wall = time.perf_counter() - t0
     row: dict[str, Any] = {"agent": label, "scenario": sname, "seed": int(seed),
-                           **cost.as_dict(), "evaluations": int(evals), "steps": int(steps),
+                           **cost.as_dict(), "evals_to_feasible": to_feasible,
+                           "evaluations": int(evals), "steps": int(steps),
                            "n_control_points": int(np.asarray(pts).shape[0]),
                            "wall_seconds": wall}
     return row, np.asarray(trace, dtype=np.float64), np.asarray(pts, dtype=np.float64)
@@ -337,7 +360,7 @@ def evaluate(cfg: EvalConfig, *, command: list[str] | None = None) -> EvalOutput
             "agents": agents, "scenarios": sset.names, "scenario_file": str(sfile)}
     atomic_write_text(out / "run.json", json.dumps(meta, indent=2))
     opts = {"budget": cfg.budget, "budget_mode": cfg.budget_mode,
-            "n_control_points": cfg.n_control_points}
+            "n_control_points": cfg.n_control_points, "constraints": cfg.constraints}
     seeds = range(cfg.seed_offset, cfg.seed_offset + cfg.seeds)
     jobs = [(a, str(Path(sfile).resolve()), s.name, seed, opts)
             for a in agents for s in sset for seed in seeds]
@@ -358,7 +381,9 @@ def evaluate(cfg: EvalConfig, *, command: list[str] | None = None) -> EvalOutput
         from agents.report import write_report
 
         focus = [a for a in df["agent"].unique() if str(a).startswith("PPO")]
-        paths = write_report(df, traces, out, scenarios={s.name: s for s in sset},
+        scen_objs = {s.name: s if not cfg.constraints else s.with_(constraints=cfg.constraints)
+                     for s in sset}
+        paths = write_report(df, traces, out, scenarios=scen_objs,
                              best_paths={k: v[:3] for k, v in best_paths.items()},
                              focus=focus, title=cfg.title, config=to_mapping(cfg))
         md, html = paths.markdown, paths.html

@@ -85,7 +85,8 @@ def _check_positive(value: Any, what: str, allow_none: bool) -> None:
 
 def run_agent(agent: Selector | str, scenario: Scenario | str | os.PathLike[str] | None,
               seed: int, *, budget: int | None = None, max_steps: int = 1000,
-              n_control_points: int | str = "auto", record_actions: bool = True) -> RunResult:
+              n_control_points: int | str = "auto", record_actions: bool = True,
+              env_options: dict[str, Any] | None = None) -> RunResult:
     """Run one episode of ``agent`` on ``scenario``.
 
     The env is a bare :class:`UAVPathEnv` (no ``TimeLimit``) with the
@@ -100,6 +101,8 @@ def run_agent(agent: Selector | str, scenario: Scenario | str | os.PathLike[str]
     :param max_steps: most steps (the paper's 1000 iterations).
     :param n_control_points: initial control points or ``"auto"`` (5 smooth, 7 rough).
     :param record_actions: keep the action of every step.
+    :param env_options: further :class:`UAVPathEnv` keyword arguments (for
+        example ``feasible_moves=False``, an ablation switch).
     """
     _check_positive(budget, "budget", allow_none=True)
     _check_positive(max_steps, "max_steps", allow_none=False)
@@ -115,7 +118,8 @@ def run_agent(agent: Selector | str, scenario: Scenario | str | os.PathLike[str]
 
     t0 = time.perf_counter()
     env = UAVPathEnv(scen, acceptance=agent.acceptance, budget=budget,
-                     n_control_points=n_control_points, max_steps=int(max_steps))
+                     n_control_points=n_control_points, max_steps=int(max_steps),
+                     **(env_options or {}))
     obs, _ = env.reset(seed=env_seed)
     agent.reset(np.random.default_rng(agent_ss))
     agent.bind(env)
@@ -195,7 +199,11 @@ def run_many(jobs: Iterable[tuple[Selector | str, Any, int]], *, n_jobs: int | N
                 bar.update(1)
         else:
             ctx = multiprocessing.get_context("spawn")
-            with ProcessPoolExecutor(max_workers=n_jobs, mp_context=ctx) as pool:
+            from agents.jobstore import watch_parent
+
+            # workers exit when this process dies (no orphans after a SIGKILL)
+            with ProcessPoolExecutor(max_workers=n_jobs, mp_context=ctx,
+                                     initializer=watch_parent) as pool:
                 futures = {pool.submit(_run_job, job, run_kwargs): i for i, job in enumerate(jobs)}
                 for fut in as_completed(futures):
                     results[futures[fut]] = fut.result()

@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 import uavpath_env as ue
-from uavpath_env.scenario import ScenarioSet, place_threats, read_mapping
+from uavpath_env.scenario import ScenarioSet, lift_to_band, place_threats, read_mapping
 
 
 def generated(name: str, terrain: ue.Terrain, rng: np.random.Generator, n_threats: int,
@@ -28,6 +28,8 @@ def generated(name: str, terrain: ue.Terrain, rng: np.random.Generator, n_threat
     if rng.random() < 0.5:
         lo[1], hi[1] = hi[1], lo[1]
     z = t.height(np.array([lo[0], hi[0]]), np.array([lo[1], hi[1]])) + rng.uniform(5, 40, 2)
+    # raised where an endpoint would fail its own sample's 3 x 3 clearance test
+    z = [lift_to_band(t, 5.0, 40.0, p[0], p[1], zi) for p, zi in ((lo, z[0]), (hi, z[1]))]
     s = ue.Scenario(terrain=t, source=(lo[0], lo[1], z[0]), destination=(hi[0], hi[1], z[1]),
                     name=name)
     return s.with_(threats=place_threats(s, n_threats, rng, shape=shape))

@@ -350,7 +350,9 @@ def evaluate_many(Ps, B, H, cell, d_min, d_max, theta_min, weights, threats, V, 
 
 
 #: Layout of the ``prm`` argument of :func:`propose` and :func:`propose_evaluate`.
-PRM_LEN = 10  # x_max, y_max, ceiling, cell, d_min, d_max, theta_min, L0, use_los (1/0), mode
+#: x_max, y_max, ceiling, cell, d_min, d_max, theta_min, L0, use_los (1/0), mode, and
+#: whether new points are placed by :func:`feasible_point` (1/0).
+PRM_LEN = 11
 #: Elementary operator codes of :func:`propose`.
 OP_UPDATE, OP_INSERT, OP_DELETE = 0, 1, 2
 #: In ``feasibility_first``, a new point pushed out of a threat lands this
@@ -363,8 +365,9 @@ THREAT_MARGIN = 0.1
 def band_floor(H, cell, d_min, x, y):
     """Lowest altitude at ``(x, y)`` that passes the clearance test of term 2 (SPEC §4).
 
-    ``h(x, y) + d_min``, raised until every node of the 3 x 3 neighbourhood
-    is at least ``d_min`` away (plus a rounding margin), metres.
+    ``h(x, y) + d_min``, raised until the sample is above every node of the
+    3 x 3 neighbourhood and at least ``d_min`` away from each (plus a
+    rounding margin), metres.
     """
     ny, nx = H.shape
     dmin2 = d_min * d_min
@@ -380,10 +383,11 @@ def band_floor(H, cell, d_min, x, y):
                 continue
             dx = x - a * cell
             r2 = dx * dx + dy * dy
+            need = H[b, a]  # a sample below a node fails whatever the distance
             if r2 < dmin2:
-                need = H[b, a] + math.sqrt(dmin2 - r2)
-                if need > lo:
-                    lo = need
+                need += math.sqrt(dmin2 - r2)
+            if need > lo:
+                lo = need
     return lo + 1e-7 * (d_min + abs(lo))
 
 
@@ -394,7 +398,8 @@ def _feasible_z(H, cell, d_min, d_max, x, y, uz):
     the two cross, on slopes steeper than the band allows: SPEC §6 keeps every new
     point in the band ``h + [d_min, d_max]``)."""
     lo = band_floor(H, cell, d_min, x, y)
-    hi = _bilinear1(H, cell, x, y) + d_max
+    h = _bilinear1(H, cell, x, y)
+    hi = h + d_max * (1.0 - 1e-12)  # just inside the band's top, whatever the rounding
     if hi < lo:
         return hi
     return lo + (hi - lo) * uz
@@ -467,9 +472,9 @@ def propose(P, pen, seg, op, knowledge, pos, u, H, threats, prm):
     ``u`` are, for a knowledge-based point, ``(k, eps_x, eps_y, z)`` and for
     a random one ``(x, y, z)`` (unused by a delete), each in [0, 1), turned
     into the heuristic's draws exactly as ``Generator.uniform`` would.
-    ``prm`` holds the scenario's scalars (:data:`PRM_LEN`); in
-    ``feasibility_first`` the new point is placed by :func:`feasible_point`
-    (same uniforms).  Returns the new points and the index updated, inserted
+    ``prm`` holds the scenario's scalars (:data:`PRM_LEN`); where its last
+    entry is 1 (``feasibility_first`` by default) the new point is placed by
+    :func:`feasible_point` (same uniforms).  Returns the new points and the index updated, inserted
     or deleted.
     """
     x_max, y_max, ceiling, cell, d_min, d_max = prm[0], prm[1], prm[2], prm[3], prm[4], prm[5]
@@ -518,7 +523,7 @@ def propose(P, pen, seg, op, knowledge, pos, u, H, threats, prm):
         y = 0.0
     if y > y_max:
         y = y_max
-    if prm[9] == MODE_WEIGHTED:
+    if prm[10] == 0.0:
         z = _bilinear1(H, cell, x, y) + (d_min + (d_max - d_min) * uz)
     else:
         x, y, z = feasible_point(H, cell, threats, x_max, y_max, d_min, d_max, x, y, uz)

@@ -164,8 +164,8 @@ class UAVPathEnv(gym.Env):
 
     ``cost``, ``best_cost`` (totals), ``violation``, ``objective`` and
     ``feasible`` of the current path, ``best_feasible``,
-    ``evals_to_feasible`` (the evaluation count at which the best path
-    first was feasible; ``None`` until then), ``evaluations``, ``raw`` and
+    ``evals_to_feasible`` (the evaluations spent when the best path first
+    was feasible, lookahead included; ``None`` until then), ``evaluations``, ``raw`` and
     ``normalized`` terms, ``n_control_points``; a step adds ``action``,
     ``acted``, ``op``, ``accepted``, ``improved``, ``delta`` and
     ``step_evaluations``.
@@ -200,6 +200,13 @@ class UAVPathEnv(gym.Env):
     :param reward: one of :data:`REWARDS`.
     :param scenario_selection: ``"random"`` (seeded) or ``"round_robin"`` over a set.
     :param render_mode: ``None`` or ``"rgb_array"``.
+    :param feasible_moves: under ``constraints="feasibility_first"``, new
+        points are placed in the feasible region (outside threats, passing the
+        3 x 3 clearance test: :mod:`uavpath_env.heuristics`).  ``False`` keeps
+        the paper's placement (an ablation switch).
+    :param feasible_start: under ``"feasibility_first"``, the initial path's
+        random points are sorted along the route and repaired the same way
+        (:func:`uavpath_env.initial_path`); ``False`` keeps the paper's.
 
     ## Version History
 
@@ -227,7 +234,8 @@ class UAVPathEnv(gym.Env):
                  *, acceptance: str = "IE", n_control_points: int | str = "auto",
                  budget: int | None = None, reward: str = "best_improvement",
                  scenario_selection: str = "random", render_mode: str | None = None,
-                 max_steps: int = MAX_EPISODE_STEPS) -> None:
+                 max_steps: int = MAX_EPISODE_STEPS, feasible_moves: bool = True,
+                 feasible_start: bool = True) -> None:
         super().__init__()
         self._random = False
         if scenario is None:
@@ -276,6 +284,11 @@ class UAVPathEnv(gym.Env):
                                  f"got {n_control_points!r}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        for fname, v in (("feasible_moves", feasible_moves), ("feasible_start", feasible_start)):
+            if not isinstance(v, (bool, np.bool_)):
+                raise ValueError(f"{fname} must be True or False, got {v!r}")
+        self.feasible_moves = bool(feasible_moves)
+        self.feasible_start = bool(feasible_start)
         self.acceptance = acceptance
         self.reward_name = reward
         self.budget = budget
@@ -356,7 +369,8 @@ class UAVPathEnv(gym.Env):
         if ctx is None or ctx.scenario is not s:
             if len(self._contexts) > 64:
                 self._contexts.clear()
-            ctx = self._contexts[id(s)] = HeuristicContext(s, CostModel(s))
+            ctx = self._contexts[id(s)] = HeuristicContext(s, CostModel(s),
+                                                           feasible_moves=self.feasible_moves)
         return ctx
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -376,11 +390,11 @@ class UAVPathEnv(gym.Env):
         if options is not None and options.get("control_points") is not None:
             pts = np.array(as_control_points(options["control_points"]))
         else:
-            pts = initial_path(s, int(n), self.np_random)
+            pts = initial_path(s, int(n), self.np_random,
+                               repair=None if self.feasible_start else False)
         self.evaluations = 0
         self.steps = 0
-        # action -> (op, candidate, the evaluation count that produced it)
-        self._lookahead: dict[int, tuple[str, Solution | None, int]] = {}
+        self._lookahead: dict[int, tuple[str, Solution | None]] = {}  # action -> (op, candidate)
         self._pending_evals = 0
         sol = self._evaluate(pts)
         self._current = sol
@@ -413,7 +427,7 @@ class UAVPathEnv(gym.Env):
         return op, pts, res, pen
 
     def _new_best(self, cand: Solution, at_eval: int) -> None:
-        """Make ``cand`` the best; ``at_eval`` is the evaluation count that produced it."""
+        """Make ``cand`` the best; ``at_eval`` is the evaluation count spent by then."""
         self._best = cand
         if self.evals_to_feasible is None and cand.cost.feasible:
             self.evals_to_feasible = at_eval
@@ -449,7 +463,7 @@ class UAVPathEnv(gym.Env):
             if res is not None:
                 sol = _solution(pts, res, pen)
                 out[i] = sol.cost.total
-            self._lookahead[a] = (op, sol, self.evaluations)
+            self._lookahead[a] = (op, sol)
         return out
 
     def action_masks(self) -> np.ndarray:
@@ -479,9 +493,8 @@ class UAVPathEnv(gym.Env):
         prev_cur = cur.cost.total
         cand: Solution | None = None
         cached = self._lookahead.get(a) if self._lookahead else None
-        cand_eval = 0
         if cached is not None:
-            op, cand, cand_eval = cached
+            op, cand = cached
             self._lookahead = {}
         else:
             if self._lookahead:
@@ -491,7 +504,6 @@ class UAVPathEnv(gym.Env):
                 op = "none"
             else:
                 op, pts, res, pen = self._move(a)
-                cand_eval = self.evaluations
         acted = op != "none"
         step_evals = self._pending_evals
         self._pending_evals = 0
@@ -511,10 +523,13 @@ class UAVPathEnv(gym.Env):
                     cand = _solution(pts, res, pen)
                 self._current = cand
                 if ct < prev_best:
-                    self._new_best(cand, cand_eval)
-        # trace: best total after each evaluation of this step
+                    self._new_best(cand, self.evaluations)
+        # trace: best total after each evaluation of this step (a looked-ahead candidate
+        # becomes the best only when the step applies it, after the step's last evaluation)
         if step_evals:
-            self.trace.extend([self._best.cost.total] * step_evals)
+            if step_evals > 1:
+                self.trace.extend([prev_best] * (step_evals - 1))
+            self.trace.append(self._best.cost.total)
         best = self._best.cost.total
         improved_best = best < prev_best
         self._stall = 0 if improved_best else self._stall + 1

@@ -163,9 +163,15 @@ class HeuristicContext:
     scenario : Scenario
     model : CostModel, optional
         Used by :meth:`solution` to evaluate points; built when omitted.
+    feasible_moves : bool
+        Under ``constraints="feasibility_first"``, place new points in the
+        feasible region (outside threats, passing the 3 x 3 clearance test;
+        the module docstring).  ``False`` keeps the paper's placement (an
+        ablation switch); ``"weighted"`` scenarios always keep it.
     """
 
-    def __init__(self, scenario: Scenario, model: CostModel | None = None) -> None:
+    def __init__(self, scenario: Scenario, model: CostModel | None = None, *,
+                 feasible_moves: bool = True) -> None:
         self.scenario = scenario
         self.model = model if model is not None else CostModel(scenario)
         t = scenario.terrain
@@ -181,8 +187,10 @@ class HeuristicContext:
             self.model._args
         self._karrays = (H, V, weights, threats)
         self.feasibility_first = mode == _kernels.MODE_FEASIBILITY_FIRST
+        self.feasible_moves = bool(feasible_moves) and self.feasibility_first
         self._prm = np.array([self.x_max, self.y_max, self.ceiling, cell, d_min, d_max,
-                              theta_min, L0, 1.0 if use_los else 0.0, float(mode)])
+                              theta_min, L0, 1.0 if use_los else 0.0, float(mode),
+                              1.0 if self.feasible_moves else 0.0])
         self._ops: dict[tuple[int, int], tuple[str, ...]] = {}
         self._masks: dict[int, np.ndarray] = {}
         self._seg: dict[int, np.ndarray] = {}

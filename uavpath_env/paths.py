@@ -133,7 +133,8 @@ def curve(control_points: ArrayLike, m: int) -> np.ndarray:
     return design_matrix(P.shape[0], m) @ P
 
 
-def initial_path(scenario: Scenario, n_points: int, rng: np.random.Generator) -> np.ndarray:
+def initial_path(scenario: Scenario, n_points: int, rng: np.random.Generator, *,
+                 repair: bool | None = None) -> np.ndarray:
     """The paper's initial solution (§5.1.1).
 
     ``n_points - 2`` interior control points with ``x, y`` uniform over the
@@ -147,7 +148,9 @@ def initial_path(scenario: Scenario, n_points: int, rng: np.random.Generator) ->
     zig-zags, and its sharp angles break the curvature limit), each is moved
     out of the threats it falls in and its height is drawn from the band that
     passes the 3 x 3 clearance test (``_kernels.feasible_point``).  The
-    ``"weighted"`` mode keeps the paper's rule exactly.
+    ``"weighted"`` mode keeps the paper's rule exactly.  ``repair`` overrides
+    the choice (``None``: by the scenario's ``constraints``; ``False``: the
+    paper's rule, an ablation switch).
 
     Returns
     -------
@@ -161,7 +164,9 @@ def initial_path(scenario: Scenario, n_points: int, rng: np.random.Generator) ->
     P = np.empty((n, 3))
     P[0] = scenario.source
     P[-1] = scenario.destination
-    if scenario.constraints == "weighted":
+    if repair is None:
+        repair = scenario.constraints == "feasibility_first"
+    if not repair:
         z = t.height(x, y) + rng.uniform(scenario.d_min, scenario.d_max, k)
         z = np.minimum(z, scenario.ceiling)
         P[1:-1, 0], P[1:-1, 1], P[1:-1, 2] = x, y, z

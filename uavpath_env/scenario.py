@@ -618,9 +618,9 @@ def _endpoint(v: Any, terrain: Terrain, field: str, where: str, d_min: float | N
 def band_floor(terrain: Terrain, d_min: float, x: float, y: float) -> float:
     """Lowest altitude at ``(x, y)`` that passes term 2's 3 x 3 test with ``d_min``, metres.
 
-    ``h(x, y) + d_min``, raised until every grid node of the 3 x 3
-    neighbourhood of SPEC §4 is at least ``d_min`` away (plus a rounding
-    margin of about 1e-7 relative).
+    ``h(x, y) + d_min``, raised until the point is above every grid node of
+    the 3 x 3 neighbourhood of SPEC §4 and at least ``d_min`` away from each
+    (plus a rounding margin of about 1e-7 relative).
     """
     return float(_kernels.band_floor(terrain.heights, terrain.cell_size, float(d_min),
                                      float(x), float(y)))
@@ -891,10 +891,9 @@ def random_endpoints(terrain: Terrain, rng: np.random.Generator, d_min: float = 
     """Source and destination near opposite corners, at a feasible height.
 
     A random diagonal and direction, each point 5–15 % in from the edges,
-    ``z`` uniform in ``[band_floor, h(x, y) + d_max]`` (the clearance band,
-    raised where the 3 x 3 test of term 2 needs it: :func:`band_floor`), so
-    each endpoint passes its own sample's clearance tests.  Returns two
-    ``(3,)`` arrays, metres.
+    ``z = h(x, y) + U(d_min, d_max)``, raised where the 3 x 3 clearance test
+    of term 2 needs it (:func:`lift_to_band`), so each endpoint passes its
+    own sample's clearance tests.  Returns two ``(3,)`` arrays, metres.
     """
     ext = np.array([terrain.x_max, terrain.y_max])
     lo = rng.uniform(0.05, 0.15, 2) * ext
@@ -903,17 +902,20 @@ def random_endpoints(terrain: Terrain, rng: np.random.Generator, d_min: float = 
         lo[1], hi[1] = hi[1], lo[1]
     if rng.random() < 0.5:  # the other direction
         lo, hi = hi, lo
-    u = rng.random(2)
-    z = [_band_draw(terrain, d_min, d_max, p[0], p[1], uz) for p, uz in ((lo, u[0]), (hi, u[1]))]
+    c = rng.uniform(d_min, d_max, 2)
+    z = [lift_to_band(terrain, d_min, d_max, p[0], p[1], float(terrain.height(p[0], p[1])) + ci)
+         for p, ci in ((lo, c[0]), (hi, c[1]))]
     return np.array([lo[0], lo[1], z[0]]), np.array([hi[0], hi[1], z[1]])
 
 
-def _band_draw(terrain: Terrain, d_min: float, d_max: float, x: float, y: float,
-               u: float) -> float:
-    """A height ``u`` of the way up the band that passes the clearance tests at ``(x, y)``."""
+def lift_to_band(terrain: Terrain, d_min: float, d_max: float, x: float, y: float,
+                 z: float) -> float:
+    """``z`` raised to :func:`band_floor` where it fails the 3 x 3 clearance test, but
+    not above ``h(x, y) + d_max`` (on slopes steeper than the band allows), metres."""
     lo = band_floor(terrain, d_min, x, y)
-    hi = float(terrain.height(x, y)) + d_max
-    return hi if hi <= lo else lo + (hi - lo) * float(u)
+    h = float(terrain.height(x, y))
+    hi = h + d_max * (1.0 - 1e-12)  # just inside the band's top, whatever the rounding
+    return min(max(float(z), lo), hi)
 
 
 def random_scenario(rng: SeedLike = None, size: int = 128, kind: str = "smooth",

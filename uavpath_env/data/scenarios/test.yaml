@@ -21,6 +21,7 @@ scenarios:
   weights: [0.2, 0.2, 0.2, 0.2, 0.2, 0.0]
   n_min: 3
   n_max: 15
+  constraints: feasibility_first
 - name: test-ds96-r0.5
   terrain:
     generator: diamond_square
@@ -45,6 +46,7 @@ scenarios:
   weights: [0.2, 0.2, 0.2, 0.2, 0.2, 0.0]
   n_min: 3
   n_max: 15
+  constraints: feasibility_first
 - name: test-hills100
   terrain:
     generator: hills
@@ -53,9 +55,9 @@ scenarios:
     max_height: 60.0
     seed: 3003
   source: [8.038818224556657, 85.30360348822126, 48.91378663831216]
-  destination: [90.53415706084714, 5.38792492799, 14.69645404123391]
+  destination: [90.53415706084714, 5.38792492799, 15.345961312083753]
   threats:
-  - centre: [43.236519092161174, 51.706436574625364, 34.418139478618386]
+  - centre: [43.236519092161174, 51.706436574625364, 34.69329325336642]
     radius: 8.873872543941996
     shape: sphere
   observer: null
@@ -66,6 +68,7 @@ scenarios:
   weights: [0.2, 0.2, 0.2, 0.2, 0.2, 0.0]
   n_min: 3
   n_max: 15
+  constraints: feasibility_first
 - name: test-hills-cyl
   terrain:
     generator: hills
@@ -90,6 +93,7 @@ scenarios:
   weights: [0.2, 0.2, 0.2, 0.2, 0.2, 0.0]
   n_min: 3
   n_max: 15
+  constraints: feasibility_first
 - name: test-ds128-3thr
   terrain:
     generator: diamond_square
@@ -117,6 +121,7 @@ scenarios:
   weights: [0.2, 0.2, 0.2, 0.2, 0.2, 0.0]
   n_min: 3
   n_max: 15
+  constraints: feasibility_first
 - name: christmas
   terrain: {file: ../terrains/christmas.tif, cell_size: 5.0}
   source: [1000.0, 500.0, 367.9432830810547]
@@ -148,3 +153,4 @@ scenarios:
   weights: [0.2, 0.2, 0.2, 0.2, 0.2, 0.0]
   n_min: 3
   n_max: 15
+  constraints: feasibility_first

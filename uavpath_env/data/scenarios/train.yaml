@@ -21,6 +21,7 @@ scenarios:
   weights: [0.2, 0.2, 0.2, 0.2, 0.2, 0.0]
   n_min: 3
   n_max: 15
+  constraints: feasibility_first
 - name: train-01-rough
   terrain:
     generator: diamond_square
@@ -45,6 +46,7 @@ scenarios:
   weights: [0.2, 0.2, 0.2, 0.2, 0.2, 0.0]
   n_min: 3
   n_max: 15
+  constraints: feasibility_first
 - name: train-02-smooth
   terrain:
     generator: hills
@@ -66,6 +68,7 @@ scenarios:
   weights: [0.2, 0.2, 0.2, 0.2, 0.2, 0.0]
   n_min: 3
   n_max: 15
+  constraints: feasibility_first
 - name: train-03-rough
   terrain:
     generator: diamond_square
@@ -90,6 +93,7 @@ scenarios:
   weights: [0.2, 0.2, 0.2, 0.2, 0.2, 0.0]
   n_min: 3
   n_max: 15
+  constraints: feasibility_first
 - name: train-04-smooth
   terrain:
     generator: hills
@@ -111,6 +115,7 @@ scenarios:
   weights: [0.2, 0.2, 0.2, 0.2, 0.2, 0.0]
   n_min: 3
   n_max: 15
+  constraints: feasibility_first
 - name: train-05-rough
   terrain:
     generator: diamond_square
@@ -135,6 +140,7 @@ scenarios:
   weights: [0.2, 0.2, 0.2, 0.2, 0.2, 0.0]
   n_min: 3
   n_max: 15
+  constraints: feasibility_first
 - name: train-06-smooth
   terrain:
     generator: hills
@@ -156,6 +162,7 @@ scenarios:
   weights: [0.2, 0.2, 0.2, 0.2, 0.2, 0.0]
   n_min: 3
   n_max: 15
+  constraints: feasibility_first
 - name: train-07-rough
   terrain:
     generator: diamond_square
@@ -180,6 +187,7 @@ scenarios:
   weights: [0.2, 0.2, 0.2, 0.2, 0.2, 0.0]
   n_min: 3
   n_max: 15
+  constraints: feasibility_first
 - name: train-08-smooth
   terrain:
     generator: hills
@@ -187,10 +195,10 @@ scenarios:
     n_hills: 40
     max_height: 60.0
     seed: 763822761
-  source: [108.15612792722948, 108.16350891838127, 41.429123052510796]
+  source: [108.15612792722948, 108.16350891838127, 43.40149767352168]
   destination: [16.67574449615549, 9.11139693102087, 27.267000337354155]
   threats:
-  - centre: [65.19077535681755, 65.4228283071252, 35.06937183393966]
+  - centre: [65.19077535681755, 65.4228283071252, 36.156016811750376]
     radius: 12.812710524893246
     shape: sphere
   observer: null
@@ -201,6 +209,7 @@ scenarios:
   weights: [0.2, 0.2, 0.2, 0.2, 0.2, 0.0]
   n_min: 3
   n_max: 15
+  constraints: feasibility_first
 - name: train-09-rough
   terrain:
     generator: diamond_square
@@ -209,12 +218,12 @@ scenarios:
     max_height: 60.0
     seed: 1564250436
   source: [10.501827963445345, 6.983113568329618, 68.66735995071006]
-  destination: [117.07715448598566, 110.16175741953677, 16.28441616287149]
+  destination: [117.07715448598566, 110.16175741953677, 17.54909026802591]
   threats:
-  - centre: [53.241351800741235, 39.80403841294174, 49.76210389213517]
+  - centre: [53.241351800741235, 39.80403841294174, 50.21853085212867]
     radius: 20.819415921612222
     shape: sphere
-  - centre: [76.11129456181219, 67.68183615441367, 37.11217784186822]
+  - centre: [76.11129456181219, 67.68183615441367, 37.87401020199894]
     radius: 13.705871417074801
     shape: sphere
   observer: null
@@ -225,6 +234,7 @@ scenarios:
   weights: [0.2, 0.2, 0.2, 0.2, 0.2, 0.0]
   n_min: 3
   n_max: 15
+  constraints: feasibility_first
 - name: train-10-smooth
   terrain:
     generator: hills
@@ -246,6 +256,7 @@ scenarios:
   weights: [0.2, 0.2, 0.2, 0.2, 0.2, 0.0]
   n_min: 3
   n_max: 15
+  constraints: feasibility_first
 - name: train-11-rough
   terrain:
     generator: diamond_square
@@ -270,6 +281,7 @@ scenarios:
   weights: [0.2, 0.2, 0.2, 0.2, 0.2, 0.0]
   n_min: 3
   n_max: 15
+  constraints: feasibility_first
 - name: train-12-smooth
   terrain:
     generator: hills
@@ -291,6 +303,7 @@ scenarios:
   weights: [0.2, 0.2, 0.2, 0.2, 0.2, 0.0]
   n_min: 3
   n_max: 15
+  constraints: feasibility_first
 - name: train-13-rough
   terrain:
     generator: diamond_square
@@ -315,6 +328,7 @@ scenarios:
   weights: [0.2, 0.2, 0.2, 0.2, 0.2, 0.0]
   n_min: 3
   n_max: 15
+  constraints: feasibility_first
 - name: train-14-smooth
   terrain:
     generator: hills
@@ -336,6 +350,7 @@ scenarios:
   weights: [0.2, 0.2, 0.2, 0.2, 0.2, 0.0]
   n_min: 3
   n_max: 15
+  constraints: feasibility_first
 - name: train-15-rough
   terrain:
     generator: diamond_square
@@ -360,3 +375,4 @@ scenarios:
   weights: [0.2, 0.2, 0.2, 0.2, 0.2, 0.0]
   n_min: 3
   n_max: 15
+  constraints: feasibility_first

@@ -21,6 +21,7 @@ scenarios:
   weights: [0.2, 0.2, 0.2, 0.2, 0.2, 0.0]
   n_min: 3
   n_max: 15
+  constraints: feasibility_first
 - name: validation-01-rough
   terrain:
     generator: diamond_square
@@ -45,6 +46,7 @@ scenarios:
   weights: [0.2, 0.2, 0.2, 0.2, 0.2, 0.0]
   n_min: 3
   n_max: 15
+  constraints: feasibility_first
 - name: validation-02-smooth
   terrain:
     generator: hills
@@ -66,6 +68,7 @@ scenarios:
   weights: [0.2, 0.2, 0.2, 0.2, 0.2, 0.0]
   n_min: 3
   n_max: 15
+  constraints: feasibility_first
 - name: validation-03-rough
   terrain:
     generator: diamond_square
@@ -90,3 +93,4 @@ scenarios:
   weights: [0.2, 0.2, 0.2, 0.2, 0.2, 0.0]
   n_min: 3
   n_max: 15
+  constraints: feasibility_first
