@@ -6,7 +6,7 @@
 True
 """
 
-from agents.base import ACCEPTANCES, Selector
+from agents.base import ACCEPTANCE, Selector
 from agents.classic import (
     SELECTORS,
     ChoiceFunctionSelector,
@@ -29,7 +29,7 @@ from agents.registry import (
 from agents.runner import RunResult, resolve_scenario, run_agent, run_many
 
 __all__ = [
-    "ACCEPTANCES",
+    "ACCEPTANCE",
     "CLASSIC_AGENTS",
     "FIXED_AGENTS",
     "SELECTORS",

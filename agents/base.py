@@ -31,12 +31,9 @@ from typing import Any
 import numpy as np
 
 from uavpath_env.heuristics import HEURISTIC_NAMES, N_HEURISTICS
+from uavpath_env.rules import ACCEPTANCE  # the acceptance criteria's one home
 
-__all__ = ["ACCEPTANCES", "HEURISTIC_NAMES", "N_HEURISTICS", "Selector"]
-
-#: Move-acceptance criteria of the env (paper §5.2): all moves, only
-#: improving, improving or equal.
-ACCEPTANCES = ("AM", "OI", "IE")
+__all__ = ["ACCEPTANCE", "HEURISTIC_NAMES", "N_HEURISTICS", "Selector"]
 
 
 class Selector:
@@ -81,8 +78,8 @@ class Selector:
 
     def __init__(self, acceptance: str = "IE", *, rng: np.random.Generator | None = None,
                  use_masks: bool = True) -> None:
-        if not isinstance(acceptance, str) or acceptance.upper() not in ACCEPTANCES:
-            raise ValueError(f"unknown acceptance {acceptance!r}; valid: {list(ACCEPTANCES)}")
+        if not isinstance(acceptance, str) or acceptance.upper() not in ACCEPTANCE:
+            raise ValueError(f"unknown acceptance {acceptance!r}; valid: {list(ACCEPTANCE)}")
         self.acceptance = acceptance.upper()
         self.use_masks = bool(use_masks)
         self.n_actions = N_HEURISTICS

@@ -70,6 +70,7 @@ from uavpath_env.cost import BatchCost, Cost, CostModel, population_totals
 from uavpath_env.datasets import resolve_scenario
 from uavpath_env.heuristics import HeuristicContext, Solution, apply_heuristic
 from uavpath_env.paths import initial_path
+from uavpath_env.rules import ga_control_points
 from uavpath_env.scenario import Scenario
 
 __all__ = [
@@ -154,11 +155,9 @@ def _make_rng(seed: Any) -> tuple[np.random.Generator, int | None]:
 
 
 def auto_control_points(scenario: Scenario) -> int:
-    """Initial control points the paper uses (§6.1): 8 on rough terrain, 5 on smooth.
-
-    Rough means ``scenario.terrain.roughness() >= 1.0``.
-    """
-    return 8 if scenario.terrain.roughness() >= 1.0 else 5
+    """Initial control points the paper uses for its GA (§6.1): 8 rough, 5 smooth
+    (:func:`uavpath_env.rules.ga_control_points`, the rule's one home)."""
+    return ga_control_points(scenario)
 
 
 def _selection_cost(raw: np.ndarray, totals: np.ndarray, weights: np.ndarray,

@@ -68,11 +68,11 @@ def _find_config(folder: Path) -> dict[str, Any]:
                 raise ValueError(f"policy config {cand}: {key} must be true or false, "
                                  f"got {data[key]!r}")
         if "acceptance" in data:
-            from agents.base import ACCEPTANCES
+            from agents.base import ACCEPTANCE
 
-            if data["acceptance"] not in ACCEPTANCES:
+            if data["acceptance"] not in ACCEPTANCE:
                 raise ValueError(f"policy config {cand}: acceptance must be one of "
-                                 f"{list(ACCEPTANCES)}, got {data['acceptance']!r}")
+                                 f"{list(ACCEPTANCE)}, got {data['acceptance']!r}")
         return data
     return {}
 
@@ -133,7 +133,8 @@ class PPOSelector(Selector):
         import torch
         from stable_baselines3 import PPO
 
-        from uavpath_env.env import _OBS_HI, _OBS_LO
+        from uavpath_env.observation import OBS_HIGH as _OBS_HI
+        from uavpath_env.observation import OBS_LOW as _OBS_LO
 
         torch.set_num_threads(1)
         algo: Any = PPO

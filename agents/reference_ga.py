@@ -75,6 +75,7 @@ from agents.ga import (
 from uavpath_env.cost import CostModel
 from uavpath_env.datasets import resolve_scenario
 from uavpath_env.paths import initial_path
+from uavpath_env.rules import control_point_cap
 from uavpath_env.scenario import Scenario
 
 __all__ = ["ROULETTE_FITNESS", "ReferenceGAConfig", "heuristic_crossover",
@@ -220,7 +221,7 @@ def run_reference_ga(scenario: Scenario | str | None, seed: int | np.random.Seed
     model = CostModel(scen)
     w = model.weights
     n = auto_control_points(scen) if cfg.n_control_points == "auto" else cfg.n_control_points
-    n_cap = max(scen.n_samples, scen.n_max, 3)
+    n_cap = control_point_cap(scen)
     if n > n_cap:
         raise ValueError(f"n_control_points must be <= {n_cap} for this scenario, got {n}")
     k = n - 2

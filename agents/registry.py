@@ -1,7 +1,7 @@
 """Agents by name: ``"SCF-IE"``, ``"GR-OI"``, ``"FIXED-K1"``, ``"FIXED-R6-AM"``, ...
 
 A name is ``<selector>-<acceptance>`` (case-insensitive) with a selector of
-:data:`SELECTOR_NAMES` and an acceptance of :data:`ACCEPTANCES`, or
+:data:`SELECTOR_NAMES` and an acceptance of :data:`ACCEPTANCE`, or
 ``FIXED-<heuristic>`` with an optional ``-<acceptance>`` (IE by default).
 """
 
@@ -11,11 +11,11 @@ from typing import Any
 
 import numpy as np
 
-from agents.base import ACCEPTANCES, HEURISTIC_NAMES, Selector
+from agents.base import ACCEPTANCE, HEURISTIC_NAMES, Selector
 from agents.classic import SELECTORS, FixedHeuristic
 
 __all__ = [
-    "ACCEPTANCES",
+    "ACCEPTANCE",
     "CLASSIC_AGENTS",
     "FIXED_AGENTS",
     "SELECTOR_NAMES",
@@ -26,17 +26,17 @@ __all__ = [
 #: The seven selection mechanisms, in the paper's order.
 SELECTOR_NAMES: tuple[str, ...] = tuple(SELECTORS)
 #: Acceptance criteria in the paper's Table 4 order.
-_TABLE4_ACCEPTANCES = ("OI", "AM", "IE")
+_TABLE4_ACCEPTANCE = ("OI", "AM", "IE")
 #: The 21 hyper-heuristics in the paper's Table 4 order (SR-OI, SR-AM, SR-IE, RD-OI, ...).
 CLASSIC_AGENTS: tuple[str, ...] = tuple(f"{s}-{a}" for s in SELECTOR_NAMES
-                                        for a in _TABLE4_ACCEPTANCES)
+                                        for a in _TABLE4_ACCEPTANCE)
 #: The twelve fixed-heuristic baselines (IE acceptance), in action order.
 FIXED_AGENTS: tuple[str, ...] = tuple(f"FIXED-{h}" for h in HEURISTIC_NAMES)
 
 
 def _valid_message() -> str:
     return (f"valid selectors: {list(SELECTOR_NAMES)} or FIXED-<heuristic> with heuristic in "
-            f"{list(HEURISTIC_NAMES)}; valid acceptances: {list(ACCEPTANCES)} "
+            f"{list(HEURISTIC_NAMES)}; valid acceptances: {list(ACCEPTANCE)} "
             "(e.g. 'SCF-IE', 'GR-OI', 'FIXED-K1', 'FIXED-R6-AM')")
 
 
@@ -59,12 +59,12 @@ def parse_agent_name(name: str) -> tuple[str, str]:
         if len(parts) not in (2, 3) or parts[1] not in HEURISTIC_NAMES:
             raise ValueError(f"unknown fixed agent {name!r}; " + _valid_message())
         acceptance = parts[2] if len(parts) == 3 else "IE"
-        if acceptance not in ACCEPTANCES:
+        if acceptance not in ACCEPTANCE:
             raise ValueError(f"unknown acceptance {parts[2]!r} in {name!r}; " + _valid_message())
         return f"FIXED-{parts[1]}", acceptance
     if parts[0] not in SELECTORS:
         raise ValueError(f"unknown selector {parts[0]!r} in {name!r}; " + _valid_message())
-    if len(parts) != 2 or parts[1] not in ACCEPTANCES:
+    if len(parts) != 2 or parts[1] not in ACCEPTANCE:
         got = "-".join(parts[1:]) or "(none)"
         raise ValueError(f"unknown acceptance {got!r} in {name!r}; " + _valid_message())
     return parts[0], parts[1]

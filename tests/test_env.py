@@ -657,3 +657,22 @@ def test_budget_used_without_a_budget_counts_steps_against_max_steps():
         obs, *_ = env.step(t % N_HEURISTICS)
         assert obs[i] == np.float32(min(t / 200, 1.0))
     assert gym.make("UAVPath-v0").unwrapped.max_steps == 1000  # the registered TimeLimit
+
+
+def test_docstring_table_is_the_observation_layout():
+    """The table in UAVPathEnv's docstring names every entry of OBS_NAMES, with its bounds."""
+    import re
+
+    from uavpath_env.observation import OBS_HIGH, OBS_LOW, OBS_SIZE
+
+    rows = re.findall(r"^\s+(\d+)(?:–(\d+))?\s+(\S+)\s+(-?\d+)\s+(-?\d+)\s", UAVPathEnv.__doc__,
+                      re.M)
+    covered = []
+    for a, b, name, lo, hi in rows:
+        idx = range(int(a), int(b or a) + 1)
+        covered += list(idx)
+        for i in idx:
+            assert float(OBS_LOW[i]) == float(lo) and float(OBS_HIGH[i]) == float(hi), name
+        first = OBS_NAMES[int(a)]
+        assert first.startswith(name.split("..")[0].rstrip("0123456789_")[:6]), (name, first)
+    assert covered == list(range(OBS_SIZE)) == list(range(len(OBS_NAMES)))

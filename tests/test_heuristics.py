@@ -654,14 +654,14 @@ def test_compiled_moves_match_python_reference(i, n, action, path_seed, seed):
 
 @PROP
 @MOVES
-def test_apply_evaluated_matches_apply_then_evaluate(i, n, action, path_seed, seed):
+def testpropose_evaluate_matches_apply_then_evaluate(i, n, action, path_seed, seed):
     from uavpath_env.cost import Cost
-    from uavpath_env.heuristics import _apply_evaluated
+    from uavpath_env.heuristics import propose_evaluate
 
     ctx, sol = solution(i, n, path_seed)
     r1, r2 = np.random.default_rng(seed), np.random.default_rng(seed)
     before = ctx.model.n_evaluations
-    op, pts, res, pen = _apply_evaluated(action, sol, ctx, r1)
+    op, pts, res, pen = propose_evaluate(action, sol, ctx, r1)
     p2, m2 = apply_heuristic(action, sol, ctx, r2)
     assert op == m2.op
     if not m2.acted:
@@ -695,13 +695,13 @@ def test_random_heuristics_read_only_the_points(action):
 
 def test_solution_of_another_sample_count_is_refused():
     """A knowledge-based move needs the penalty of this scenario's samples (no silent misread)."""
-    from uavpath_env.heuristics import Solution, _apply_evaluated
+    from uavpath_env.heuristics import Solution, propose_evaluate
 
     ctx, sol = solution(0, 6, 1)
     m = ctx.scenario.n_samples
     for pen in (np.zeros(m + 150), np.zeros(m - 1), None):
         bad = Solution(sol.points, sol.cost, pen)  # type: ignore[arg-type]
-        for fn in (apply_heuristic, _apply_evaluated):
+        for fn in (apply_heuristic, propose_evaluate):
             with pytest.raises(ValueError, match="penalty"):
                 fn(K1, bad, ctx, np.random.default_rng(0))
     apply_heuristic(R1, Solution(sol.points, sol.cost, np.zeros(m + 150)), ctx,

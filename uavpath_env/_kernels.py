@@ -559,47 +559,6 @@ def propose_evaluate(P, pen, seg, op, knowledge, pos, u, B, H, V, weights, threa
     return out, samp[:, 1].copy()
 
 
-#: First observation index of the per-heuristic blocks (one-hot, success, gain).
-OBS_HEURISTICS = 24
-
-
-@_jit
-def observe(obs, cur_n, best_n, cur_total, best_total, cur_feasible, scale, delta, accepted,
-            improved_best, stall, used, n_frac, a, acted, improved, ema, succ, gain, gain_obs,
-            cur_viol, best_viol, best_feasible, viol_scale):
-    """Update the per-heuristic statistics and write ``UAVPath-v0``'s observation (60,).
-
-    ``a`` is the last action (-1 at reset: no one-hot); when it ``acted``,
-    its EMAs move by ``ema`` towards ``improved`` and ``-delta / scale``.
-    Violations are divided by ``viol_scale`` (``w1 + w2 + w3 + w4``, their
-    bound).  The layout is ``uavpath_env.env.OBS_NAMES``.
-    """
-    nh = succ.shape[0]
-    if acted:
-        succ[a] += ema * ((1.0 if improved else 0.0) - succ[a])
-        gain[a] += ema * (-delta / scale - gain[a])
-        gain_obs[a] = min(max(gain[a], -1.0), 1.0)
-    for q in range(6):
-        obs[q] = cur_n[q]
-        obs[6 + q] = best_n[q]
-    obs[12] = min(cur_total / scale, 2.0)
-    obs[13] = min(best_total / scale, 1.0)
-    obs[14] = min(max(delta / scale, -1.0), 1.0)
-    obs[15] = 1.0 if accepted else 0.0
-    obs[16] = 1.0 if improved_best else 0.0
-    obs[17] = min(math.log1p(stall) / math.log1p(1000.0), 1.0)
-    obs[18] = min(used, 1.0)
-    obs[19] = min(n_frac, 1.0)
-    obs[20] = 1.0 if cur_feasible else 0.0
-    obs[21] = min(cur_viol / viol_scale, 1.0)
-    obs[22] = min(best_viol / viol_scale, 1.0)
-    obs[23] = 1.0 if best_feasible else 0.0
-    for h in range(nh):
-        obs[OBS_HEURISTICS + h] = 1.0 if h == a else 0.0
-        obs[OBS_HEURISTICS + nh + h] = succ[h]
-        obs[OBS_HEURISTICS + 2 * nh + h] = gain_obs[h]
-
-
 @nb.njit(cache=True, nogil=True, parallel=True)
 def visibility_raster(H, cell, ox, oy, oz, V):
     """Minimum visible height above each node from observer ``(ox, oy, oz)``.

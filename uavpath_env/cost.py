@@ -26,6 +26,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -34,11 +35,38 @@ from uavpath_env import _kernels
 from uavpath_env.paths import as_control_points, design_matrix, sample_segments
 from uavpath_env.scenario import Scenario
 
-__all__ = ["BatchCost", "Cost", "CostDetail", "CostModel", "TERM_NAMES",
+__all__ = ["BatchCost", "Cost", "CostDetail", "CostModel", "KernelArgs", "Scratch", "TERM_NAMES",
            "population_normalized", "population_totals"]
 
 #: Short names of the six cost terms, in order.
 TERM_NAMES = ("collision", "clearance", "curvature", "threat", "length", "line_of_sight")
+
+
+class KernelArgs(NamedTuple):
+    """The scenario's arrays and scalars as the compiled cost kernels take them, in order.
+
+    ``_kernels.evaluate_one(P, B, *kernel_args, S, terms, samp, res)``.
+    """
+
+    heights: np.ndarray       #: (ny, nx) ground heights, metres
+    cell: float               #: metres per cell
+    d_min: float              #: metres
+    d_max: float              #: metres
+    theta_min: float          #: degrees
+    weights: np.ndarray       #: (6,) w1..w6
+    threats: np.ndarray       #: (T, 5) rows (cx, cy, cz, R, is_cylinder)
+    visibility: np.ndarray    #: (ny, nx) minimum visible height, metres
+    use_los: bool             #: count f6
+    straight_length: float    #: L0, metres
+    mode: int                 #: _kernels.MODE_WEIGHTED or MODE_FEASIBILITY_FIRST
+
+
+class Scratch(NamedTuple):
+    """Work arrays of one evaluation, reused between calls (one set per cost model)."""
+
+    samples: np.ndarray       #: (m, 3) curve samples
+    terms: np.ndarray         #: (m, 6) per-sample shares of the normalized terms
+    per_sample: np.ndarray    #: (m, 2) clearance and weighted §5 penalty
 
 
 @dataclass(frozen=True, slots=True)
@@ -232,7 +260,15 @@ class CostModel:
     ----------
     n_evaluations : int
         Paths evaluated so far (``evaluate`` and ``evaluate_detailed`` count
-        one, ``evaluate_batch`` one per path).
+        one, ``evaluate_batch`` one per path; a fused kernel call made with
+        :attr:`kernel_args` adds its own count).
+    kernel_args : KernelArgs
+        What the compiled kernels take, for fused callers
+        (:func:`uavpath_env.heuristics.propose_evaluate`).
+    scratch : Scratch
+        Work arrays those callers may reuse.
+    mode : int
+        ``_kernels.MODE_WEIGHTED`` or ``_kernels.MODE_FEASIBILITY_FIRST``.
 
     Notes
     -----
@@ -254,19 +290,22 @@ class CostModel:
         m = s.n_samples
         self.mode = (_kernels.MODE_WEIGHTED if s.constraints == "weighted"
                      else _kernels.MODE_FEASIBILITY_FIRST)
-        self._args = (t.heights, t.cell_size, s.d_min, s.d_max, s.theta_min,
-                      np.ascontiguousarray(s.weights), s.threat_array, V, self._use_los,
-                      s.straight_length, self.mode)
-        self._S = np.empty((m, 3))
-        self._terms = np.empty((m, 6))
-        self._samp = np.empty((m, 2))
+        self.kernel_args = KernelArgs(t.heights, t.cell_size, s.d_min, s.d_max, s.theta_min,
+                                      np.ascontiguousarray(s.weights), s.threat_array, V,
+                                      self._use_los, s.straight_length, self.mode)
+        self._args = self.kernel_args
+        self.scratch = Scratch(np.empty((m, 3)), np.empty((m, 6)), np.empty((m, 2)))
+        self._S, self._terms, self._samp = self.scratch
         self._B: dict[int, np.ndarray] = {}
 
-    def _design(self, n: int) -> np.ndarray:
+    def design(self, n: int) -> np.ndarray:
+        """The ``(m, n)`` B-spline design matrix for ``n`` control points (cached, read-only)."""
         B = self._B.get(n)
         if B is None:
             B = self._B[n] = design_matrix(n, self.scenario.n_samples)
         return B
+
+    _design = design
 
     # ------------------------------------------------------------------ one
     def evaluate(self, control_points: ArrayLike) -> Cost:

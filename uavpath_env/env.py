@@ -11,24 +11,22 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from uavpath_env import _kernels
 from uavpath_env.cost import Cost, CostModel
 from uavpath_env.datasets import benchmark_scenarios, default_scenario, resolve_scenario
 from uavpath_env.heuristics import (
-    HEURISTIC_NAMES,
     N_HEURISTICS,
     HeuristicContext,
     Solution,
-    _apply_evaluated,
+    propose_evaluate,
 )
+from uavpath_env.observation import OBS_HIGH, OBS_LOW, OBS_NAMES, write_observation
 from uavpath_env.paths import as_control_points, initial_path
+from uavpath_env.rules import ACCEPTANCE, hyper_heuristic_control_points
 from uavpath_env.scenario import Scenario, ScenarioSet, load_scenario_set, random_scenario
 
-__all__ = ["ACCEPTANCE", "MAX_EPISODE_STEPS", "OBS_NAMES", "REWARDS", "StepInfo",
-           "UAVPathEnv"]
+__all__ = ["ACCEPTANCE", "MAX_EPISODE_STEPS", "OBS_HIGH", "OBS_LOW", "OBS_NAMES", "REWARDS",
+           "StepInfo", "UAVPathEnv"]
 
-#: Acceptance criteria: all moves, only improving, improving or equal.
-ACCEPTANCE = ("AM", "OI", "IE")
 #: Reward definitions selectable by name.
 REWARDS = ("best_improvement", "current_improvement", "log_best")
 SELECTION = ("random", "round_robin")
@@ -39,44 +37,6 @@ _INT_TYPES = frozenset({int, np.int64, np.int32, np.intp})  # actions checked on
 _EMA = 0.1            # weight of the newest step in the per-heuristic statistics
 
 
-def _obs_layout() -> tuple[list[str], np.ndarray, np.ndarray]:
-    names: list[str] = []
-    lo: list[float] = []
-    hi: list[float] = []
-
-    def add(name: str, a: float, b: float) -> None:
-        names.append(name)
-        lo.append(a)
-        hi.append(b)
-
-    for who in ("current", "best"):
-        for q in range(1, 7):
-            add(f"{who}_n{q}", 0.0, 1.0)
-    add("current_rel", 0.0, 2.0)
-    add("best_rel", 0.0, 1.0)
-    add("last_delta", -1.0, 1.0)
-    add("accepted", 0.0, 1.0)
-    add("improved_best", 0.0, 1.0)
-    add("stall", 0.0, 1.0)
-    add("budget_used", 0.0, 1.0)
-    add("n_points", 0.0, 1.0)
-    add("feasible", 0.0, 1.0)
-    add("current_violation", 0.0, 1.0)
-    add("best_violation", 0.0, 1.0)
-    add("best_feasible", 0.0, 1.0)
-    assert len(names) == _kernels.OBS_HEURISTICS
-    for h in HEURISTIC_NAMES:
-        add(f"last_{h}", 0.0, 1.0)
-    for h in HEURISTIC_NAMES:
-        add(f"success_{h}", 0.0, 1.0)
-    for h in HEURISTIC_NAMES:
-        add(f"gain_{h}", -1.0, 1.0)
-    return names, np.array(lo, np.float32), np.array(hi, np.float32)
-
-
-#: Names of the observation entries, in order.
-OBS_NAMES, _OBS_LO, _OBS_HI = _obs_layout()
-OBS_NAMES = tuple(OBS_NAMES)
 
 
 def _solution(pts: np.ndarray, res: np.ndarray, pen: np.ndarray) -> Solution:
@@ -297,7 +257,7 @@ class UAVPathEnv(gym.Env):
         self.scenario_selection = scenario_selection
         self.render_mode = render_mode
         self.action_space = spaces.Discrete(N_HEURISTICS)
-        self.observation_space = spaces.Box(_OBS_LO, _OBS_HI, dtype=np.float32)
+        self.observation_space = spaces.Box(OBS_LOW, OBS_HIGH, dtype=np.float32)
         self._contexts: dict[int, HeuristicContext] = {}
         self._rr = 0
         self._obs = np.zeros(len(OBS_NAMES), dtype=np.float32)
@@ -386,7 +346,7 @@ class UAVPathEnv(gym.Env):
         self._ctx = self._context(s)
         n = self.n_control_points
         if n == "auto":
-            n = 7 if s.terrain.roughness() >= 1.0 else 5
+            n = hyper_heuristic_control_points(s)
         if options is not None and options.get("control_points") is not None:
             pts = np.array(as_control_points(options["control_points"]))
         else:
@@ -420,7 +380,7 @@ class UAVPathEnv(gym.Env):
 
     def _move(self, a: int) -> tuple[str, Any, Any, Any]:
         """Heuristic ``a`` on the current solution, evaluated (and counted) when it acts."""
-        op, pts, res, pen = _apply_evaluated(a, self._current, self._ctx, self.np_random)
+        op, pts, res, pen = propose_evaluate(a, self._current, self._ctx, self.np_random)
         if res is not None:
             self.evaluations += 1
             self._pending_evals += 1
@@ -555,7 +515,7 @@ class UAVPathEnv(gym.Env):
         # gymnasium gives it no max_episode_steps).
         used = (self.evaluations / self.budget if self.budget is not None
                 else self.steps / self.max_steps)
-        _kernels.observe(self._obs, cur.normalized, best.normalized, cur.total, best.total,
+        write_observation(self._obs, cur.normalized, best.normalized, cur.total, best.total,
                          cur.feasible, self._scale, delta, accepted, improved_best, self._stall,
                          used, self._current.n / self._ctx.n_cap,  # type: ignore[union-attr]
                          a, acted, improved, _EMA, self._succ, self._gain, self._gain_obs,

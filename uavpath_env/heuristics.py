@@ -45,7 +45,7 @@ knowledge-based one's where every point costs 0), then the new
 point's uniforms in one ``rng.random`` call.  The move itself (the costliest
 point or segment, the new point, the new array) is a compiled kernel
 (``_kernels.propose``); in the env it is fused with the evaluation of the new
-path (``_kernels.propose_evaluate``).  Both give, bit for bit, the points that
+path (:func:`propose_evaluate`).  Both give, bit for bit, the points that
 drawing the numbers one at a time in Python gives (a test checks it).
 
 Limits: no operator removes the source or destination or goes below 2
@@ -63,6 +63,7 @@ import numpy as np
 from uavpath_env import _kernels
 from uavpath_env.cost import Cost, CostModel
 from uavpath_env.paths import as_control_points, sample_segments
+from uavpath_env.rules import control_point_cap
 from uavpath_env.scenario import Scenario
 
 __all__ = [
@@ -74,6 +75,7 @@ __all__ = [
     "Solution",
     "apply_heuristic",
     "can_act",
+    "propose_evaluate",
 ]
 
 HEURISTIC_NAMES = ("K1", "K2", "K3", "K4", "K5", "K6", "R1", "R2", "R3", "R4", "R5", "R6")
@@ -181,10 +183,12 @@ class HeuristicContext:
         self.d_min, self.d_max = scenario.d_min, scenario.d_max
         self.ceiling = scenario.ceiling
         self.n_min, self.n_max = scenario.n_min, scenario.n_max
-        self.n_cap = max(scenario.n_samples, scenario.n_max, 3)
+        self.n_cap = control_point_cap(scenario)
         self._h = t.heights
-        H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0, mode = \
-            self.model._args
+        k = self.model.kernel_args
+        H, cell, d_min, d_max, theta_min = k.heights, k.cell, k.d_min, k.d_max, k.theta_min
+        weights, threats, V, use_los, L0, mode = (k.weights, k.threats, k.visibility, k.use_los,
+                                                  k.straight_length, k.mode)
         self._karrays = (H, V, weights, threats)
         self.feasibility_first = mode == _kernels.MODE_FEASIBILITY_FIRST
         self.feasible_moves = bool(feasible_moves) and self.feasibility_first
@@ -324,7 +328,7 @@ def _apply_op(op: str, knowledge: bool, sol: Solution, ctx: HeuristicContext,
                             ctx._karrays[3], ctx._prm)
 
 
-def _apply_evaluated(action: int, sol: Solution, ctx: HeuristicContext,
+def propose_evaluate(action: int, sol: Solution, ctx: HeuristicContext,
                      rng: np.random.Generator
                      ) -> tuple[str, np.ndarray | None, np.ndarray | None, np.ndarray | None]:
     """:func:`apply_heuristic` and the evaluation of its result in one compiled call.
@@ -348,8 +352,8 @@ def _apply_evaluated(action: int, sol: Solution, ctx: HeuristicContext,
     H, V, weights, threats = ctx._karrays
     pts, pen = _kernels.propose_evaluate(
         P, pen0, ctx._segments(n), _OP_CODE[op], knowledge, pos, u,
-        model._design(n + 1 if op == INSERT else n - 1 if op == DELETE else n),
-        H, V, weights, threats, ctx._prm, model._S, model._terms, model._samp, res)
+        model.design(n + 1 if op == INSERT else n - 1 if op == DELETE else n),
+        H, V, weights, threats, ctx._prm, *model.scratch, res)
     model.n_evaluations += 1
     return op, pts, res, pen
 
