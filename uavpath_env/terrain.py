@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from uavpath_env._kernels import bilinear
+from uavpath_env.geo import GeoRef, georef_from_geotiff, georef_from_npz
 
 SeedLike = int | np.random.Generator | None
 
@@ -98,6 +99,11 @@ class Terrain:
     origin : dict, optional
         How the terrain was made (generator name and parameters, or a file);
         scenario files use it to write the terrain back.
+    georef : GeoRef, optional
+        Where the grid lies in a coordinate reference system (read from a
+        GeoTIFF's tie point, pixel scale and GeoKeys, or an ``.npz``'s
+        ``origin`` and ``crs``); ``None`` for a terrain in a local frame.
+        See :mod:`uavpath_env.geo`.
 
     Raises
     ------
@@ -107,10 +113,10 @@ class Terrain:
         not a positive finite number.
     """
 
-    __slots__ = ("heights", "cell_size", "origin", "_cache")
+    __slots__ = ("heights", "cell_size", "origin", "georef", "_cache")
 
     def __init__(self, heights: ArrayLike, cell_size: float = 1.0, *,
-                 origin: dict[str, Any] | None = None) -> None:
+                 origin: dict[str, Any] | None = None, georef: GeoRef | None = None) -> None:
         shape = np.shape(heights) if isinstance(heights, np.ndarray) else None
         if shape is not None and len(shape) == 2:
             _check_cells(shape[0], shape[1], "heights")  # before the copy
@@ -131,10 +137,13 @@ class Terrain:
             raise ValueError(f"cell_size must be a positive number, got {cell_size!r}") from exc
         if not np.isfinite(cs) or cs <= 0.0:
             raise ValueError(f"cell_size must be a positive finite number, got {cell_size!r}")
+        if georef is not None and not isinstance(georef, GeoRef):
+            raise ValueError(f"georef must be a uavpath_env.geo.GeoRef or None, got {georef!r}")
         h.setflags(write=False)
         self.heights: np.ndarray = h
         self.cell_size: float = cs
         self.origin: dict[str, Any] | None = dict(origin) if origin is not None else None
+        self.georef: GeoRef | None = georef
         self._cache: dict[str, Any] = {}
 
     # ------------------------------------------------------------------ shape
@@ -361,9 +370,15 @@ class Terrain:
         """Read a terrain from ``.npy``, ``.npz`` or GeoTIFF (``.tif``/``.tiff``).
 
         ``.npz`` files hold an array named ``heights`` or ``elevation`` and
-        optionally a scalar ``cell_size``.  For GeoTIFF the pixel size is read
-        from the ``ModelPixelScaleTag`` when present.  An explicit
-        ``cell_size`` argument overrides the file's; the default is 1.
+        optionally a scalar ``cell_size``, and for georeferencing ``origin``
+        (CRS ``x, y`` of node (0, 0)), ``crs`` (a string) and ``pixel_size``
+        (2 signed CRS steps per column and row; default ``cell_size``, rows
+        running north).  For GeoTIFF the pixel size is read from the
+        ``ModelPixelScaleTag`` when present, and the tie point, pixel scale
+        and GeoKeys give :attr:`georef` (area-registered pixels: node (0, 0)
+        is the centre of pixel (0, 0)).  An explicit ``cell_size`` argument
+        overrides the file's; the default is 1.  Rows stay in file order
+        either way (row ``j`` at ``y = j * cell_size``).
 
         Raises
         ------
@@ -377,6 +392,7 @@ class Terrain:
             raise ValueError(f"terrain file not found: {p}")
         suffix = p.suffix.lower()
         file_cell: float | None = None
+        georef: GeoRef | None = None
         try:
             if suffix == ".npy":
                 heights = np.load(p, mmap_mode="r", allow_pickle=False)
@@ -396,8 +412,13 @@ class Terrain:
                     heights = data[key]
                     if "cell_size" in data.files:
                         file_cell = float(data["cell_size"])
+                    if "origin" in data.files:
+                        georef = georef_from_npz(
+                            data["origin"], data["crs"] if "crs" in data.files else None,
+                            file_cell if file_cell is not None else 1.0,
+                            data["pixel_size"] if "pixel_size" in data.files else None)
             elif suffix in (".tif", ".tiff"):
-                heights, file_cell = _read_geotiff(p)
+                heights, file_cell, georef = _read_geotiff(p)
             else:
                 raise ValueError(f"terrain file {p}: unknown suffix {suffix!r} "
                                  "(expected .npy, .npz, .tif or .tiff)")
@@ -411,7 +432,7 @@ class Terrain:
         origin = {"file": str(p.resolve())}
         if cell_size is not None:
             origin["cell_size"] = float(cell_size)
-        return cls(heights, cs, origin=origin)
+        return cls(heights, cs, origin=origin, georef=georef)
 
 
 def _npz_shape(path: Path, key: str) -> tuple[int, ...] | None:
@@ -444,7 +465,12 @@ def _check_max_height(max_height: float) -> float:
     return mh
 
 
-def _read_geotiff(path: Path) -> tuple[np.ndarray, float | None]:
+_GEOTIFF_TAGS = ("ModelPixelScaleTag", "GDAL_NODATA", "ModelTiepointTag",
+                 "ModelTransformationTag", "GeoKeyDirectoryTag", "GeoDoubleParamsTag",
+                 "GeoAsciiParamsTag")
+
+
+def _read_geotiff(path: Path) -> tuple[np.ndarray, float | None, GeoRef | None]:
     import logging
 
     import tifffile
@@ -459,8 +485,7 @@ def _read_geotiff(path: Path) -> tuple[np.ndarray, float | None]:
             if len(shape) >= 2:
                 _check_cells(shape[0], shape[1], f"terrain file {path}")
             data = page.asarray()
-            tags = {t.name: t.value for t in page.tags.values()
-                    if t.name in ("ModelPixelScaleTag", "GDAL_NODATA")}
+            tags = {t.name: t.value for t in page.tags.values() if t.name in _GEOTIFF_TAGS}
     finally:
         log.setLevel(level)
     heights = np.asarray(data, dtype=np.float64)
@@ -483,4 +508,8 @@ def _read_geotiff(path: Path) -> tuple[np.ndarray, float | None]:
         sx, sy = float(scale[0]), float(scale[1])
         if sx > 0 and np.isclose(sx, sy, rtol=1e-6):
             cell = sx
-    return heights, cell
+    try:
+        georef = georef_from_geotiff(tags)
+    except ValueError:
+        georef = None  # malformed GeoKeys: the heights are still usable, in a local frame
+    return heights, cell, georef
