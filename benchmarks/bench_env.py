@@ -5,7 +5,7 @@ Prints, from one run:
 1. env steps per second under a uniform random policy (one env, one
    process, default scenario), through ``gymnasium.make`` (with its
    wrappers) and on the bare env, and the share of a step spent in
-   ``heuristics._apply_evaluated`` (the Python operator choice and random
+   ``heuristics.propose_evaluate`` (the Python operator choice and random
    draws, then the compiled call that makes the move and evaluates it);
 2. the wall time of the paper's full protocol: the 21 selector x acceptance
    combinations x the 4 benchmark terrains x 30 seeds x 1,000 iterations
@@ -45,7 +45,7 @@ def evaluation_share(n: int, seed: int = 0) -> tuple[float, float]:
     """Fraction of step time in the compiled move + cost evaluation, and evaluations per step.
 
     A step makes its heuristic's move and evaluates it in one compiled call
-    (``heuristics._apply_evaluated``); that call is timed, together with any
+    (``heuristics.propose_evaluate``); that call is timed, together with any
     evaluation on the other paths (reset, lookahead).
     """
     import uavpath_env.env as env_mod
@@ -63,8 +63,9 @@ def evaluation_share(n: int, seed: int = 0) -> tuple[float, float]:
             return out
         return inner
 
-    move = env_mod._apply_evaluated
-    env_mod._apply_evaluated = timed(move)
+    name = "propose_evaluate" if hasattr(env_mod, "propose_evaluate") else "_apply_evaluated"
+    move = getattr(env_mod, name)
+    setattr(env_mod, name, timed(move))
     model._evaluate_penalty = timed(model._evaluate_penalty)  # type: ignore[method-assign]
     try:
         rng = np.random.default_rng(seed)
@@ -76,7 +77,7 @@ def evaluation_share(n: int, seed: int = 0) -> tuple[float, float]:
                 env.reset()
         total = time.perf_counter() - t0
     finally:
-        env_mod._apply_evaluated = move
+        setattr(env_mod, name, move)
     return spent[0] / total, (model.n_evaluations - evals0) / n
 
 
@@ -117,14 +118,18 @@ def main(argv: list[str] | None = None) -> None:
 
     made = gym.make("UAVPath-v0")
     bare = UAVPathEnv()
+    weighted = UAVPathEnv(bare.scenarios[0].with_(constraints="weighted")) \
+        if hasattr(bare.scenarios[0], "constraints") else None
     random_steps(bare, 2000)  # warm-up (numba, caches)
     sps_made = random_steps(made, args.steps)
     sps_bare = random_steps(bare, args.steps)
+    sps_weighted = random_steps(weighted, args.steps) if weighted is not None else float("nan")
     share, epstep = evaluation_share(args.steps)
     print("UAVPath-v0 under a uniform random policy (default scenario, one process)")
     print(f"  gymnasium.make (TimeLimit, OrderEnforcing, checker): {sps_made:10,.0f} steps/s")
     print(f"  bare UAVPathEnv                                   : {sps_bare:10,.0f} steps/s")
-    print(f"  share of a step in _apply_evaluated (draws, compiled move + evaluation): "
+    print(f"  bare UAVPathEnv, constraints='weighted'           : {sps_weighted:10,.0f} steps/s")
+    print(f"  share of a step in propose_evaluate (draws, compiled move + evaluation): "
           f"{100 * share:5.1f} %  "
           f"({epstep:.2f} evaluations per step)")
     print("  target: >= 10,000 steps/s")

@@ -13,7 +13,7 @@ normalize: true
 eval_freq: 50000
 eval_episodes: 12
 checkpoint_freq: 50000
-run_dir: /tmp/runs/ie800
+run_dir: /tmp/runs/ff800
 progress: false
 ppo:
   learning_rate: 0.0003
