@@ -357,7 +357,7 @@ def test_visibility_default_observer_is_source_and_cached():
 
 def test_visibility_shared_between_loads_of_the_same_terrain(tmp_path: Path):
     """Sets loaded twice share one raster (traced once); other observers get their own."""
-    from uavpath_env import scenario as scn
+    from uavpath_env.visibility import compute_visibility
 
     f = tmp_path / "set.yaml"
     f.write_text("""
@@ -375,7 +375,7 @@ scenarios:
     assert a[0].visibility is b[0].visibility
     assert a[1].visibility is not a[0].visibility
     t = a[0].terrain
-    fresh = scn._visibility_uncached(t, a[0].observer_point, "unused")
+    fresh = compute_visibility(t, a[0].observer_point)
     np.testing.assert_array_equal(a[0].visibility, fresh)
     np.testing.assert_allclose(a[1].visibility,
                                ref.visibility(t.heights, t.cell_size, (10.0, 10.0, 30.0))[1],

@@ -17,7 +17,9 @@ from __future__ import annotations
 import numpy as np
 
 import uavpath_env as ue
-from uavpath_env.scenario import ScenarioSet, lift_to_band, place_threats, read_mapping
+from uavpath_env.generators import lift_to_band, place_threats
+from uavpath_env.scenario import ScenarioSet
+from uavpath_env.scenario_io import read_mapping
 
 
 def generated(name: str, terrain: ue.Terrain, rng: np.random.Generator, n_threats: int,

@@ -14,15 +14,16 @@ from uavpath_env.cost import (
     population_normalized,
 )
 from uavpath_env.datasets import DATA_DIR, benchmark_scenarios, data_path, default_scenario
-from uavpath_env.paths import curve, design_matrix, initial_path
-from uavpath_env.scenario import (
-    WEIGHT_PRESETS,
-    Scenario,
-    ScenarioSet,
-    Threat,
-    load_scenario_set,
+from uavpath_env.generators import (
+    band_floor,
+    lift_to_band,
+    place_threats,
+    random_endpoints,
     random_scenario,
 )
+from uavpath_env.paths import curve, design_matrix, initial_path
+from uavpath_env.scenario import WEIGHT_PRESETS, Scenario, ScenarioSet, Threat
+from uavpath_env.scenario_io import load_scenario_set, read_mapping, write_mapping
 from uavpath_env.terrain import Terrain
 
 __version__ = "0.1.0"
@@ -50,10 +51,16 @@ __all__ = [
     "ScenarioSet",
     "Terrain",
     "Threat",
+    "band_floor",
     "curve",
     "design_matrix",
     "initial_path",
+    "lift_to_band",
     "load_scenario_set",
+    "place_threats",
     "population_normalized",
+    "random_endpoints",
     "random_scenario",
+    "read_mapping",
+    "write_mapping",
 ]

@@ -23,6 +23,7 @@ from uavpath_env.observation import OBS_HIGH, OBS_LOW, OBS_NAMES, write_observat
 from uavpath_env.paths import as_control_points, initial_path
 from uavpath_env.rules import ACCEPTANCE, hyper_heuristic_control_points
 from uavpath_env.scenario import Scenario, ScenarioSet, load_scenario_set, random_scenario
+from uavpath_env.validation import check_bool, check_int, check_positive_int, check_seed, is_int
 
 __all__ = ["ACCEPTANCE", "MAX_EPISODE_STEPS", "OBS_HIGH", "OBS_LOW", "OBS_NAMES", "REWARDS",
            "StepInfo", "UAVPathEnv"]
@@ -230,25 +231,16 @@ class UAVPathEnv(gym.Env):
             raise ValueError(f"scenario_selection must be one of {SELECTION}, "
                              f"got {scenario_selection!r}")
         if budget is not None:
-            if isinstance(budget, bool) or not isinstance(budget, (int, np.integer)) or budget <= 0:
-                raise ValueError(f"budget must be a positive number of evaluations, got {budget!r}")
-            budget = int(budget)
-        if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) \
-                or max_steps <= 0:
-            raise ValueError(f"max_steps must be a positive number of steps, got {max_steps!r}")
+            budget = check_positive_int(budget, "budget",
+                                        expected="a positive number of evaluations")
+        check_positive_int(max_steps, "max_steps", expected="a positive number of steps")
         if n_control_points != "auto":
-            if (isinstance(n_control_points, bool)
-                    or not isinstance(n_control_points, (int, np.integer))
-                    or n_control_points < 2):
-                raise ValueError("n_control_points must be an integer >= 2 or 'auto', "
-                                 f"got {n_control_points!r}")
+            check_int(n_control_points, "n_control_points", low=2,
+                      expected="an integer >= 2 or 'auto'")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
-        for fname, v in (("feasible_moves", feasible_moves), ("feasible_start", feasible_start)):
-            if not isinstance(v, (bool, np.bool_)):
-                raise ValueError(f"{fname} must be True or False, got {v!r}")
-        self.feasible_moves = bool(feasible_moves)
-        self.feasible_start = bool(feasible_start)
+        self.feasible_moves = check_bool(feasible_moves, "feasible_moves")
+        self.feasible_start = check_bool(feasible_start, "feasible_start")
         self.acceptance = acceptance
         self.reward_name = reward
         self.budget = budget
@@ -310,7 +302,7 @@ class UAVPathEnv(gym.Env):
             return random_scenario(self.np_random, kind=kind)
         assert self._set is not None
         if sid is not None:
-            if isinstance(sid, (int, np.integer)) and not isinstance(sid, bool):
+            if is_int(sid):
                 if not 0 <= sid < len(self._set):
                     raise ValueError(f"unknown scenario_id {sid}; valid: 0..{len(self._set) - 1} "
                                      f"or {self._set.names}")
@@ -335,9 +327,7 @@ class UAVPathEnv(gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
               ) -> tuple[np.ndarray, dict[str, Any]]:
-        if seed is not None and (isinstance(seed, (bool, np.bool_))
-                                 or not isinstance(seed, (int, np.integer)) or seed < 0):
-            raise ValueError(f"seed must be None or a non-negative integer, got {seed!r}")
+        check_seed(seed, "seed", allow_none=True)
         super().reset(seed=seed)
         if seed is not None:
             self._rr = 0  # a seeded reset restarts the round robin: same seed, same episode
@@ -438,8 +428,7 @@ class UAVPathEnv(gym.Env):
         a = action
         if isinstance(a, np.ndarray) and a.size == 1 and a.dtype.kind in "iu":
             a = a.reshape(-1)[0]  # a 0-d or one-element integer array (a policy's output)
-        if isinstance(a, (bool, np.bool_)) or not isinstance(a, (int, np.integer)) \
-                or not 0 <= a < N_HEURISTICS:
+        if not is_int(a) or not 0 <= a < N_HEURISTICS:
             raise ValueError(f"action must be an integer in [0, 11], got {action!r}")
         return int(a)
 

@@ -16,6 +16,7 @@ from numpy.typing import ArrayLike
 from scipy.interpolate import BSpline
 
 from uavpath_env import _kernels
+from uavpath_env.validation import check_int
 
 if TYPE_CHECKING:
     from uavpath_env.scenario import Scenario
@@ -38,9 +39,7 @@ def degree(n: int) -> int:
 
 
 def _check_n(n: int, field: str = "n") -> int:
-    if not isinstance(n, (int, np.integer)) or isinstance(n, bool) or n < 2:
-        raise ValueError(f"{field} must be an integer >= 2, got {n!r}")
-    return int(n)
+    return check_int(n, field, low=2)
 
 
 @lru_cache(maxsize=256)

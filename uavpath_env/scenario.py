@@ -1,39 +1,90 @@
-"""Scenarios: one planning problem each (SPEC §2), scenario files (SPEC §10).
+"""Scenarios: one planning problem each (SPEC §2), and named sets of them.
 
 A scenario holds the terrain, the endpoints, the threat zones, the observer
 for line of sight, the clearance band, the curvature limit, the number of
 curve samples, the weights of the six cost terms and the thresholds on the
 number of control points.  All lengths are metres in world coordinates.
+
+The rest of the scenario layer lives beside this model:
+:mod:`uavpath_env.scenario_io` reads and writes scenario files (SPEC §10),
+:mod:`uavpath_env.visibility` caches the line-of-sight raster and
+:mod:`uavpath_env.generators` draws random endpoints, threats and
+scenarios.  Their public names stay importable from here too
+(``from uavpath_env.scenario import load_scenario_set`` works).
 """
 
 from __future__ import annotations
 
-import json
-import math
+import importlib
 import os
 import warnings
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import yaml
 from numpy.typing import ArrayLike
 
 from uavpath_env import _kernels
-from uavpath_env.atomic import atomic_write, atomic_write_text
 from uavpath_env.terrain import SeedLike, Terrain, as_generator
+from uavpath_env.validation import check_choice, check_int, check_number
+from uavpath_env.visibility import visibility_raster
+
+if TYPE_CHECKING:
+    from collections.abc import Mapping
+
+    from uavpath_env.generators import (
+        band_floor,
+        lift_to_band,
+        place_threats,
+        random_endpoints,
+        random_scenario,
+    )
+    from uavpath_env.scenario_io import load_scenario_set, read_mapping, write_mapping
 
 __all__ = [
+    "CONSTRAINTS",
+    "MAX_SAMPLES",
+    "THREAT_SHAPES",
     "WEIGHT_PRESETS",
     "Scenario",
     "ScenarioSet",
     "Threat",
+    # re-exported from their own modules (resolved on first use, see __getattr__)
+    "band_floor",
+    "lift_to_band",
     "load_scenario_set",
+    "place_threats",
     "random_endpoints",
     "random_scenario",
+    "read_mapping",
+    "write_mapping",
 ]
+
+#: Names defined in the modules split off from this one, by module: importable
+#: from here as before, loaded on first use (those modules import this one).
+_MOVED = {
+    "uavpath_env.scenario_io": ("load_scenario_set", "read_mapping", "write_mapping",
+                                "GENERATORS"),
+    "uavpath_env.generators": ("band_floor", "lift_to_band", "place_threats",
+                               "random_endpoints", "random_scenario"),
+}
+_MOVED_PRIVATE = {"_endpoint": ("uavpath_env.scenario_io", "endpoint_from_spec")}
+
+
+def __getattr__(name: str) -> Any:
+    for module, names in _MOVED.items():
+        if name in names:
+            return getattr(importlib.import_module(module), name)
+    if name in _MOVED_PRIVATE:
+        module, new = _MOVED_PRIVATE[name]
+        return getattr(importlib.import_module(module), new)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | {n for names in _MOVED.values() for n in names})
+
 
 #: Weight presets of the paper's Table 3 (w1..w6).
 WEIGHT_PRESETS: dict[str, tuple[float, ...]] = {
@@ -42,8 +93,8 @@ WEIGHT_PRESETS: dict[str, tuple[float, ...]] = {
     "equal": (0.2, 0.2, 0.2, 0.2, 0.2, 0.0),
 }
 
+#: Threat shapes (paper C4).
 THREAT_SHAPES = ("sphere", "cylinder")
-GENERATORS = ("diamond_square", "hills")
 #: Constraint handling modes (SPEC §4 "Total cost"); the first is the default.
 CONSTRAINTS = ("feasibility_first", "weighted")
 #: Most curve samples a scenario may ask for (the cost of one evaluation grows with it).
@@ -61,26 +112,6 @@ def _point(value: ArrayLike, field: str, dim: int = 3) -> np.ndarray:
         raise ValueError(f"{field} must be finite, got {value!r}")
     p.setflags(write=False)
     return p
-
-
-def _number(value: Any, field: str) -> float:
-    if isinstance(value, bool):
-        raise ValueError(f"{field} must be a number, got {value!r}")
-    try:
-        v = float(value)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{field} must be a number, got {value!r}") from exc
-    if not math.isfinite(v):
-        raise ValueError(f"{field} must be finite, got {value!r}")
-    return v
-
-
-def _integer(value: Any, field: str) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        if isinstance(value, float) and value.is_integer():
-            return int(value)
-        raise ValueError(f"{field} must be an integer, got {value!r}")
-    return int(value)
 
 
 @dataclass(frozen=True)
@@ -102,18 +133,16 @@ class Threat:
     shape: str = "sphere"
 
     def __post_init__(self) -> None:
+        """Validate and normalise the fields (centre as three floats)."""
         c = np.array(self.centre, dtype=np.float64).reshape(-1) if _is_seq(self.centre) else None
         if c is not None and c.shape == (2,):
             c = np.append(c, 0.0)
         if c is None or c.shape != (3,) or not np.isfinite(c).all():
             raise ValueError(f"threat centre must be finite (x, y, z), got {self.centre!r}")
         object.__setattr__(self, "centre", tuple(float(v) for v in c))
-        r = _number(self.radius, "threat radius")
-        if r <= 0.0:
-            raise ValueError(f"threat radius must be > 0, got {self.radius!r}")
+        r = check_number(self.radius, "threat radius", low=0.0, strict=True)
         object.__setattr__(self, "radius", r)
-        if self.shape not in THREAT_SHAPES:
-            raise ValueError(f"threat shape must be one of {THREAT_SHAPES}, got {self.shape!r}")
+        check_choice(self.shape, "threat shape", THREAT_SHAPES)
 
     def to_dict(self) -> dict[str, Any]:
         """Plain mapping for scenario files."""
@@ -188,18 +217,35 @@ class Scenario:
     _cache: dict[str, Any] = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        setv = object.__setattr__
+        """Validate and normalise every field; warn about endpoints and weights."""
         if not isinstance(self.terrain, Terrain):
             raise ValueError(f"terrain must be a uavpath_env.Terrain, got {type(self.terrain)}")
+        self._set_points()
+        self._set_threats()
+        self._set_limits()
+        object.__setattr__(self, "weights", _weights(self.weights))
+        if not isinstance(self.name, str) or not self.name:
+            raise ValueError(f"name must be a non-empty string, got {self.name!r}")
+        check_choice(self.constraints, "constraints", CONSTRAINTS)
+        if np.array_equal(self.source, self.destination):
+            raise ValueError(f"source and destination must differ (the length term divides by "
+                             f"|destination - source|), both are {self.source.tolist()}")
+        self._check_endpoints()
+        if self.constraints == "feasibility_first":
+            _warn_weights(self.weights)
+
+    def _set_points(self) -> None:
         t = self.terrain
         for fname in ("source", "destination"):
             p = _point(getattr(self, fname), fname)
             if not bool(t.contains(p[0], p[1])):
                 raise ValueError(f"{fname} {tuple(p)} is outside the terrain extent "
                                  f"[0, {t.x_max}] x [0, {t.y_max}]")
-            setv(self, fname, p)
+            object.__setattr__(self, fname, p)
         if self.observer is not None:
-            setv(self, "observer", _point(self.observer, "observer"))
+            object.__setattr__(self, "observer", _point(self.observer, "observer"))
+
+    def _set_threats(self) -> None:
         threats = self.threats
         if isinstance(threats, Threat):
             threats = (threats,)
@@ -210,49 +256,30 @@ class Scenario:
         for th in threats:
             if not isinstance(th, Threat):
                 raise ValueError(f"threats must hold Threat objects, got {th!r}")
-        setv(self, "threats", threats)
-        d_min = _number(self.d_min, "d_min")
-        if d_min <= 0.0:
-            raise ValueError(f"d_min must be > 0, got {self.d_min!r}")
-        d_max = _number(self.d_max, "d_max")
-        if d_max <= d_min:
-            raise ValueError(f"d_max must be > d_min ({d_min}), got {self.d_max!r}")
-        theta = _number(self.theta_min, "theta_min")
-        if not (0.0 < theta < 180.0):
-            raise ValueError(f"theta_min must be in (0, 180) degrees, got {self.theta_min!r}")
-        m = _integer(self.n_samples, "n_samples")
-        if m < 2:
-            raise ValueError(f"n_samples must be >= 2, got {self.n_samples!r}")
-        if m > MAX_SAMPLES:
+        object.__setattr__(self, "threats", threats)
+
+    def _set_limits(self) -> None:
+        """``d_min``, ``d_max``, ``theta_min``, ``n_samples``, ``n_min``, ``n_max``."""
+        d_min = check_number(self.d_min, "d_min", low=0.0, strict=True)
+        values = {
+            "d_min": d_min,
+            "d_max": check_number(self.d_max, "d_max", low=d_min, strict=True,
+                                  expected=f"a finite number > d_min ({d_min})"),
+            "theta_min": check_number(self.theta_min, "theta_min", low=0.0, high=180.0,
+                                      strict=True, expected="in (0, 180) degrees"),
+            "n_samples": check_int(self.n_samples, "n_samples", low=2, integral_float=True),
+        }
+        if values["n_samples"] > MAX_SAMPLES:
             raise ValueError(f"n_samples must be <= {MAX_SAMPLES:,} (each evaluation samples "
                              f"the curve that often), got {self.n_samples!r}")
-        setv(self, "d_min", d_min)
-        setv(self, "d_max", d_max)
-        setv(self, "theta_min", theta)
-        setv(self, "n_samples", m)
-        setv(self, "weights", _weights(self.weights))
-        n_min = _integer(self.n_min, "n_min")
-        n_max = _integer(self.n_max, "n_max")
-        if n_min < 2:
-            raise ValueError(f"n_min must be >= 2, got {self.n_min!r}")
-        if n_max < n_min:
-            raise ValueError(f"n_max must be >= n_min ({n_min}), got {self.n_max!r}")
-        setv(self, "n_min", n_min)
-        setv(self, "n_max", n_max)
-        if not isinstance(self.name, str) or not self.name:
-            raise ValueError(f"name must be a non-empty string, got {self.name!r}")
-        if not isinstance(self.constraints, str) or self.constraints not in CONSTRAINTS:
-            raise ValueError(f"constraints must be one of {CONSTRAINTS}, got "
-                             f"{self.constraints!r}")
-        if np.array_equal(self.source, self.destination):
-            raise ValueError(f"source and destination must differ (the length term divides by "
-                             f"|destination - source|), both are {self.source.tolist()}")
-        self._check_endpoints()
-        if self.constraints == "feasibility_first":
-            _warn_weights(self.weights)
+        n_min = values["n_min"] = check_int(self.n_min, "n_min", low=2, integral_float=True)
+        values["n_max"] = check_int(self.n_max, "n_max", low=n_min, integral_float=True,
+                                    expected=f"an integer >= n_min ({n_min})")
+        for fname, v in values.items():
+            object.__setattr__(self, fname, v)
 
     def endpoint_tests(self) -> dict[str, list[str]]:
-        """The constraint tests each endpoint fails as a curve sample (SPEC §4).
+        """List the constraint tests each endpoint fails as a curve sample (SPEC §4).
 
         Returns ``{"source": [...], "destination": [...]}`` with test names
         among ``"collision"``, ``"clearance (3 x 3 within d_min)"``,
@@ -324,16 +351,17 @@ class Scenario:
         of the heights, cell size and observer.
         """
         if "visibility" not in self._cache:
-            self._cache["visibility"] = _visibility(self.terrain, self.observer_point)
+            self._cache["visibility"] = visibility_raster(self.terrain, self.observer_point)
         return self._cache["visibility"]
 
     def with_(self, **changes: Any) -> Scenario:
-        """A copy with some fields replaced (validated again)."""
+        """Return a copy with some fields replaced (validated again)."""
         kw = {f: getattr(self, f) for f in _FIELDS}
         kw.update(changes)
         return Scenario(**kw)
 
     def __eq__(self, other: object) -> bool:
+        """Compare every field (arrays element-wise)."""
         if not isinstance(other, Scenario):
             return NotImplemented
         for f in _FIELDS:
@@ -348,54 +376,35 @@ class Scenario:
     __hash__ = None  # type: ignore[assignment]
 
     def __repr__(self) -> str:
+        """Name, terrain, endpoints and number of threats."""
         return (f"Scenario(name={self.name!r}, terrain={self.terrain!r}, "
                 f"source={self.source.tolist()}, destination={self.destination.tolist()}, "
                 f"threats={len(self.threats)})")
 
     # ---------------------------------------------------------------- files
     def to_dict(self, base_dir: str | os.PathLike[str] | None = None) -> dict[str, Any]:
-        """A plain mapping in the scenario-file format (SPEC §10).
+        """Describe the scenario as a plain mapping in the scenario-file format (SPEC §10).
 
         A terrain read from a file is written as a path relative to
         ``base_dir``; a generated one as its generator and parameters.  A
         terrain with no known origin cannot be described and raises
         ``ValueError`` (use :meth:`to_file`, which writes its heights beside
-        the scenario file).
+        the scenario file).  See :func:`uavpath_env.scenario_io.scenario_to_dict`.
         """
-        d: dict[str, Any] = {"name": self.name, "terrain": _terrain_spec(self.terrain, base_dir)}
-        d["source"] = [float(v) for v in self.source]
-        d["destination"] = [float(v) for v in self.destination]
-        d["threats"] = [th.to_dict() for th in self.threats]
-        d["observer"] = None if self.observer is None else [float(v) for v in self.observer]
-        d["d_min"] = self.d_min
-        d["d_max"] = self.d_max
-        d["theta_min"] = self.theta_min
-        d["n_samples"] = self.n_samples
-        d["weights"] = [float(w) for w in self.weights]
-        d["n_min"] = self.n_min
-        d["n_max"] = self.n_max
-        d["constraints"] = self.constraints
-        return d
+        from uavpath_env.scenario_io import scenario_to_dict
+
+        return scenario_to_dict(self, base_dir)
 
     def to_file(self, path: str | os.PathLike[str]) -> None:
         """Write this scenario as YAML (``.yaml``/``.yml``) or JSON (``.json``), atomically.
 
         A terrain with no file or generator behind it is saved as
         ``<stem>.terrain.npz`` next to ``path`` and referenced from it.
+        See :func:`uavpath_env.scenario_io.scenario_to_file`.
         """
-        p = Path(path)
-        base = p.parent
-        terrain = self.terrain
-        if terrain.origin is None or (terrain.origin.get("generator")
-                                      and terrain.origin.get("seed") is None):
-            npz = p.with_name(p.stem + ".terrain.npz")
-            atomic_write(npz, lambda f: np.savez(f, heights=terrain.heights,
-                                                        cell_size=terrain.cell_size))
-            terrain = Terrain(terrain.heights, terrain.cell_size, origin={"file": str(npz)})
-            d = self.with_(terrain=terrain).to_dict(base)
-        else:
-            d = self.to_dict(base)
-        write_mapping(p, d)
+        from uavpath_env.scenario_io import scenario_to_file
+
+        scenario_to_file(self, path)
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any], base_dir: str | os.PathLike[str] = ".",
@@ -403,13 +412,18 @@ class Scenario:
         """Build a scenario from a scenario-file mapping (SPEC §10).
 
         ``base_dir`` resolves relative terrain paths.  ``where`` prefixes error
-        messages (e.g. the file name).
+        messages (e.g. the file name).  See
+        :func:`uavpath_env.scenario_io.scenario_from_dict`.
         """
-        return _scenario_from_mapping(d, Path(base_dir), where, terrain_cache={})
+        from uavpath_env.scenario_io import scenario_from_dict
+
+        return scenario_from_dict(d, base_dir, where)
 
     @classmethod
     def from_file(cls, path: str | os.PathLike[str], name: str | None = None) -> Scenario:
         """Read a scenario file, or one scenario (by ``name``, default the first) of a set."""
+        from uavpath_env.scenario_io import load_scenario_set
+
         sset = load_scenario_set(path)
         if name is None:
             return sset[0]
@@ -436,8 +450,11 @@ def _point_tests(s: Scenario, pts: np.ndarray) -> list[list[str]]:
 
 
 def _warn_weights(w: np.ndarray) -> None:
-    """SPEC §4: weights that leave ``feasibility_first`` without an objective or a
-    constraint gradient build with a warning naming them."""
+    """Warn about weights that leave ``feasibility_first`` without a pull (SPEC §4).
+
+    No objective (``w5 = w6 = 0``) or no constraint gradient (a zero among
+    ``w1..w4``); the warning names them.
+    """
     if w[4] == 0.0 and w[5] == 0.0:
         warnings.warn(f"weights {w.tolist()}: w5 = w6 = 0 leaves no objective under "
                       "constraints='feasibility_first' (every feasible path costs 0)",
@@ -453,53 +470,6 @@ def _warn_weights(w: np.ndarray) -> None:
         warnings.warn(f"weights {w.tolist()}: {', '.join(zero)} = 0, so that constraint gives "
                       "no gradient under constraints='feasibility_first' (it still decides "
                       "feasibility)", UserWarning, stacklevel=5)
-
-
-#: Visibility rasters computed in this process, by content key (heights, cell, observer):
-#: scenario sets loaded again (one per vectorised env, validation, evaluation
-#: workers) share them instead of tracing every ray again.  Bounded in bytes.
-_VIS_MEMO: dict[tuple[int, int, str], np.ndarray] = {}
-_VIS_MEMO_BYTES = 256 * 2**20
-
-
-def _visibility(t: Terrain, o: np.ndarray) -> np.ndarray:
-    import hashlib
-
-    h = hashlib.sha1(t.heights.tobytes())
-    h.update(np.array([t.cell_size, *o], dtype=np.float64).tobytes())
-    key = (t.ny, t.nx, h.hexdigest())
-    V = _VIS_MEMO.get(key)
-    if V is None:
-        V = _visibility_uncached(t, o, key[2])
-        while _VIS_MEMO and sum(v.nbytes for v in _VIS_MEMO.values()) + V.nbytes > _VIS_MEMO_BYTES:
-            del _VIS_MEMO[next(iter(_VIS_MEMO))]  # oldest first
-        _VIS_MEMO[key] = V
-    return V
-
-
-def _visibility_uncached(t: Terrain, o: np.ndarray, digest: str) -> np.ndarray:
-    big = t.heights.size > 65536
-    path = None
-    if big:
-        root = Path(os.environ.get("UAVPATH_CACHE", Path.home() / ".cache" / "uavpath"))
-        path = root / f"visibility-{t.ny}x{t.nx}-{digest[:20]}.npy"
-        if path.is_file():
-            try:
-                V = np.load(path, allow_pickle=False)
-                if V.shape == t.shape and V.dtype == np.float64:
-                    V.setflags(write=False)
-                    return V
-            except (OSError, ValueError):
-                pass
-    V = np.empty(t.shape)
-    _kernels.visibility_raster(t.heights, t.cell_size, float(o[0]), float(o[1]), float(o[2]), V)
-    V.setflags(write=False)
-    if path is not None:
-        try:
-            atomic_write(path, lambda f: np.save(f, V))
-        except OSError:
-            pass  # a read-only cache is no error
-    return V
 
 
 def _weights(w: Any) -> np.ndarray:
@@ -523,217 +493,6 @@ def _weights(w: Any) -> np.ndarray:
     return arr
 
 
-# --------------------------------------------------------------------- files
-_SCENARIO_KEYS = {"name", "terrain", "source", "destination", "threats", "observer", "d_min",
-                  "d_max", "theta_min", "n_samples", "weights", "n_min", "n_max", "seed",
-                  "constraints"}
-_TERRAIN_KEYS = {
-    "diamond_square": {"generator", "size", "roughness", "max_height", "seed", "cell_size"},
-    "hills": {"generator", "size", "n_hills", "max_height", "seed", "radius_range", "cell_size"},
-    "file": {"file", "cell_size"},
-}
-
-
-def _terrain_spec(t: Terrain, base_dir: str | os.PathLike[str] | None) -> dict[str, Any]:
-    o = t.origin
-    if o is None:
-        raise ValueError("terrain has no file or generator to describe it; use Scenario.to_file")
-    if "file" in o:
-        fp = Path(o["file"])
-        if base_dir is not None:
-            fp = Path(os.path.relpath(fp.resolve(), Path(base_dir).resolve()))
-        spec: dict[str, Any] = {"file": fp.as_posix()}
-        if t.cell_size != 1.0 or "cell_size" in o:
-            spec["cell_size"] = t.cell_size
-        return spec
-    spec = dict(o)
-    if spec.get("seed") is None:
-        raise ValueError("terrain was generated from a Generator, not a seed; use "
-                         "Scenario.to_file")
-    if t.cell_size != 1.0:
-        spec["cell_size"] = t.cell_size
-    return spec
-
-
-def _terrain_from_spec(spec: Any, base: Path, where: str) -> Terrain:
-    if not isinstance(spec, Mapping):
-        raise ValueError(f"{where}: terrain must be a mapping with 'generator' or 'file'")
-    if "file" in spec:
-        kind = "file"
-    elif "generator" in spec:
-        kind = spec["generator"]
-        if kind not in GENERATORS:
-            raise ValueError(f"{where}: terrain generator must be one of {GENERATORS}, "
-                             f"got {kind!r}")
-    else:
-        raise ValueError(f"{where}: terrain needs 'generator' or 'file'")
-    unknown = set(spec) - _TERRAIN_KEYS[kind]
-    if unknown:
-        raise ValueError(f"{where}: unknown terrain keys {sorted(unknown)} "
-                         f"(allowed: {sorted(_TERRAIN_KEYS[kind])})")
-    cell = spec.get("cell_size")
-    if kind == "file":
-        fp = Path(spec["file"])
-        if not fp.is_absolute():
-            fp = base / fp
-        try:
-            return Terrain.load(fp, cell_size=None if cell is None else _number(cell, "cell_size"))
-        except ValueError as exc:
-            raise ValueError(f"{where}: terrain: {exc}") from exc
-    kw = {k: v for k, v in spec.items() if k not in ("generator", "cell_size")}
-    if "seed" not in kw:
-        raise ValueError(f"{where}: a generated terrain needs a 'seed'")
-    if "size" in kw and _is_seq(kw["size"]):
-        kw["size"] = tuple(kw["size"])
-    if "radius_range" in kw:
-        kw["radius_range"] = tuple(kw["radius_range"])
-    gen = Terrain.diamond_square if kind == "diamond_square" else Terrain.hills
-    try:
-        return gen(**kw, cell_size=1.0 if cell is None else _number(cell, "cell_size"))
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{where}: terrain: {exc}") from exc
-
-
-def _endpoint(v: Any, terrain: Terrain, field: str, where: str, d_min: float | None = None
-              ) -> np.ndarray:
-    """``[x, y, z]`` or ``{xy: [x, y], clearance: c}``.
-
-    With a mapping, ``z = h(x, y) + c``, raised where needed to the lowest
-    altitude that passes the 3 x 3 clearance test with ``d_min``
-    (:func:`band_floor`), so that a generated endpoint is a feasible sample.
-    """
-    if isinstance(v, Mapping):
-        unknown = set(v) - {"xy", "clearance"}
-        if unknown or "xy" not in v or "clearance" not in v:
-            raise ValueError(f"{where}: {field} mapping needs exactly 'xy' and 'clearance'")
-        xy = _point(v["xy"], f"{where}: {field} xy", dim=2)
-        c = _number(v["clearance"], f"{where}: {field} clearance")
-        z = float(terrain.height(xy[0], xy[1])) + c
-        if d_min is not None and d_min > 0 and c >= d_min:
-            z = max(z, band_floor(terrain, d_min, xy[0], xy[1]))
-        return np.array([xy[0], xy[1], z])
-    return _point(v, f"{where}: {field}")
-
-
-def band_floor(terrain: Terrain, d_min: float, x: float, y: float) -> float:
-    """Lowest altitude at ``(x, y)`` that passes term 2's 3 x 3 test with ``d_min``, metres.
-
-    ``h(x, y) + d_min``, raised until the point is above every grid node of
-    the 3 x 3 neighbourhood of SPEC §4 and at least ``d_min`` away from each
-    (plus a rounding margin of about 1e-7 relative).
-    """
-    return float(_kernels.band_floor(terrain.heights, terrain.cell_size, float(d_min),
-                                     float(x), float(y)))
-
-
-def _scenario_from_mapping(d: Any, base: Path, where: str,
-                           terrain_cache: dict[str, Terrain],
-                           defaults: Mapping[str, Any] | None = None) -> Scenario:
-    if not isinstance(d, Mapping):
-        raise ValueError(f"{where}: a scenario must be a mapping, got {type(d).__name__}")
-    if defaults:
-        d = {**defaults, **d}
-    unknown = set(d) - _SCENARIO_KEYS
-    if unknown:
-        raise ValueError(f"{where}: unknown keys {sorted(unknown)} (allowed: "
-                         f"{sorted(_SCENARIO_KEYS)})")
-    if "terrain" not in d:
-        raise ValueError(f"{where}: missing terrain")
-    key = json.dumps(d["terrain"], sort_keys=True, default=str)
-    if key not in terrain_cache:
-        terrain_cache[key] = _terrain_from_spec(d["terrain"], base, where)
-    terrain = terrain_cache[key]
-    kw: dict[str, Any] = {k: d[k] for k in ("d_min", "d_max", "theta_min", "n_samples",
-                                          "weights", "n_min", "n_max", "name", "constraints")
-                          if k in d}
-    if "source" not in d or "destination" not in d:
-        if "seed" not in d:
-            missing = "source" if "source" not in d else "destination"
-            raise ValueError(f"{where}: missing {missing} (or a 'seed' to draw the endpoints)")
-        try:
-            rng = as_generator(d["seed"], f"{where}: seed")
-            src, dst = random_endpoints(terrain, rng, _number(d.get("d_min", 5.0), "d_min"),
-                                        _number(d.get("d_max", 40.0), "d_max"))
-        except ValueError as exc:
-            raise ValueError(f"{where}: {exc}") from exc
-        kw["source"], kw["destination"] = src, dst
-    dmin = _number(d.get("d_min", 5.0), f"{where}: d_min")
-    if "source" in d:
-        kw["source"] = _endpoint(d["source"], terrain, "source", where, dmin)
-    if "destination" in d:
-        kw["destination"] = _endpoint(d["destination"], terrain, "destination", where, dmin)
-    if d.get("observer") is not None:
-        kw["observer"] = _endpoint(d["observer"], terrain, "observer", where)
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", UserWarning)  # said once, by the full scenario
-            probe = Scenario(terrain=terrain, **kw)
-    except ValueError as exc:
-        raise ValueError(f"{where}: {exc}") from exc
-    threats = d.get("threats", [])
-    if isinstance(threats, Mapping):
-        threats = _random_threats_spec(threats, probe, where)
-    elif isinstance(threats, Sequence) and not isinstance(threats, str):
-        threats = [_threat_from_spec(t, f"{where}: threats[{i}]") for i, t in enumerate(threats)]
-    else:
-        raise ValueError(f"{where}: threats must be a list or a {{seed, count}} mapping")
-    return probe.with_(threats=threats)
-
-
-def _threat_from_spec(t: Any, where: str) -> Threat:
-    if not isinstance(t, Mapping):
-        raise ValueError(f"{where}: a threat must be a mapping")
-    unknown = set(t) - {"centre", "center", "radius", "shape"}
-    if unknown:
-        raise ValueError(f"{where}: unknown threat keys {sorted(unknown)}")
-    centre = t.get("centre", t.get("center"))
-    if centre is None or "radius" not in t:
-        raise ValueError(f"{where}: a threat needs 'centre' and 'radius'")
-    try:
-        return Threat(centre=tuple(centre), radius=t["radius"], shape=t.get("shape", "sphere"))
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{where}: {exc}") from exc
-
-
-def _random_threats_spec(spec: Mapping[str, Any], scenario: Scenario, where: str) -> list[Threat]:
-    unknown = set(spec) - {"seed", "count", "shape"}
-    if unknown or "seed" not in spec:
-        raise ValueError(f"{where}: random threats need 'seed' (and optional 'count', "
-                         f"'shape'); unknown keys {sorted(unknown)}")
-    count = _integer(spec.get("count", 1), f"{where}: threats count")
-    shape = spec.get("shape", "sphere")
-    if shape not in THREAT_SHAPES:
-        raise ValueError(f"{where}: threat shape must be one of {THREAT_SHAPES}, got {shape!r}")
-    return place_threats(scenario, count, as_generator(spec["seed"], f"{where}: threats seed"),
-                         shape=shape)
-
-
-def read_mapping(path: str | os.PathLike[str]) -> Any:
-    """Read a YAML (safe loader) or JSON file into plain Python objects."""
-    p = Path(path)
-    if not p.is_file():
-        raise ValueError(f"file not found: {p}")
-    try:
-        text = p.read_text(encoding="utf-8")
-        if p.suffix.lower() == ".json":
-            return json.loads(text)
-        return yaml.safe_load(text)
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError, yaml.YAMLError) as exc:
-        raise ValueError(f"cannot read {p}: {exc}") from exc
-
-
-def write_mapping(path: str | os.PathLike[str], data: Any) -> None:
-    """Write ``data`` as YAML or JSON (by suffix), atomically."""
-    p = Path(path)
-    if p.suffix.lower() == ".json":
-        text = json.dumps(data, indent=2) + "\n"
-    elif p.suffix.lower() in (".yaml", ".yml"):
-        text = yaml.safe_dump(data, sort_keys=False, default_flow_style=None)
-    else:
-        raise ValueError(f"scenario file must end in .yaml, .yml or .json, got {p.name}")
-    atomic_write_text(p, text)
-
-
 # ---------------------------------------------------------------- scenario sets
 class ScenarioSet(Sequence[Scenario]):
     """A named, ordered list of scenarios (one file, SPEC §10)."""
@@ -750,12 +509,15 @@ class ScenarioSet(Sequence[Scenario]):
         self.name = name
 
     def __len__(self) -> int:
+        """Return the number of scenarios."""
         return len(self._items)
 
     def __getitem__(self, i):  # type: ignore[override]
+        """Return scenario ``i`` (a list for a slice)."""
         return self._items[i]
 
     def __iter__(self) -> Iterator[Scenario]:
+        """Iterate over the scenarios in order."""
         return iter(self._items)
 
     @property
@@ -764,7 +526,7 @@ class ScenarioSet(Sequence[Scenario]):
         return [s.name for s in self._items]
 
     def get(self, name: str) -> Scenario:
-        """The scenario called ``name``; ``ValueError`` listing the names otherwise."""
+        """Return the scenario called ``name``; ``ValueError`` listing the names otherwise."""
         for s in self._items:
             if s.name == name:
                 return s
@@ -772,7 +534,7 @@ class ScenarioSet(Sequence[Scenario]):
 
     def split(self, test_fraction: float = 0.25, seed: SeedLike = 0
               ) -> tuple[ScenarioSet, ScenarioSet]:
-        """A seeded train / test split of the set.
+        """Split the set into seeded train and test sets.
 
         ``round(test_fraction * len)`` scenarios (at least one, and at least
         one left for training) drawn without replacement by
@@ -780,9 +542,7 @@ class ScenarioSet(Sequence[Scenario]):
         set's order.  Raises ``ValueError`` for a set of one scenario or a
         fraction outside (0, 1).
         """
-        f = _number(test_fraction, "test_fraction")
-        if not 0.0 < f < 1.0:
-            raise ValueError(f"test_fraction must be in (0, 1), got {test_fraction!r}")
+        f = check_number(test_fraction, "test_fraction", low=0.0, high=1.0, strict=True)
         n = len(self._items)
         if n < 2:
             raise ValueError("a scenario set of one scenario cannot be split")
@@ -795,152 +555,10 @@ class ScenarioSet(Sequence[Scenario]):
 
     def to_file(self, path: str | os.PathLike[str]) -> None:
         """Write the set as one YAML or JSON file (``{name, scenarios: [...]}``)."""
-        base = Path(path).parent
-        write_mapping(path, {"name": self.name,
-                             "scenarios": [s.to_dict(base) for s in self._items]})
+        from uavpath_env.scenario_io import scenario_set_to_file
+
+        scenario_set_to_file(self, path)
 
     def __repr__(self) -> str:
+        """Name and scenario names."""
         return f"ScenarioSet(name={self.name!r}, scenarios={self.names})"
-
-
-def load_scenario_set(path: str | os.PathLike[str]) -> ScenarioSet:
-    """Read a scenario file or a scenario-set file.
-
-    A set file is a list of scenario mappings, or a mapping with
-    ``scenarios:`` (that list), optional ``name:`` and optional
-    ``defaults:`` (fields merged into each scenario).  A plain scenario file
-    gives a set of one.  A scenario without ``source``/``destination`` but
-    with a ``seed`` has its endpoints drawn by :func:`random_endpoints`.
-    """
-    p = Path(path)
-    data = read_mapping(p)
-    base = p.parent
-    cache: dict[str, Terrain] = {}
-    if isinstance(data, list):
-        data = {"name": p.stem, "scenarios": data}
-    if isinstance(data, Mapping) and "scenarios" in data:
-        unknown = set(data) - {"name", "scenarios", "defaults"}
-        if unknown:
-            raise ValueError(f"{p.name}: unknown keys {sorted(unknown)} "
-                             "(allowed: name, scenarios, defaults)")
-        items = data["scenarios"]
-        if not isinstance(items, Sequence) or isinstance(items, str):
-            raise ValueError(f"{p.name}: 'scenarios' must be a list")
-        if not items:
-            raise ValueError(f"{p.name}: scenario set is empty")
-        defaults = data.get("defaults") or {}
-        if not isinstance(defaults, Mapping):
-            raise ValueError(f"{p.name}: 'defaults' must be a mapping")
-        scen = []
-        for i, item in enumerate(items):
-            where = f"{p.name}: scenarios[{i}]"
-            s = _scenario_from_mapping(item, base, where, cache, defaults)
-            if not (isinstance(item, Mapping) and "name" in item) and "name" not in defaults:
-                s = s.with_(name=f"{p.stem}-{i}")
-            scen.append(s)
-        return ScenarioSet(scen, name=str(data.get("name", p.stem)))
-    s = _scenario_from_mapping(data, base, p.name, cache)
-    if not (isinstance(data, Mapping) and "name" in data):
-        s = s.with_(name=p.stem)
-    return ScenarioSet([s], name=p.stem)
-
-
-# ------------------------------------------------------------------ random
-def place_threats(scenario: Scenario, count: int, rng: np.random.Generator,
-                  shape: str = "sphere") -> list[Threat]:
-    """Place ``count`` threats where they matter: across the straight route.
-
-    Each centre lies near the segment source–destination at a fraction drawn
-    from ``[0.3, 0.7]`` of its length, moved sideways by up to a third of
-    its radius, with radius ``[0.06, 0.12]`` of the terrain's diagonal.
-    Sphere centres sit at the altitude of the straight route there.  A
-    radius that would cover an endpoint is shrunk to leave it 10 % of the
-    distance outside (no draw changes), so every endpoint stays feasible.
-    """
-    if count < 0:
-        raise ValueError(f"threats count must be >= 0, got {count}")
-    t = scenario.terrain
-    a, b = scenario.source, scenario.destination
-    diag = math.hypot(t.x_max, t.y_max)
-    d = b[:2] - a[:2]
-    norm = float(np.hypot(*d)) or 1.0
-    perp = np.array([-d[1], d[0]]) / norm
-    out = []
-    for _ in range(count):
-        f = rng.uniform(0.3, 0.7)
-        r = rng.uniform(0.06, 0.12) * diag
-        off = rng.uniform(-1.0, 1.0) * r / 3.0
-        cxy = a[:2] + f * d + off * perp
-        cxy = np.clip(cxy, 0.0, [t.x_max, t.y_max])
-        cz = float(a[2] + f * (b[2] - a[2])) if shape == "sphere" else 0.0
-        c = np.array([cxy[0], cxy[1], cz])
-        for e in (a, b):
-            dist = float(np.hypot(*(e[:2] - c[:2]))) if shape == "cylinder" else \
-                float(np.linalg.norm(e - c))
-            if dist < 1.1 * r:
-                r = dist / 1.1
-        if r <= 0.0:
-            continue
-        out.append(Threat(centre=(float(cxy[0]), float(cxy[1]), cz), radius=float(r),
-                          shape=shape))
-    return out
-
-
-def random_endpoints(terrain: Terrain, rng: np.random.Generator, d_min: float = 5.0,
-                     d_max: float = 40.0) -> tuple[np.ndarray, np.ndarray]:
-    """Source and destination near opposite corners, at a feasible height.
-
-    A random diagonal and direction, each point 5–15 % in from the edges,
-    ``z = h(x, y) + U(d_min, d_max)``, raised where the 3 x 3 clearance test
-    of term 2 needs it (:func:`lift_to_band`), so each endpoint passes its
-    own sample's clearance tests.  Returns two ``(3,)`` arrays, metres.
-    """
-    ext = np.array([terrain.x_max, terrain.y_max])
-    lo = rng.uniform(0.05, 0.15, 2) * ext
-    hi = ext - rng.uniform(0.05, 0.15, 2) * ext
-    if rng.random() < 0.5:  # the other diagonal
-        lo[1], hi[1] = hi[1], lo[1]
-    if rng.random() < 0.5:  # the other direction
-        lo, hi = hi, lo
-    c = rng.uniform(d_min, d_max, 2)
-    z = [lift_to_band(terrain, d_min, d_max, p[0], p[1], float(terrain.height(p[0], p[1])) + ci)
-         for p, ci in ((lo, c[0]), (hi, c[1]))]
-    return np.array([lo[0], lo[1], z[0]]), np.array([hi[0], hi[1], z[1]])
-
-
-def lift_to_band(terrain: Terrain, d_min: float, d_max: float, x: float, y: float,
-                 z: float) -> float:
-    """``z`` raised to :func:`band_floor` where it fails the 3 x 3 clearance test, but
-    not above ``h(x, y) + d_max`` (on slopes steeper than the band allows), metres."""
-    lo = band_floor(terrain, d_min, x, y)
-    h = float(terrain.height(x, y))
-    hi = h + d_max * (1.0 - 1e-12)  # just inside the band's top, whatever the rounding
-    return min(max(float(z), lo), hi)
-
-
-def random_scenario(rng: SeedLike = None, size: int = 128, kind: str = "smooth",
-                    n_threats: int = 1, threat_shape: str = "sphere",
-                    max_height: float = 60.0, name: str | None = None,
-                    **overrides: Any) -> Scenario:
-    """A seeded random scenario.
-
-    The terrain is ``hills`` (``kind="smooth"``) or ``diamond_square``
-    (``kind="rough"``) with a seed drawn from ``rng``; the endpoints lie near
-    opposite corners (a random diagonal and direction, 5–15 % in from the
-    edges) at a feasible height (``h + U(d_min, d_max)``); threats are placed
-    across the straight route (:func:`place_threats`).  ``overrides`` are
-    further :class:`Scenario` fields (``d_min``, ``weights``, ...).
-    """
-    rng = as_generator(rng, "rng")
-    if kind not in ("smooth", "rough"):
-        raise ValueError(f"kind must be 'smooth' or 'rough', got {kind!r}")
-    tseed = int(rng.integers(0, 2**31 - 1))
-    if kind == "smooth":
-        terrain = Terrain.hills(size, n_hills=40, max_height=max_height, seed=tseed)
-    else:
-        terrain = Terrain.diamond_square(size, roughness=0.6, max_height=max_height, seed=tseed)
-    src, dst = random_endpoints(terrain, rng, float(overrides.get("d_min", 5.0)),
-                                float(overrides.get("d_max", 40.0)))
-    base = Scenario(terrain=terrain, source=src, destination=dst,
-                    name=name or f"random-{kind}-{tseed}", **overrides)
-    return base.with_(threats=place_threats(base, n_threats, rng, shape=threat_shape))

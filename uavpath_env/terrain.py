@@ -15,6 +15,7 @@ from numpy.typing import ArrayLike
 
 from uavpath_env._kernels import bilinear
 from uavpath_env.geo import GeoRef, georef_from_geotiff, georef_from_npz
+from uavpath_env.validation import check_positive_int, check_seed, is_int
 
 SeedLike = int | np.random.Generator | None
 
@@ -56,15 +57,13 @@ def as_generator(seed: SeedLike, field: str = "seed") -> np.random.Generator:
     """
     if isinstance(seed, np.random.Generator):
         return seed
-    if seed is None or (isinstance(seed, (int, np.integer)) and not isinstance(seed, bool)):
-        if seed is not None and seed < 0:
-            raise ValueError(f"{field} must be a non-negative integer, got {seed}")
-        return np.random.default_rng(seed)
-    raise ValueError(f"{field} must be an int or a numpy.random.Generator, got {seed!r}")
+    return np.random.default_rng(check_seed(
+        seed, field, allow_none=True,
+        expected="None, a non-negative integer or a numpy.random.Generator"))
 
 
 def _grid_shape(size: int | tuple[int, int], field: str = "size") -> tuple[int, int]:
-    if isinstance(size, (int, np.integer)) and not isinstance(size, bool):
+    if is_int(size):
         shape = (int(size), int(size))
     else:
         try:
@@ -336,8 +335,7 @@ class Terrain:
         cell_size : float
         """
         ny, nx = _grid_shape(size)
-        if not isinstance(n_hills, (int, np.integer)) or isinstance(n_hills, bool) or n_hills < 1:
-            raise ValueError(f"n_hills must be a positive integer, got {n_hills!r}")
+        check_positive_int(n_hills, "n_hills")
         mh = _check_max_height(max_height)
         side = max(nx, ny)
         if radius_range is None:

@@ -1,0 +1,215 @@
+"""Seeded random scenarios: endpoints, threats and whole scenarios.
+
+Every function draws from the ``numpy.random.Generator`` it is given, in a
+fixed order, so a seed gives the same scenario on every machine (the
+shipped train / validation / test sets are drawn this way, see
+``tools/make_scenario_sets.py``).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from uavpath_env import _kernels
+from uavpath_env.scenario import Scenario, Threat
+from uavpath_env.terrain import SeedLike, Terrain, as_generator
+from uavpath_env.validation import check_choice
+
+__all__ = ["band_floor", "lift_to_band", "place_threats", "random_endpoints",
+           "random_scenario"]
+
+
+def band_floor(terrain: Terrain, d_min: float, x: float, y: float) -> float:
+    """Lowest altitude at ``(x, y)`` that passes term 2's 3 x 3 test with ``d_min``, metres.
+
+    ``h(x, y) + d_min``, raised until the point is above every grid node of
+    the 3 x 3 neighbourhood of SPEC §4 and at least ``d_min`` away from each
+    (plus a rounding margin of about 1e-7 relative).
+
+    Parameters
+    ----------
+    terrain : Terrain
+        The terrain.
+    d_min : float
+        The safety distance, metres.
+    x, y : float
+        The point, metres.
+
+    Returns
+    -------
+    float
+        The altitude, metres.
+    """
+    return float(_kernels.band_floor(terrain.heights, terrain.cell_size, float(d_min),
+                                     float(x), float(y)))
+
+
+def lift_to_band(terrain: Terrain, d_min: float, d_max: float, x: float, y: float,
+                 z: float) -> float:
+    """``z`` raised to :func:`band_floor` where it fails the 3 x 3 clearance test.
+
+    Never above ``h(x, y) + d_max`` (on slopes steeper than the band allows).
+
+    Parameters
+    ----------
+    terrain : Terrain
+        The terrain.
+    d_min, d_max : float
+        The clearance band, metres.
+    x, y, z : float
+        The point, metres.
+
+    Returns
+    -------
+    float
+        The altitude, metres.
+    """
+    lo = band_floor(terrain, d_min, x, y)
+    h = float(terrain.height(x, y))
+    hi = h + d_max * (1.0 - 1e-12)  # just inside the band's top, whatever the rounding
+    return min(max(float(z), lo), hi)
+
+
+def place_threats(scenario: Scenario, count: int, rng: np.random.Generator,
+                  shape: str = "sphere") -> list[Threat]:
+    """Place ``count`` threats where they matter: across the straight route.
+
+    Each centre lies near the segment source–destination at a fraction drawn
+    from ``[0.3, 0.7]`` of its length, moved sideways by up to a third of
+    its radius, with radius ``[0.06, 0.12]`` of the terrain's diagonal.
+    Sphere centres sit at the altitude of the straight route there.  A
+    radius that would cover an endpoint is shrunk to leave it 10 % of the
+    distance outside (no draw changes), so every endpoint stays feasible.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Gives the terrain and the endpoints.
+    count : int
+        Number of threats, >= 0.
+    rng : numpy.random.Generator
+        Draws three numbers per threat.
+    shape : {"sphere", "cylinder"}
+        The threats' shape.
+
+    Returns
+    -------
+    list of Threat
+        At most ``count`` (a threat shrunk to radius 0 is left out).
+    """
+    if count < 0:
+        raise ValueError(f"threats count must be >= 0, got {count}")
+    t = scenario.terrain
+    a, b = scenario.source, scenario.destination
+    diag = math.hypot(t.x_max, t.y_max)
+    d = b[:2] - a[:2]
+    norm = float(np.hypot(*d)) or 1.0
+    perp = np.array([-d[1], d[0]]) / norm
+    out = []
+    for _ in range(count):
+        f = rng.uniform(0.3, 0.7)
+        r = rng.uniform(0.06, 0.12) * diag
+        off = rng.uniform(-1.0, 1.0) * r / 3.0
+        cxy = a[:2] + f * d + off * perp
+        cxy = np.clip(cxy, 0.0, [t.x_max, t.y_max])
+        cz = float(a[2] + f * (b[2] - a[2])) if shape == "sphere" else 0.0
+        c = np.array([cxy[0], cxy[1], cz])
+        for e in (a, b):
+            dist = float(np.hypot(*(e[:2] - c[:2]))) if shape == "cylinder" else \
+                float(np.linalg.norm(e - c))
+            if dist < 1.1 * r:
+                r = dist / 1.1
+        if r <= 0.0:
+            continue
+        out.append(Threat(centre=(float(cxy[0]), float(cxy[1]), cz), radius=float(r),
+                          shape=shape))
+    return out
+
+
+def random_endpoints(terrain: Terrain, rng: np.random.Generator, d_min: float = 5.0,
+                     d_max: float = 40.0) -> tuple[np.ndarray, np.ndarray]:
+    """Source and destination near opposite corners, at a feasible height.
+
+    A random diagonal and direction, each point 5–15 % in from the edges,
+    ``z = h(x, y) + U(d_min, d_max)``, raised where the 3 x 3 clearance test
+    of term 2 needs it (:func:`lift_to_band`), so each endpoint passes its
+    own sample's clearance tests.
+
+    Parameters
+    ----------
+    terrain : Terrain
+        The terrain.
+    rng : numpy.random.Generator
+        The draws.
+    d_min, d_max : float
+        The clearance band, metres.
+
+    Returns
+    -------
+    source, destination : (3,) numpy.ndarray
+        Metres.
+    """
+    ext = np.array([terrain.x_max, terrain.y_max])
+    lo = rng.uniform(0.05, 0.15, 2) * ext
+    hi = ext - rng.uniform(0.05, 0.15, 2) * ext
+    if rng.random() < 0.5:  # the other diagonal
+        lo[1], hi[1] = hi[1], lo[1]
+    if rng.random() < 0.5:  # the other direction
+        lo, hi = hi, lo
+    c = rng.uniform(d_min, d_max, 2)
+    z = [lift_to_band(terrain, d_min, d_max, p[0], p[1], float(terrain.height(p[0], p[1])) + ci)
+         for p, ci in ((lo, c[0]), (hi, c[1]))]
+    return np.array([lo[0], lo[1], z[0]]), np.array([hi[0], hi[1], z[1]])
+
+
+def random_scenario(rng: SeedLike = None, size: int = 128, kind: str = "smooth",
+                    n_threats: int = 1, threat_shape: str = "sphere",
+                    max_height: float = 60.0, name: str | None = None,
+                    **overrides: Any) -> Scenario:
+    """Draw a seeded random scenario.
+
+    The terrain is ``hills`` (``kind="smooth"``) or ``diamond_square``
+    (``kind="rough"``) with a seed drawn from ``rng``; the endpoints lie near
+    opposite corners (a random diagonal and direction, 5–15 % in from the
+    edges) at a feasible height (``h + U(d_min, d_max)``); threats are placed
+    across the straight route (:func:`place_threats`).
+
+    Parameters
+    ----------
+    rng : int, numpy.random.Generator or None
+        The seed or generator.
+    size : int
+        Grid nodes per side.
+    kind : {"smooth", "rough"}
+        The terrain generator.
+    n_threats : int
+        Threats placed by :func:`place_threats`.
+    threat_shape : {"sphere", "cylinder"}
+        Their shape.
+    max_height : float
+        The terrain's highest point, metres.
+    name : str, optional
+        Default ``random-<kind>-<terrain seed>``.
+    **overrides
+        Further :class:`Scenario` fields (``d_min``, ``weights``, ...).
+
+    Returns
+    -------
+    Scenario
+        The scenario.
+    """
+    rng = as_generator(rng, "rng")
+    check_choice(kind, "kind", ("smooth", "rough"))
+    tseed = int(rng.integers(0, 2**31 - 1))
+    if kind == "smooth":
+        terrain = Terrain.hills(size, n_hills=40, max_height=max_height, seed=tseed)
+    else:
+        terrain = Terrain.diamond_square(size, roughness=0.6, max_height=max_height, seed=tseed)
+    src, dst = random_endpoints(terrain, rng, float(overrides.get("d_min", 5.0)),
+                                float(overrides.get("d_max", 40.0)))
+    base = Scenario(terrain=terrain, source=src, destination=dst,
+                    name=name or f"random-{kind}-{tseed}", **overrides)
+    return base.with_(threats=place_threats(base, n_threats, rng, shape=threat_shape))
