@@ -378,7 +378,7 @@ def evaluate(cfg: EvalConfig, *, command: list[str] | None = None) -> EvalOutput
             best_paths[row["scenario"]] = (row["agent"], row["seed"], pts, row["total"])
     md = html = None
     if cfg.report:
-        from agents.report import write_report
+        from experiments.report import write_report
 
         focus = [a for a in df["agent"].unique() if str(a).startswith("PPO")]
         scen_objs = {s.name: s if not cfg.constraints else s.with_(constraints=cfg.constraints)
