@@ -33,7 +33,7 @@ test: lint
 	$(VENV)/bin/pytest
 
 run: $(STAMP)
-	$(PY) -m agents.mainjob
+	$(PY) -m experiments.mainjob
 
 bench: $(STAMP)
 	@set -e; found=0; \

@@ -3,7 +3,7 @@
 
 import sys
 
-from agents.cli import eval_main
+from experiments.cli import eval_main
 
 if __name__ == "__main__":
     sys.exit(eval_main())

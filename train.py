@@ -3,7 +3,7 @@
 
 import sys
 
-from agents.cli import train_main
+from experiments.cli import train_main
 
 if __name__ == "__main__":
     sys.exit(train_main())

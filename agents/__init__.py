@@ -1,4 +1,6 @@
-"""Heuristic selectors for ``UAVPath-v0``: the paper's 21 hyper-heuristics and baselines.
+"""What ``eval.py`` compares: heuristic selectors for ``UAVPath-v0`` (the paper's 21
+hyper-heuristics, FIXED baselines, PPO) and the GAs, behind one interface
+(``agent.solve(...) -> RunResult``, :mod:`agents.solver`).
 
 >>> from agents import make_agent, run_agent
 >>> result = run_agent("SCF-IE", "A-smooth", seed=0, budget=200)
@@ -22,16 +24,20 @@ from agents.classic import (
 from agents.registry import (
     CLASSIC_AGENTS,
     FIXED_AGENTS,
+    GA_AGENTS,
     SELECTOR_NAMES,
     make_agent,
     parse_agent_name,
 )
-from agents.runner import RunResult, resolve_scenario, run_agent, run_many
+from agents.runner import RunResult, resolve_scenario, run_agent
+from agents.solver import GeneticSolver, Solver
 
 __all__ = [
     "ACCEPTANCE",
     "CLASSIC_AGENTS",
     "FIXED_AGENTS",
+    "GA_AGENTS",
+    "GeneticSolver",
     "SELECTORS",
     "SELECTOR_NAMES",
     "ChoiceFunctionSelector",
@@ -44,10 +50,10 @@ __all__ = [
     "RunResult",
     "Selector",
     "SimpleRandom",
+    "Solver",
     "StraightChoiceFunction",
     "make_agent",
     "parse_agent_name",
     "resolve_scenario",
     "run_agent",
-    "run_many",
 ]

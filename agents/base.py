@@ -96,6 +96,25 @@ class Selector:
         return f"{type(self).__name__}(name={self.name!r})"
 
     # ------------------------------------------------------------------ public API
+    def solve(self, scenario: Any, seed: int, *, budget: int, budget_mode: str = "evaluations",
+              n_control_points: int | str = "auto") -> Any:
+        """One seeded episode on ``scenario`` (:class:`agents.solver.Solver`'s interface).
+
+        ``budget_mode="evaluations"``: ``budget`` cost evaluations (at most
+        ``20 * budget`` steps); ``"iterations"``: ``budget`` env steps, the
+        paper's iterations (GR spends 12 evaluations an iteration).  Returns
+        an :class:`agents.RunResult` (:func:`agents.run_agent`).
+        """
+        from agents.runner import run_agent
+
+        if budget_mode == "evaluations":
+            return run_agent(self, scenario, int(seed), budget=budget, max_steps=20 * budget,
+                             n_control_points=n_control_points, record_actions=False)
+        if budget_mode == "iterations":
+            return run_agent(self, scenario, int(seed), budget=None, max_steps=budget,
+                             n_control_points=n_control_points, record_actions=False)
+        raise ValueError(f"budget_mode must be 'evaluations' or 'iterations', got {budget_mode!r}")
+
     def reset(self, rng: np.random.Generator | None = None) -> None:
         """Start an episode: forget what was learnt and take a new generator.
 

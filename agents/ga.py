@@ -61,12 +61,25 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from uavpath_env.cost import BatchCost, Cost, CostModel, population_totals
+from agents.ga_common import (
+    NORMALIZATIONS,
+    GAResult,
+    Tracker,
+    check_budget,
+    check_choice_of,
+    check_int_at_least,
+    check_n_points,
+    check_rate,
+    config_from,
+    make_rng,
+    selection_cost,
+)
+from uavpath_env.cost import BatchCost, CostModel, population_totals
 from uavpath_env.datasets import resolve_scenario
 from uavpath_env.heuristics import HeuristicContext, Solution, apply_heuristic
 from uavpath_env.paths import initial_path
@@ -95,7 +108,6 @@ MUTATIONS = ("update", "insert-delete", "threshold", "insert-delete-update")
 #: How the mutated control point / segment is chosen (Table 2, factor F).
 MUTATION_POINTS = ("knowledge-based", "random")
 #: Cost used for selection: fixed SPEC §4 totals or the paper's Eq. 10.
-NORMALIZATIONS = ("fixed", "population")
 #: Heuristic action (SPEC §6 index) of each (mutation, mutation_point).
 MUTATION_ACTIONS: dict[tuple[str, str], int] = {
     ("update", "knowledge-based"): 0,                # K1
@@ -109,194 +121,10 @@ MUTATION_ACTIONS: dict[tuple[str, str], int] = {
 }
 
 
-# ------------------------------------------------------------------ shared
-def _check_int(value: Any, name: str, low: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < low:
-        raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
-    return int(value)
-
-
-def _check_rate(value: Any, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float | np.number):
-        raise ValueError(f"{name} must be a number in [0, 1], got {value!r}")
-    v = float(value)
-    if not (0.0 <= v <= 1.0):
-        raise ValueError(f"{name} must be in [0, 1], got {value!r}")
-    return v
-
-
-def _check_choice(value: Any, name: str, valid: tuple[str, ...]) -> str:
-    if not isinstance(value, str) or value not in valid:
-        raise ValueError(f"unknown {name} {value!r}; valid: {list(valid)}")
-    return value
-
-
-def _check_n_points(value: Any) -> int | str:
-    if value == "auto":
-        return "auto"
-    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 2:
-        raise ValueError(f"n_control_points must be an integer >= 2 or 'auto', got {value!r}")
-    return int(value)
-
-
-def _check_budget(budget: Any) -> int:
-    if isinstance(budget, bool) or not isinstance(budget, int | np.integer) or budget <= 0:
-        raise ValueError(f"budget must be a positive integer (cost evaluations), got {budget!r}")
-    return int(budget)
-
-
-def _make_rng(seed: Any) -> tuple[np.random.Generator, int | None]:
-    if isinstance(seed, np.random.SeedSequence):
-        return np.random.default_rng(seed), None
-    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
-        raise ValueError(f"seed must be a non-negative integer or a numpy SeedSequence, "
-                         f"got {seed!r}")
-    return np.random.default_rng(int(seed)), int(seed)
-
-
 def auto_control_points(scenario: Scenario) -> int:
     """Initial control points the paper uses for its GA (§6.1): 8 rough, 5 smooth
     (:func:`uavpath_env.rules.ga_control_points`, the rule's one home)."""
     return ga_control_points(scenario)
-
-
-def _selection_cost(raw: np.ndarray, totals: np.ndarray, weights: np.ndarray,
-                    normalization: str, feasible: np.ndarray | None = None,
-                    constraints: str = "weighted") -> np.ndarray:
-    """(N,) cost that selection minimises: fixed totals or Eq. 10 totals.
-
-    Eq. 10 totals follow the scenario's ``constraints`` (SPEC §4:
-    :func:`uavpath_env.cost.population_totals`; ``feasible`` is needed for
-    ``"feasibility_first"``).
-    """
-    if normalization == "fixed":
-        return totals
-    if feasible is None:
-        feasible = np.zeros(len(raw), dtype=bool)
-    return population_totals(raw, feasible, weights, constraints)
-
-
-def _cost_row(batch: BatchCost, i: int) -> Cost:
-    return batch[i].copy()
-
-
-@dataclass
-class GAResult:
-    """The outcome of one GA run (same fields as :class:`agents.runner.RunResult`
-    where they overlap: ``trace``, ``evaluations``, ``wall_seconds``,
-    ``best_points``, ``best_cost``, ``best_total``).
-
-    Attributes
-    ----------
-    algorithm : str
-        ``"GA"`` or ``"REF-GA"``.
-    scenario : str
-        Scenario name.
-    seed : int or None
-        The integer seed (``None`` when a SeedSequence was given).
-    trace : (evaluations,) float64 ndarray
-        Best fixed SPEC §4 total after each cost evaluation; non-increasing.
-    control_points : (n, 3) float64 ndarray
-        Best path found, metres.
-    cost : uavpath_env.Cost
-        Its cost (fixed normalization); ``cost.total == trace[-1]``.
-    evals_to_feasible : int or None
-        The evaluation count at which the best path first was feasible
-        (``None``: never).
-    evaluations : int
-        Cost evaluations spent (``== budget``).
-    generations : int
-        Generations run after the initial population (the last may be partial).
-    wall_seconds : float
-    population_best : (generations + 1,) float64 ndarray
-        Best fixed total in the population after initialisation and after
-        each generation; non-increasing (elitism).
-    config : GAConfig or ReferenceGAConfig
-        The resolved configuration.
-    """
-
-    algorithm: str
-    scenario: str
-    seed: int | None
-    trace: np.ndarray
-    control_points: np.ndarray
-    cost: Cost
-    evaluations: int
-    generations: int
-    wall_seconds: float
-    population_best: np.ndarray
-    config: Any = field(default=None, repr=False)
-    evals_to_feasible: int | None = None
-
-    @property
-    def best_total(self) -> float:
-        """Best total cost found (``trace[-1]``)."""
-        return float(self.trace[-1])
-
-    @property
-    def best_points(self) -> np.ndarray:
-        """Alias of :attr:`control_points` (the runner's name)."""
-        return self.control_points
-
-    @property
-    def best_cost(self) -> Cost:
-        """Alias of :attr:`cost` (the runner's name)."""
-        return self.cost
-
-
-class _Tracker:
-    """Exact evaluation count, trace and best-so-far of one run."""
-
-    def __init__(self, budget: int) -> None:
-        self.budget = budget
-        self.used = 0
-        self.trace = np.empty(budget, dtype=np.float64)
-        self.best_total = np.inf
-        self.best_points: np.ndarray | None = None
-        self.best_cost: Cost | None = None
-        self.evals_to_feasible: int | None = None
-
-    @property
-    def remaining(self) -> int:
-        return self.budget - self.used
-
-    def record_batch(self, points: list[np.ndarray] | np.ndarray, batch: BatchCost) -> None:
-        k = len(batch)
-        tot = batch.total
-        if self.evals_to_feasible is None and k and batch.feasible.any():
-            run = self.best_total  # the first evaluation after which the best is feasible
-            for i in range(k):
-                if tot[i] < run:
-                    run = tot[i]
-                    if batch.feasible[i]:
-                        self.evals_to_feasible = self.used + i + 1
-                        break
-        j = int(np.argmin(tot)) if k else 0
-        if k and tot[j] < self.best_total:
-            self.best_total = float(tot[j])
-            self.best_points = np.array(points[j], dtype=np.float64)
-            self.best_cost = _cost_row(batch, j)
-        prev = self.trace[self.used - 1] if self.used else np.inf
-        self.trace[self.used:self.used + k] = np.minimum.accumulate(np.minimum(tot, prev))
-        self.used += k
-
-    def check(self, model_count: int) -> tuple[np.ndarray, Cost]:
-        """The best path and cost, after checking that the count is exact."""
-        if model_count != self.used or self.used != self.budget or self.best_cost is None:
-            raise RuntimeError(f"evaluation count mismatch: cost model {model_count}, "
-                               f"trace {self.used}, budget {self.budget}")
-        assert self.best_points is not None
-        return self.best_points, self.best_cost
-
-    def record_one(self, points: np.ndarray, cost: Cost) -> None:
-        if cost.total < self.best_total:
-            self.best_total = cost.total
-            self.best_points = np.array(points, dtype=np.float64)
-            self.best_cost = cost.copy()
-            if self.evals_to_feasible is None and cost.feasible:
-                self.evals_to_feasible = self.used + 1
-        self.trace[self.used] = self.best_total
-        self.used += 1
 
 
 # --------------------------------------------------------------- operators
@@ -425,36 +253,21 @@ class GAConfig:
 
     def __post_init__(self) -> None:
         setv = object.__setattr__
-        setv(self, "population", _check_int(self.population, "population", 2))
-        setv(self, "crossover_rate", _check_rate(self.crossover_rate, "crossover_rate"))
-        setv(self, "mutation_rate", _check_rate(self.mutation_rate, "mutation_rate"))
-        _check_choice(self.crossover, "crossover", CROSSOVERS)
-        _check_choice(self.mutation, "mutation", MUTATIONS)
-        _check_choice(self.mutation_point, "mutation_point", MUTATION_POINTS)
-        setv(self, "tournament", _check_int(self.tournament, "tournament", 1))
-        setv(self, "n_control_points", _check_n_points(self.n_control_points))
-        _check_choice(self.normalization, "normalization", NORMALIZATIONS)
+        setv(self, "population", check_int_at_least(self.population, "population", 2))
+        setv(self, "crossover_rate", check_rate(self.crossover_rate, "crossover_rate"))
+        setv(self, "mutation_rate", check_rate(self.mutation_rate, "mutation_rate"))
+        check_choice_of(self.crossover, "crossover", CROSSOVERS)
+        check_choice_of(self.mutation, "mutation", MUTATIONS)
+        check_choice_of(self.mutation_point, "mutation_point", MUTATION_POINTS)
+        setv(self, "tournament", check_int_at_least(self.tournament, "tournament", 1))
+        setv(self, "n_control_points", check_n_points(self.n_control_points))
+        check_choice_of(self.normalization, "normalization", NORMALIZATIONS)
         if not isinstance(self.batch_evaluation, bool):
             raise ValueError(f"batch_evaluation must be a bool, got {self.batch_evaluation!r}")
 
     def replace(self, **changes: Any) -> GAConfig:
         """A copy with ``changes`` applied (validated)."""
         return dataclasses.replace(self, **changes)
-
-
-def _config_from(config_cls: type, config: Any, params: dict[str, Any]) -> Any:
-    if config is None:
-        config = config_cls()
-    elif not isinstance(config, config_cls):
-        raise ValueError(f"config must be a {config_cls.__name__}, got {type(config).__name__}")
-    if params:
-        names = {f.name for f in dataclasses.fields(config_cls)}
-        unknown = sorted(set(params) - names)
-        if unknown:
-            raise ValueError(f"unknown {config_cls.__name__} parameter(s) {unknown}; "
-                             f"valid: {sorted(names)}")
-        config = dataclasses.replace(config, **params)
-    return config
 
 
 def _evaluate(model: CostModel, paths: list[np.ndarray], batch: bool) -> BatchCost:
@@ -481,9 +294,9 @@ def run_ga(scenario: Scenario | str | None, seed: int | np.random.SeedSequence, 
     :return: a :class:`GAResult`.
     :raises ValueError: for an invalid parameter, naming it.
     """
-    cfg: GAConfig = _config_from(GAConfig, config, params)
-    budget = _check_budget(budget)
-    rng, int_seed = _make_rng(seed)
+    cfg: GAConfig = config_from(GAConfig, config, params)
+    budget = check_budget(budget)
+    rng, int_seed = make_rng(seed)
     scen = resolve_scenario(scenario)
     t0 = time.perf_counter()
     model = CostModel(scen)
@@ -494,7 +307,7 @@ def run_ga(scenario: Scenario | str | None, seed: int | np.random.SeedSequence, 
         raise ValueError(f"n_control_points must be <= {ctx.n_cap} for this scenario, got {n0}")
     dest = scen.destination
     batch = cfg.batch_evaluation
-    tr = _Tracker(budget)
+    tr = Tracker(budget)
     start_evals = model.n_evaluations
 
     # initial population (§5.1.1)
@@ -506,7 +319,7 @@ def run_ga(scenario: Scenario | str | None, seed: int | np.random.SeedSequence, 
     tot = np.array(bc.total)
     feas = np.array(bc.feasible)
     mode = scen.constraints
-    sel = _selection_cost(raw, tot, w, cfg.normalization, feas, mode)
+    sel = selection_cost(raw, tot, w, cfg.normalization, feas, mode)
     elite = int(np.argmin(tot))
     pop_best = [float(tot[elite])]
 
@@ -580,7 +393,7 @@ def run_ga(scenario: Scenario | str | None, seed: int | np.random.SeedSequence, 
         feas[worst] = oc.feasible[j]
         if tot[worst] < tot[elite]:
             elite = worst
-        sel = tot if cfg.normalization == "fixed" else _selection_cost(
+        sel = tot if cfg.normalization == "fixed" else selection_cost(
             raw, tot, w, cfg.normalization, feas, mode)
         generations += 1
         pop_best.append(float(tot[elite]))

@@ -58,24 +58,23 @@ from typing import Any
 
 import numpy as np
 
-from agents.ga import (
+from agents.ga_common import (
     NORMALIZATIONS,
     GAResult,
-    _check_budget,
-    _check_choice,
-    _check_int,
-    _check_n_points,
-    _check_rate,
-    _config_from,
-    _make_rng,
-    _selection_cost,
-    _Tracker,
-    auto_control_points,
+    Tracker,
+    check_budget,
+    check_choice_of,
+    check_int_at_least,
+    check_n_points,
+    check_rate,
+    config_from,
+    make_rng,
+    selection_cost,
 )
 from uavpath_env.cost import CostModel
 from uavpath_env.datasets import resolve_scenario
 from uavpath_env.paths import initial_path
-from uavpath_env.rules import control_point_cap
+from uavpath_env.rules import control_point_cap, ga_control_points
 from uavpath_env.scenario import Scenario
 
 __all__ = ["ROULETTE_FITNESS", "ReferenceGAConfig", "heuristic_crossover",
@@ -122,14 +121,14 @@ class ReferenceGAConfig:
 
     def __post_init__(self) -> None:
         setv = object.__setattr__
-        setv(self, "population", _check_int(self.population, "population", 2))
-        t = _check_rate(self.truncation, "truncation")
+        setv(self, "population", check_int_at_least(self.population, "population", 2))
+        t = check_rate(self.truncation, "truncation")
         if t <= 0.0 or t >= 1.0:
             raise ValueError(f"truncation must be in (0, 1), got {self.truncation!r}")
         setv(self, "truncation", t)
         for name in ("heuristic_crossover", "classical_crossover", "nonuniform_mutation",
                      "uniform_mutation"):
-            setv(self, name, _check_rate(getattr(self, name), name))
+            setv(self, name, check_rate(getattr(self, name), name))
         if self.heuristic_crossover + self.classical_crossover > 1.0 + 1e-12:
             raise ValueError("heuristic_crossover + classical_crossover must be <= 1, got "
                              f"{self.heuristic_crossover} + {self.classical_crossover}")
@@ -137,13 +136,13 @@ class ReferenceGAConfig:
         if isinstance(b, bool) or not isinstance(b, int | float | np.number) or not b > 0:
             raise ValueError(f"nonuniform_b must be a positive number, got {b!r}")
         setv(self, "nonuniform_b", float(b))
-        _check_choice(self.roulette, "roulette", ROULETTE_FITNESS)
-        n = _check_n_points(self.n_control_points)
+        check_choice_of(self.roulette, "roulette", ROULETTE_FITNESS)
+        n = check_n_points(self.n_control_points)
         if n != "auto" and int(n) < 3:
             raise ValueError(f"n_control_points must be >= 3 (at least one interior "
                              f"point) or 'auto', got {self.n_control_points!r}")
         setv(self, "n_control_points", n)
-        _check_choice(self.normalization, "normalization", NORMALIZATIONS)
+        check_choice_of(self.normalization, "normalization", NORMALIZATIONS)
 
     def replace(self, **changes: Any) -> ReferenceGAConfig:
         """A copy with ``changes`` applied (validated)."""
@@ -213,20 +212,20 @@ def run_reference_ga(scenario: Scenario | str | None, seed: int | np.random.Seed
     :return: a :class:`agents.ga.GAResult` with ``algorithm == "REF-GA"``.
     :raises ValueError: for an invalid parameter, naming it.
     """
-    cfg: ReferenceGAConfig = _config_from(ReferenceGAConfig, config, params)
-    budget = _check_budget(budget)
-    rng, int_seed = _make_rng(seed)
+    cfg: ReferenceGAConfig = config_from(ReferenceGAConfig, config, params)
+    budget = check_budget(budget)
+    rng, int_seed = make_rng(seed)
     scen = resolve_scenario(scenario)
     t0 = time.perf_counter()
     model = CostModel(scen)
     w = model.weights
-    n = auto_control_points(scen) if cfg.n_control_points == "auto" else cfg.n_control_points
+    n = ga_control_points(scen) if cfg.n_control_points == "auto" else cfg.n_control_points
     n_cap = control_point_cap(scen)
     if n > n_cap:
         raise ValueError(f"n_control_points must be <= {n_cap} for this scenario, got {n}")
     k = n - 2
     bounds = _Bounds(scen)
-    tr = _Tracker(budget)
+    tr = Tracker(budget)
     start_evals = model.n_evaluations
 
     P = min(cfg.population, budget)
@@ -240,7 +239,7 @@ def run_reference_ga(scenario: Scenario | str | None, seed: int | np.random.Seed
     p_cx = p_hc + cfg.classical_crossover
     generations = 0
     while tr.remaining > 0:
-        sel = _selection_cost(raw, tot, w, cfg.normalization, feas, scen.constraints)
+        sel = selection_cost(raw, tot, w, cfg.normalization, feas, scen.constraints)
         keep = np.argsort(sel, kind="stable")[:n_keep]
         elite = int(np.argmin(tot))
         if elite not in keep:

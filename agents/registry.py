@@ -2,7 +2,8 @@
 
 A name is ``<selector>-<acceptance>`` (case-insensitive) with a selector of
 :data:`SELECTOR_NAMES` and an acceptance of :data:`ACCEPTANCE`, or
-``FIXED-<heuristic>`` with an optional ``-<acceptance>`` (IE by default).
+``FIXED-<heuristic>`` with an optional ``-<acceptance>`` (IE by default), or
+one of the GAs :data:`agents.solver.GA_AGENTS` (``"GA"``, ``"REF-GA"``).
 """
 
 from __future__ import annotations
@@ -13,11 +14,13 @@ import numpy as np
 
 from agents.base import ACCEPTANCE, HEURISTIC_NAMES, Selector
 from agents.classic import SELECTORS, FixedHeuristic
+from agents.solver import GA_AGENTS, GeneticSolver
 
 __all__ = [
     "ACCEPTANCE",
     "CLASSIC_AGENTS",
     "FIXED_AGENTS",
+    "GA_AGENTS",
     "SELECTOR_NAMES",
     "make_agent",
     "parse_agent_name",
@@ -71,16 +74,19 @@ def parse_agent_name(name: str) -> tuple[str, str]:
 
 
 def make_agent(name: str, *, rng: np.random.Generator | None = None, env: Any = None,
-               **params: Any) -> Selector:
-    """Build an agent from its name.
+               **params: Any) -> Any:
+    """Build an agent from its name: a :class:`Selector`, or a :class:`GeneticSolver`.
 
-    :param name: e.g. ``"SCF-IE"`` (see :func:`parse_agent_name`).
+    :param name: e.g. ``"SCF-IE"`` (see :func:`parse_agent_name`), ``"GA"`` or
+        ``"REF-GA"`` (then ``params`` are GA configuration fields).
     :param rng: the agent's generator (``None``: a fixed default, see
         :class:`agents.base.Selector`); :meth:`Selector.reset` replaces it.
     :param env: if given, the agent is bound to it (:meth:`Selector.bind`).
     :param params: selector parameters, e.g. ``alpha``, ``delta`` or
         ``proportion`` for the choice-function selectors.
     """
+    if isinstance(name, str) and name.strip().upper() in GA_AGENTS:
+        return GeneticSolver(name.strip().upper(), **params)
     selector, acceptance = parse_agent_name(name)
     if selector.startswith("FIXED-"):
         agent: Selector = FixedHeuristic(selector.split("-", 1)[1], acceptance, rng=rng, **params)

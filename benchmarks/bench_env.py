@@ -87,8 +87,8 @@ def protocol(seeds: int, n_jobs: int, results: str = "") -> tuple[float, int]:
     With ``results``, the rows are also written there as CSV (the paper's
     Table 4 is formatted from them by ``tools/paper_tables.py``).
     """
-    from agents.evaluation import run_jobs
     from agents.registry import CLASSIC_AGENTS
+    from experiments.evaluation import run_jobs
     from uavpath_env.datasets import benchmark_scenarios, data_path
 
     sfile = str(data_path("scenarios", "benchmark.yaml"))

@@ -2,7 +2,7 @@
 
 Run from the repository root::
 
-    .venv/bin/python benchmarks/bench_feasibility.py                 # all of it (~10 min)
+    .venv/bin/python benchmarks/bench_feasibility.py --pre-change    # all of it (~15 min)
     .venv/bin/python benchmarks/bench_feasibility.py --budgets 1000  # one budget
 
 Prints, on the shipped test set (10 seeds):
@@ -32,9 +32,9 @@ import numpy as np
 import pandas as pd
 
 import uavpath_env as ue
-from agents.evaluation import EvalConfig, evaluate
 from agents.registry import CLASSIC_AGENTS, FIXED_AGENTS
-from agents.runner import run_many
+from experiments.evaluation import EvalConfig, evaluate
+from experiments.pool import run_many
 
 ABLATION = (
     ("paper: weighted cost and operators", "weighted", {}),
@@ -56,13 +56,15 @@ def ranked(df: pd.DataFrame) -> pd.DataFrame:
     return out.sort_values(["feasible", "mean_rank"], ascending=[False, True])
 
 
-def agents_table(budget: int, seeds: int, jobs: int, out: str) -> pd.DataFrame:
+def agents_table(budget: int, seeds: int, jobs: int, out: str, constraints: str = ""
+                 ) -> pd.DataFrame:
     cfg = EvalConfig(agents=["classic", "fixed", "ga"], seeds=seeds, budget=budget, n_jobs=jobs,
-                     out=out, progress=True, report=False)
+                     out=out, progress=True, report=False, constraints=constraints)
     t0 = time.perf_counter()
     df = evaluate(cfg, command=["bench_feasibility"]).results
-    print(f"\n== test set, {budget:,} evaluations, {seeds} seeds: {len(df)} runs in "
-          f"{time.perf_counter() - t0:.0f} s")
+    mode = constraints or "feasibility_first (default)"
+    print(f"\n== test set, {budget:,} evaluations, {seeds} seeds, constraints={mode}: "
+          f"{len(df)} runs in {time.perf_counter() - t0:.0f} s")
     tab = ranked(df)
     print(tab.to_string(float_format=lambda v: f"{v:.3f}"))
     best = tab.index[0]
@@ -160,8 +162,13 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--out", default="reports/bench_feasibility")
     ap.add_argument("--skip-ablation", action="store_true")
     ap.add_argument("--skip-planted", action="store_true")
+    ap.add_argument("--pre-change", action="store_true",
+                    help="also the paper's weighted cost and operators at 1,000 evaluations "
+                         "(the search before feasibility first; feasibility as now defined)")
     args = ap.parse_args(argv)
     best = "GR-AM"
+    if args.pre_change:
+        agents_table(1000, args.seeds, args.jobs, f"{args.out}/agents-weighted", "weighted")
     for b in (int(v) for v in args.budgets.split(",") if v):
         tab = agents_table(b, args.seeds, args.jobs, f"{args.out}/agents-{b}")
         if b >= 20_000:

@@ -1,4 +1,4 @@
-"""train.py / eval.py / python -m agents.mainjob: exit codes and messages (subprocesses)."""
+"""train.py / eval.py / python -m experiments.mainjob: exit codes and messages (subprocesses)."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ import pandas as pd
 import pytest
 import yaml
 
-from agents import cli
+from experiments import cli
 from uavpath_env import ScenarioSet, random_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -169,7 +169,7 @@ def test_train_resume_finished_run(train_run):
 
 
 def test_train_resume_with_override_keeps_run_total(tmp_path, monkeypatch):
-    import agents.training
+    import experiments.training
 
     run_dir = tmp_path / "run"
     run_dir.mkdir()
@@ -178,9 +178,9 @@ def test_train_resume_with_override_keeps_run_total(tmp_path, monkeypatch):
 
     def fake_train(cfg=None, *, resume=None, command=None):
         seen["cfg"], seen["resume"] = cfg, resume
-        return agents.training.TrainResult(run_dir, run_dir / "model.zip", 0, 0.0, False)
+        return experiments.training.TrainResult(run_dir, run_dir / "model.zip", 0, 0.0, False)
 
-    monkeypatch.setattr(agents.training, "train", fake_train)
+    monkeypatch.setattr(experiments.training, "train", fake_train)
     assert cli.train_main(["--resume", str(run_dir), "progress=false"]) == 0
     assert seen["resume"] == str(run_dir)
     assert seen["cfg"] is None or seen["cfg"].total_timesteps == 256
@@ -201,15 +201,15 @@ def test_guarded_exit_codes(capsys):
 
 
 def test_train_main_in_process_passes_config(tmp_path, monkeypatch):
-    import agents.training
+    import experiments.training
 
     seen = {}
 
     def fake_train(cfg=None, *, resume=None, command=None):
         seen.update(cfg=cfg, resume=resume, command=command)
-        return agents.training.TrainResult(tmp_path, tmp_path / "model.zip", 7, 0.0, True)
+        return experiments.training.TrainResult(tmp_path, tmp_path / "model.zip", 7, 0.0, True)
 
-    monkeypatch.setattr(agents.training, "train", fake_train)
+    monkeypatch.setattr(experiments.training, "train", fake_train)
     f = tmp_path / "c.yaml"
     f.write_text("seed: 4\n")
     # an interrupted run exits 130, like Ctrl-C
@@ -221,7 +221,7 @@ def test_train_main_in_process_passes_config(tmp_path, monkeypatch):
 
 # ------------------------------------------------------------------ the main job
 def test_mainjob_bad_input(tmp_path):
-    p = run("-m", "agents.mainjob", "--timesteps", "0", "--runs", str(tmp_path / "r"),
+    p = run("-m", "experiments.mainjob", "--timesteps", "0", "--runs", str(tmp_path / "r"),
             "--out", str(tmp_path / "o"))
     assert_clean_error(p, "total_timesteps")
 
@@ -230,7 +230,7 @@ def test_mainjob_bad_input_keeps_previous_run(tmp_path):
     runs = tmp_path / "r"
     runs.mkdir()
     (runs / "keep.txt").write_text("previous run")
-    p = run("-m", "agents.mainjob", "--timesteps", "0", "--runs", str(runs),
+    p = run("-m", "experiments.mainjob", "--timesteps", "0", "--runs", str(runs),
             "--out", str(tmp_path / "o"))
     assert p.returncode == 2
     assert (runs / "keep.txt").is_file()

@@ -1,4 +1,4 @@
-"""agents.config: typed configs from YAML files and key=value overrides (safe YAML, no eval)."""
+"""experiments.config: typed configs from YAML and key=value overrides (safe YAML, no eval)."""
 
 from __future__ import annotations
 
@@ -8,9 +8,9 @@ from pathlib import Path
 import pytest
 import yaml
 
-from agents.config import from_mapping, load_config, parse_overrides, to_mapping
-from agents.evaluation import EvalConfig
-from agents.training import PPOConfig, TrainConfig
+from experiments.config import from_mapping, load_config, parse_overrides, to_mapping
+from experiments.evaluation import EvalConfig
+from experiments.training import PPOConfig, TrainConfig
 
 
 def write(path: Path, text: str) -> Path:
@@ -222,7 +222,7 @@ def test_python_tags_rejected_in_overrides(tmp_path):
 
 
 @pytest.mark.parametrize("tag", ["!!python/object/apply:os.getcwd []",
-                                 "!!python/object:agents.training.PPOConfig {}",
+                                 "!!python/object:experiments.training.PPOConfig {}",
                                  "!!python/name:os.system"])
 def test_python_tags_rejected_in_file(tmp_path, tag):
     marker = tmp_path / "pwned"

@@ -1,4 +1,4 @@
-"""agents.evaluation: equal-work evaluation runs, their files, agent names, PPO agents."""
+"""experiments.evaluation: equal-work evaluation runs, their files, agent names, PPO agents."""
 
 from __future__ import annotations
 
@@ -10,8 +10,11 @@ import pandas as pd
 import pytest
 import yaml
 
-from agents.config import load_config
-from agents.evaluation import (
+from agents.ppo import PPOSelector
+from agents.registry import CLASSIC_AGENTS, FIXED_AGENTS
+from agents.runner import run_agent
+from experiments.config import load_config
+from experiments.evaluation import (
     GA_AGENTS,
     RESULT_COLUMNS,
     EvalConfig,
@@ -19,10 +22,7 @@ from agents.evaluation import (
     evaluate,
     expand_agents,
 )
-from agents.ppo import PPOSelector
-from agents.registry import CLASSIC_AGENTS, FIXED_AGENTS
-from agents.runner import run_agent
-from agents.training import PPOConfig, TrainConfig, train
+from experiments.training import PPOConfig, TrainConfig, train
 from uavpath_env import ScenarioSet, random_scenario
 from uavpath_env.scenario import load_scenario_set
 

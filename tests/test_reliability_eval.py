@@ -18,10 +18,10 @@ import pandas as pd
 import pytest
 import yaml
 
-import agents.evaluation as evaluation
-from agents import cli
-from agents.evaluation import RESULT_COLUMNS, EvalConfig, evaluate
-from agents.training import PPOConfig, TrainConfig, train
+import experiments.evaluation as evaluation
+from experiments import cli
+from experiments.evaluation import RESULT_COLUMNS, EvalConfig, evaluate
+from experiments.training import PPOConfig, TrainConfig, train
 from uavpath_env import ScenarioSet, random_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -141,7 +141,7 @@ def test_sigkill_leaves_no_worker_and_rerun_continues(one, tmp_path):
 def test_worker_exits_when_its_parent_dies(tmp_path):
     """The mechanism itself: a process running watch_parent() exits once its parent is gone."""
     code = ("import os, subprocess, sys, time\n"
-            "child = subprocess.Popen([sys.executable, '-c', 'from agents.jobstore import "
+            "child = subprocess.Popen([sys.executable, '-c', 'from experiments.jobstore import "
             "watch_parent; import time; watch_parent(0.1); time.sleep(60)'])\n"
             "print(child.pid, flush=True)\n"
             "time.sleep(60)\n")

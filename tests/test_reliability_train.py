@@ -20,11 +20,11 @@ import yaml
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 
-import agents.training as training
-from agents import cli
-from agents.config import load_config, to_mapping
+import experiments.training as training
 from agents.ppo import PPOSelector
-from agents.training import PPOConfig, TrainConfig, train
+from experiments import cli
+from experiments.config import load_config, to_mapping
+from experiments.training import PPOConfig, TrainConfig, train
 from uavpath_env import ScenarioSet, random_scenario
 
 ROOT = Path(__file__).resolve().parents[1]

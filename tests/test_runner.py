@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 import agents.runner as runner
-from agents import RunResult, make_agent, run_agent, run_many
+from agents import RunResult, make_agent, run_agent
+from experiments.pool import run_many
 from uavpath_env import Cost, CostModel, benchmark_scenarios
 from uavpath_env.env import UAVPathEnv
 

@@ -1,4 +1,4 @@
-"""agents.training and agents.ppo: tiny PPO runs, run directories, resume, PPOSelector."""
+"""experiments.training and agents.ppo: tiny PPO runs, run directories, resume, PPOSelector."""
 
 from __future__ import annotations
 
@@ -14,9 +14,9 @@ import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 
-from agents.config import load_config
 from agents.ppo import PPOSelector, policy_probabilities, resolve_policy_dir
-from agents.training import PPOConfig, TrainConfig, train
+from experiments.config import load_config
+from experiments.training import PPOConfig, TrainConfig, train
 from uavpath_env import ScenarioSet, random_scenario
 from uavpath_env.env import ACCEPTANCE, REWARDS, UAVPathEnv
 from uavpath_env.scenario import load_scenario_set

@@ -44,7 +44,7 @@ def _run(agents: list[str], out: str, seeds: int, budget: int, mode: str, jobs: 
          constraints: str = "weighted") -> Path:
     """Run the agents on the benchmark set; the paper's tables use the paper's cost
     (``constraints="weighted"``, set as an override: benchmark.yaml keeps the default)."""
-    from agents.evaluation import EvalConfig, evaluate
+    from experiments.evaluation import EvalConfig, evaluate
     from uavpath_env.datasets import data_path
 
     cfg = EvalConfig(agents=agents, scenarios=str(data_path("scenarios", "benchmark.yaml")),

@@ -38,7 +38,6 @@ import io
 import json
 import math
 import os
-import platform
 import shutil
 import signal
 import sys
@@ -51,7 +50,8 @@ from typing import Any
 
 import numpy as np
 
-from agents.config import load_config, to_mapping
+from experiments.config import load_config, to_mapping
+from experiments.provenance import package_versions
 from uavpath_env.atomic import (
     atomic_save,
     atomic_write_text,
@@ -61,7 +61,7 @@ from uavpath_env.atomic import (
 from uavpath_env.datasets import data_path
 
 __all__ = ["PPOConfig", "RESUME_OVERRIDABLE", "TrainConfig", "TrainResult", "make_vec_env",
-           "new_model", "package_versions", "resume_conflicts", "train"]
+           "new_model", "resume_conflicts", "train"]
 
 #: The fields a resume may change (the rest describe the model, the env or the
 #: validation scores ``best/`` is compared on, and must stay as saved).
@@ -197,20 +197,6 @@ class TrainResult:
     timesteps: int
     wall_seconds: float
     interrupted: bool
-
-
-def package_versions() -> dict[str, str]:
-    """Versions of Python and of the packages a run depends on."""
-    import importlib.metadata as md
-
-    out = {"python": platform.python_version(), "platform": platform.platform()}
-    for name in ("uavpath", "numpy", "scipy", "numba", "gymnasium", "stable-baselines3",
-                 "sb3-contrib", "torch"):
-        try:
-            out[name] = md.version(name)
-        except md.PackageNotFoundError:
-            out[name] = "not installed"
-    return out
 
 
 def make_vec_env(scenario_file: Any, n_envs: int, seed: int, *, acceptance: str = "IE",

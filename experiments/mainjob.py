@@ -7,7 +7,7 @@
    ``--seeds`` seeds each at ``--budget`` cost evaluations, writing the report
    to ``reports/main``.
 
-``python -m agents.mainjob --help`` lists the options; invalid input exits 2.
+``python -m experiments.mainjob --help`` lists the options; invalid input exits 2.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ import shutil
 import time
 from pathlib import Path
 
-from agents.cli import _Parser, guarded
+from experiments.cli import OneLineParser, guarded
 
 __all__ = ["main"]
 
@@ -25,10 +25,10 @@ __all__ = ["main"]
 @guarded
 def main(argv: list[str]) -> int:
     """Train a short PPO run and compare it with every classic selector."""
-    from agents.evaluation import EvalConfig, evaluate
-    from agents.training import TrainConfig, train
+    from experiments.evaluation import EvalConfig, evaluate
+    from experiments.training import TrainConfig, train
 
-    ap: argparse.ArgumentParser = _Parser(prog="python -m agents.mainjob",
+    ap: argparse.ArgumentParser = OneLineParser(prog="python -m experiments.mainjob",
                                           description=__doc__.splitlines()[0])
     ap.add_argument("--timesteps", type=int, default=100_000, help="PPO training steps")
     ap.add_argument("--seeds", type=int, default=5, help="runs per agent and scenario")
@@ -49,12 +49,12 @@ def main(argv: list[str]) -> int:
     check_output_dir(args.out, "--out")
     if run_dir.exists():
         shutil.rmtree(run_dir)
-    res = train(cfg, command=["python", "-m", "agents.mainjob", *argv])
+    res = train(cfg, command=["python", "-m", "experiments.mainjob", *argv])
     print(f"trained {res.timesteps} steps in {res.wall_seconds:.0f} s -> {res.run_dir}")
     ecfg = EvalConfig(agents=[f"PPO:{res.run_dir}", "PPO", "classic", "fixed", "ga"],
                       seeds=args.seeds, budget=args.budget, n_jobs=args.jobs, out=args.out,
                       title="uavpath main job: PPO vs classic selectors on the test set")
-    out = evaluate(ecfg, command=["python", "-m", "agents.mainjob", *argv])
+    out = evaluate(ecfg, command=["python", "-m", "experiments.mainjob", *argv])
     print(f"report: {out.report_md} and {out.report_html}")
     print(f"main job done in {time.time() - t0:.0f} s")
     return 0

@@ -7,12 +7,12 @@ processes, and writes to the output folder::
 
     results.csv      one row per agent x scenario x seed (final best cost, terms, ...)
     traces.npz       best total after each evaluation, per run
-    report.md / .html, summary.csv, plots/   (agents.report)
+    report.md / .html, summary.csv, plots/   (experiments.report)
     config.yaml      the resolved EvalConfig
     run.json         command line, package versions, wall time
 
 Rows are also appended to ``results.partial.csv`` as runs finish (header
-flushed at once, see :mod:`agents.jobstore`), so a crash or a kill loses
+flushed at once, see :mod:`experiments.jobstore`), so a crash or a kill loses
 nothing that was already computed, and a rerun with the same ``out``
 continues: runs already there (same agent, scenario, seed and options) are
 skipped.  An earlier evaluation's results, report and plots in ``out`` are
@@ -29,11 +29,9 @@ in lower case, since ``"GA"`` is the paper's GA alone) expand.
 from __future__ import annotations
 
 import json
-import multiprocessing as mp
 import os
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -41,10 +39,11 @@ from typing import Any
 
 import numpy as np
 
-from agents.config import to_mapping
-from agents.jobstore import PartialStore, clean_previous, watch_parent
-from agents.registry import CLASSIC_AGENTS, FIXED_AGENTS, make_agent
-from agents.training import package_versions
+from agents.registry import CLASSIC_AGENTS, FIXED_AGENTS, GA_AGENTS, make_agent
+from experiments.config import to_mapping
+from experiments.jobstore import PartialStore, clean_previous
+from experiments.pool import run_pool
+from experiments.provenance import package_versions
 from uavpath_env.atomic import (
     atomic_save,
     atomic_write_text,
@@ -56,7 +55,6 @@ from uavpath_env.scenario import Scenario, load_scenario_set
 
 __all__ = ["EvalConfig", "EvalOutput", "GA_AGENTS", "evaluate", "expand_agents", "run_job"]
 
-GA_AGENTS = ("GA", "REF-GA")
 RESULT_COLUMNS = (["agent", "scenario", "seed", "total", "violation", "objective"]
                   + [f"n{q}" for q in range(1, 7)] + [f"f{q}" for q in range(1, 7)]
                   + ["feasible", "evals_to_feasible", "evaluations", "steps", "n_control_points",
@@ -214,41 +212,14 @@ def run_job(job: tuple[str, str, str, int, dict[str, Any]]) -> tuple[dict[str, A
     """
     spec, sfile, sname, seed, opts = job
     scen: Scenario = _scenario(sfile, sname, opts.get("constraints") or "")
-    budget, mode = int(opts["budget"]), opts["budget_mode"]
-    ncp = opts.get("n_control_points", "auto")
+    ppo = spec.upper().startswith("PPO")
+    agent = _ppo(spec) if ppo else make_agent(spec)
     t0 = time.perf_counter()
-    if spec in GA_AGENTS:
-        from agents.ga import run_ga
-        from agents.reference_ga import run_reference_ga
-
-        fn = run_ga if spec == "GA" else run_reference_ga
-        kw = {} if ncp == "auto" else {"n_control_points": ncp}
-        # in iterations mode a GA gets the evaluations of 1000 steady-state
-        # generations (2 per generation) on top of its population
-        ga_budget = budget if mode == "evaluations" else None
-        if ga_budget is None:
-            from agents.ga import GAConfig
-
-            ga_budget = GAConfig().population + 2 * budget
-        r = fn(scen, int(seed), budget=ga_budget, **kw)
-        trace, pts, cost, steps, evals = r.trace, r.control_points, r.cost, r.generations, \
-            r.evaluations
-        to_feasible = r.evals_to_feasible
-        label = spec
-    else:
-        from agents.runner import run_agent
-
-        agent = _ppo(spec) if spec.upper().startswith("PPO") else make_agent(spec)
-        if mode == "evaluations":
-            r = run_agent(agent, scen, int(seed), budget=budget, max_steps=20 * budget,
-                          n_control_points=ncp, record_actions=False)
-        else:
-            r = run_agent(agent, scen, int(seed), budget=None, max_steps=budget,
-                          n_control_points=ncp, record_actions=False)
-        trace, pts, cost, steps, evals = r.trace, r.best_points, r.best_cost, r.steps, \
-            r.evaluations
-        to_feasible = r.evals_to_feasible
-        label = agent.name if not spec.upper().startswith("PPO") else agent_label(spec)
+    r = agent.solve(scen, int(seed), budget=int(opts["budget"]), budget_mode=opts["budget_mode"],
+                    n_control_points=opts.get("n_control_points", "auto"))
+    trace, pts, cost, steps, evals = r.trace, r.best_points, r.best_cost, r.steps, r.evaluations
+    to_feasible = r.evals_to_feasible
+    label = agent_label(spec) if ppo else agent.name
     wall = time.perf_counter() - t0
     row: dict[str, Any] = {"agent": label, "scenario": sname, "seed": int(seed),
                            **cost.as_dict(), "evals_to_feasible": to_feasible,
@@ -258,29 +229,13 @@ def run_job(job: tuple[str, str, str, int, dict[str, Any]]) -> tuple[dict[str, A
     return row, np.asarray(trace, dtype=np.float64), np.asarray(pts, dtype=np.float64)
 
 
-def _init_worker() -> None:
-    # One thread per worker.  NUMBA_NUM_THREADS must not be changed here: numba
-    # is already imported (with this module), and a changed variable makes its
-    # next compilation fail; numba.set_num_threads is the runtime switch.
-    import numba
-
-    watch_parent()  # a killed eval.py leaves no worker behind
-    numba.set_num_threads(1)
-    try:
-        import torch
-
-        torch.set_num_threads(1)
-    except ImportError:  # pragma: no cover
-        pass
-
-
 def run_jobs(jobs: list[tuple[str, str, str, int, dict[str, Any]]], n_jobs: int,
              progress: bool = True, partial: Path | None = None,
              desc: str = "evaluate") -> list[tuple[dict[str, Any], np.ndarray, np.ndarray]]:
     """Run jobs over ``n_jobs`` processes (1: in this process), results in job order.
 
     With ``partial`` (a CSV path) finished runs are stored as they finish
-    (:class:`agents.jobstore.PartialStore`), and runs already stored there by
+    (:class:`experiments.jobstore.PartialStore`), and runs already stored there by
     an interrupted call with the same jobs are reused, not run again.
     """
     from tqdm.auto import tqdm
@@ -307,19 +262,7 @@ def run_jobs(jobs: list[tuple[str, str, str, int, dict[str, Any]]], n_jobs: int,
         bar.update(1)
 
     try:
-        if n_jobs <= 1 or len(todo) <= 1:
-            for i in todo:
-                done(i, run_job(jobs[i]))
-        else:
-            ctx = mp.get_context("spawn")
-            with ProcessPoolExecutor(n_jobs, mp_context=ctx, initializer=_init_worker) as pool:
-                # longest jobs first keeps both cores busy at the end
-                order = sorted(todo, key=lambda i: _weight(jobs[i]), reverse=True)
-                futs = {pool.submit(run_job, jobs[i]): i for i in order}
-                from concurrent.futures import as_completed
-
-                for f in as_completed(futs):
-                    done(futs[f], f.result())
+        run_pool(run_job, jobs, n_jobs, on_done=done, weight=_weight, todo=todo)
     finally:
         bar.close()
         if store is not None:

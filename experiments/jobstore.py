@@ -1,6 +1,6 @@
 """Evaluation runs that survive an interruption: the partial-results store and worker lifetime.
 
-:class:`PartialStore` keeps what :func:`agents.evaluation.evaluate` has
+:class:`PartialStore` keeps what :func:`experiments.evaluation.evaluate` has
 computed so far in its output folder::
 
     results.partial.csv   one row per finished run (the result columns, then ``job``)

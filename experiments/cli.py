@@ -14,7 +14,7 @@ import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-__all__ = ["eval_main", "guarded", "one_line", "train_main"]
+__all__ = ["OneLineParser", "eval_main", "guarded", "one_line", "train_main"]
 
 
 def one_line(message: object, limit: int = 400) -> str:
@@ -53,8 +53,12 @@ def guarded(fn: Callable[[list[str]], int]) -> Callable[[Sequence[str] | None], 
     return main
 
 
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # exit 2 with the usage, as argparse does
+class OneLineParser(argparse.ArgumentParser):
+    """An ``ArgumentParser`` whose errors become a ``ValueError`` (one line, exit 2 by
+    :func:`guarded`) after printing the usage, as argparse does."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        """Print the usage and raise ``ValueError(message)``."""
         self.print_usage(sys.stderr)
         raise ValueError(message)
 
@@ -62,10 +66,10 @@ class _Parser(argparse.ArgumentParser):
 @guarded
 def train_main(argv: list[str]) -> int:
     """Train a PPO heuristic selector on a scenario set."""
-    from agents.config import load_config
-    from agents.training import RESUME_OVERRIDABLE, TrainConfig, train
+    from experiments.config import load_config
+    from experiments.training import RESUME_OVERRIDABLE, TrainConfig, train
 
-    ap = _Parser(
+    ap = OneLineParser(
         prog="train.py", description="Train a PPO heuristic selector on UAVPath-v0.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog=(
@@ -106,10 +110,10 @@ def train_main(argv: list[str]) -> int:
 @guarded
 def eval_main(argv: list[str]) -> int:
     """Evaluate agents on a scenario set at equal budget and write a report."""
-    from agents.config import load_config
-    from agents.evaluation import EvalConfig, evaluate
+    from experiments.config import load_config
+    from experiments.evaluation import EvalConfig, evaluate
 
-    ap = _Parser(
+    ap = OneLineParser(
         prog="eval.py", description="Compare heuristic selectors at equal work.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog=(

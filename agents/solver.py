@@ -1,0 +1,87 @@
+"""The one interface :mod:`experiments.evaluation` compares agents through.
+
+Every agent — a heuristic selector (classic, FIXED, PPO) or a solver that is
+not a selector (the paper's GA, the reference GA) — has a ``name`` and
+
+    agent.solve(scenario, seed, budget=..., budget_mode=..., n_control_points=...)
+        -> agents.RunResult
+
+with the same budget accounting (cost evaluations, or the paper's
+iterations), seeds and result fields.  :class:`GeneticSolver` wraps the GAs;
+:meth:`agents.Selector.solve` runs a selector's episode.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Protocol, runtime_checkable
+
+from agents.runner import RunResult
+from uavpath_env.scenario import Scenario
+from uavpath_env.validation import check_choice
+
+__all__ = ["BUDGET_MODES", "GA_AGENTS", "GeneticSolver", "Solver"]
+
+#: ``"evaluations"``: equal work in cost evaluations; ``"iterations"``: the paper's.
+BUDGET_MODES = ("evaluations", "iterations")
+#: The solvers that are not heuristic selectors.
+GA_AGENTS = ("GA", "REF-GA")
+
+
+@runtime_checkable
+class Solver(Protocol):
+    """What an agent offers :func:`experiments.evaluation.evaluate`."""
+
+    @property
+    def name(self) -> str:
+        """The agent's name in results (``"SCF-IE"``, ``"GA"``, ``"PPO"``)."""
+        ...
+
+    def solve(self, scenario: Scenario, seed: int, *, budget: int,
+              budget_mode: str = "evaluations",
+              n_control_points: int | str = "auto") -> RunResult:
+        """One seeded run on ``scenario`` within ``budget``; see the module docstring."""
+        ...
+
+
+class GeneticSolver:
+    """The paper's GA (``"GA"``) or the reference GA (``"REF-GA"``) as a :class:`Solver`.
+
+    In ``budget_mode="iterations"`` a GA gets the evaluations of ``budget``
+    steady-state generations (2 per generation) on top of its initial
+    population (the paper's GA population of :class:`agents.ga.GAConfig`).
+
+    :param algorithm: ``"GA"`` or ``"REF-GA"``.
+    :param params: GA configuration fields (:class:`agents.ga.GAConfig` or
+        :class:`agents.reference_ga.ReferenceGAConfig`).
+    """
+
+    def __init__(self, algorithm: str, **params: Any) -> None:
+        self._algorithm = check_choice(algorithm, "algorithm", GA_AGENTS)
+        self.params = params
+
+    @property
+    def name(self) -> str:
+        """``"GA"`` or ``"REF-GA"``."""
+        return self._algorithm
+
+    def __repr__(self) -> str:
+        return f"GeneticSolver({self._algorithm!r})"
+
+    def solve(self, scenario: Scenario, seed: int, *, budget: int,
+              budget_mode: str = "evaluations",
+              n_control_points: int | str = "auto") -> RunResult:
+        """Run the GA once; the result in the runner's fields (``steps``: generations)."""
+        from agents.ga import GAConfig, run_ga
+        from agents.reference_ga import run_reference_ga
+
+        check_choice(budget_mode, "budget_mode", BUDGET_MODES)
+        fn = run_ga if self._algorithm == "GA" else run_reference_ga
+        kw = dict(self.params)
+        if n_control_points != "auto":
+            kw["n_control_points"] = n_control_points
+        evals = budget if budget_mode == "evaluations" else GAConfig().population + 2 * budget
+        r = fn(scenario, int(seed), budget=evals, **kw)
+        return RunResult(agent=self.name, scenario=r.scenario, seed=int(seed), trace=r.trace,
+                         best_points=r.control_points, best_cost=r.cost, steps=r.generations,
+                         evaluations=r.evaluations, wall_seconds=r.wall_seconds,
+                         evals_to_feasible=r.evals_to_feasible)
