@@ -676,3 +676,16 @@ def test_docstring_table_is_the_observation_layout():
         first = OBS_NAMES[int(a)]
         assert first.startswith(name.split("..")[0].rstrip("0123456789_")[:6]), (name, first)
     assert covered == list(range(OBS_SIZE)) == list(range(len(OBS_NAMES)))
+
+
+def test_render_html_is_a_self_contained_3d_page():
+    env = UAVPathEnv(render_mode="html", budget=50)
+    env.reset(seed=0)
+    for a in range(6):
+        env.step(a)
+    page = env.render()
+    assert isinstance(page, str) and page.lstrip().lower().startswith("<html")
+    assert "plotly" in page and env.scenario.name in page
+    assert '"name":"current"' in page.replace(" ", "") and '"name":"best"' in page.replace(" ", "")
+    with pytest.raises(ValueError, match="render_mode"):
+        UAVPathEnv(render_mode="human")

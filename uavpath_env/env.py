@@ -160,7 +160,12 @@ class UAVPathEnv(gym.Env):
         It does not end episodes.
     :param reward: one of :data:`REWARDS`.
     :param scenario_selection: ``"random"`` (seeded) or ``"round_robin"`` over a set.
-    :param render_mode: ``None`` or ``"rgb_array"``.
+    :param render_mode: ``None``, ``"rgb_array"`` (an ``(H, W, 3)`` picture of the
+        plan view) or ``"html"`` (a self-contained interactive 3-D page of the
+        scenario with the current and the best path, as a string:
+        :func:`uavpath_env.view3d.view_html`).  Gymnasium lets an env name its
+        own render modes in ``metadata["render_modes"]``; ``"html"`` is one,
+        in the spirit of ``"ansi"`` (the frame as text).
     :param feasible_moves: under ``constraints="feasibility_first"``, new
         points are placed in the feasible region (outside threats, passing the
         3 x 3 clearance test: :mod:`uavpath_env.heuristics`).  ``False`` keeps
@@ -189,7 +194,7 @@ class UAVPathEnv(gym.Env):
     >>> obs, reward, terminated, truncated, info = env.step(0)
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
+    metadata = {"render_modes": ["rgb_array", "html"], "render_fps": 4}
 
     def __init__(self, scenario: Scenario | ScenarioSet | str | os.PathLike[str] | None = None,
                  *, acceptance: str = "IE", n_control_points: int | str = "auto",
@@ -238,7 +243,8 @@ class UAVPathEnv(gym.Env):
             check_int(n_control_points, "n_control_points", low=2,
                       expected="an integer >= 2 or 'auto'")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+            raise ValueError(f"render_mode must be None, 'rgb_array' or 'html', got "
+                             f"{render_mode!r}")
         self.feasible_moves = check_bool(feasible_moves, "feasible_moves")
         self.feasible_start = check_bool(feasible_start, "feasible_start")
         self.acceptance = acceptance
@@ -527,13 +533,20 @@ class UAVPathEnv(gym.Env):
         return info
 
     # --------------------------------------------------------------- render
-    def render(self) -> np.ndarray | None:
-        """An ``(H, W, 3)`` uint8 picture of the current path (``render_mode="rgb_array"``)."""
+    def render(self) -> np.ndarray | str | None:
+        """The current path: an ``(H, W, 3)`` uint8 picture (``render_mode="rgb_array"``) or
+        an interactive 3-D HTML page with the best path too (``"html"``, a string)."""
         if self.render_mode is None:
-            gym.logger.warn("render() called without render_mode='rgb_array'")
+            gym.logger.warn("render() called without render_mode ('rgb_array' or 'html')")
             return None
         if self._current is None:
             raise RuntimeError("call reset() before render()")
+        if self.render_mode == "html":
+            from uavpath_env.view3d import view_html
+
+            return view_html(self.scenario, {"current": self._current.points,
+                                             "best": self._best.points},
+                             title=f"{self.scenario.name}: step {self.steps}")
         from uavpath_env.render import render_rgb
 
         return render_rgb(self.scenario, self._current.points)
