@@ -684,8 +684,8 @@ def test_render_html_is_a_self_contained_3d_page():
     for a in range(6):
         env.step(a)
     page = env.render()
-    assert isinstance(page, str) and page.lstrip().lower().startswith("<html")
+    assert isinstance(page, str) and "<html>" in page[:100].lower()
     assert "plotly" in page and env.scenario.name in page
-    assert '"name":"current"' in page.replace(" ", "") and '"name":"best"' in page.replace(" ", "")
+    assert '"name":"current: path"' in page and '"name":"best: path"' in page
     with pytest.raises(ValueError, match="render_mode"):
         UAVPathEnv(render_mode="human")
