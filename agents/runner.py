@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import os
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -78,7 +79,8 @@ class RunResult:
 def run_agent(agent: Selector | str, scenario: Scenario | str | os.PathLike[str] | None,
               seed: int, *, budget: int | None = None, max_steps: int = 1000,
               n_control_points: int | str = "auto", record_actions: bool = True,
-              env_options: dict[str, Any] | None = None) -> RunResult:
+              env_options: dict[str, Any] | None = None,
+              on_step: Callable[[dict[str, Any]], None] | None = None) -> RunResult:
     """Run one episode of ``agent`` on ``scenario``.
 
     The env is a bare :class:`UAVPathEnv` (no ``TimeLimit``) with the
@@ -95,6 +97,7 @@ def run_agent(agent: Selector | str, scenario: Scenario | str | os.PathLike[str]
     :param record_actions: keep the action of every step.
     :param env_options: further :class:`UAVPathEnv` keyword arguments (for
         example ``feasible_moves=False``, an ablation switch).
+    :param on_step: called with each step's ``info`` (a progress bar, a log).
     """
     if budget is not None:
         check_positive_int(budget, "budget")
@@ -128,6 +131,8 @@ def run_agent(agent: Selector | str, scenario: Scenario | str | os.PathLike[str]
             steps += 1
             if record_actions:
                 actions.append(int(info["action"]))
+            if on_step is not None:
+                on_step(info)
             if terminated or truncated:
                 break
     finally:

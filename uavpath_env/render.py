@@ -233,10 +233,17 @@ def _show_observer(scenario: Scenario) -> bool:
     return not np.allclose(scenario.observer_point, scenario.source)
 
 
+#: Most terrain nodes a plan view draws along either side (bigger DEMs are decimated).
+MAX_PIXELS = 500
+
+
 def _draw_terrain(ax: Axes, scenario: Scenario) -> ScalarMappable:
     terrain = scenario.terrain
     h = np.asarray(terrain.heights, dtype=np.float64)
     vmin, vmax = float(h.min()), float(h.max())
+    # a big DEM is drawn every k-th node (a picture has fewer pixels than it has nodes)
+    k = max(1, -(-max(h.shape) // MAX_PIXELS))
+    h = h[::k, ::k]
     if vmax - vmin < 1e-9:  # flat ground: give the colour map a non-empty range
         vmin, vmax = vmin - 1.0, vmax + 1.0
     norm = Normalize(vmin=vmin, vmax=vmax)
@@ -251,15 +258,17 @@ def _draw_terrain(ax: Axes, scenario: Scenario) -> ScalarMappable:
         norm=norm,
         blend_mode="soft",
         vert_exag=1.0,
-        dx=cell,
-        dy=-cell,
+        dx=cell * k,
+        dy=-cell * k,
     )
     extent = (0.0, float(terrain.x_max), 0.0, float(terrain.y_max))
     half = 0.5 * cell  # node-centred pixels
+    top_x = (h.shape[1] - 1) * k * cell  # the last node drawn
+    top_y = (h.shape[0] - 1) * k * cell
     ax.imshow(
         rgb,
         origin="lower",
-        extent=(extent[0] - half, extent[1] + half, extent[2] - half, extent[3] + half),
+        extent=(-0.5 * k * cell, top_x + 0.5 * k * cell, -0.5 * k * cell, top_y + 0.5 * k * cell),
         interpolation="nearest",
         zorder=0,
     )
