@@ -7,13 +7,16 @@ PIP    := $(PY) -m pip
 STAMP  := $(VENV)/.installed
 
 .DEFAULT_GOAL := help
-.PHONY: help venv test lint run bench clean distclean
+.PHONY: help venv test test-slow lint format type run bench clean distclean
 
 help:
 	@echo "make venv       create $(VENV) and install the project (torch CPU build first)"
 	@echo "make run        the main job"
-	@echo "make test       ruff check, then pytest"
-	@echo "make lint       ruff check only"
+	@echo "make test       lint and type check, then pytest (without the slow tests)"
+	@echo "make test-slow  only the slow end-to-end training tests (pytest -m slow)"
+	@echo "make lint       ruff check and ruff format --check"
+	@echo "make format     ruff format (rewrites files)"
+	@echo "make type       mypy (configured in pyproject.toml)"
 	@echo "make bench      run the benchmark scripts in benchmarks/"
 	@echo "make clean      remove caches and build outputs (distclean also removes $(VENV))"
 
@@ -28,9 +31,19 @@ $(STAMP): pyproject.toml
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
 
-test: lint
+format: $(STAMP)
+	$(VENV)/bin/ruff format .
+
+type: $(STAMP)
+	$(VENV)/bin/mypy
+
+test: lint type
 	$(VENV)/bin/pytest
+
+test-slow: $(STAMP)
+	$(VENV)/bin/pytest -m slow
 
 run: $(STAMP)
 	$(PY) -m experiments.mainjob
@@ -44,7 +57,7 @@ bench: $(STAMP)
 	[ $$found -eq 1 ] || { echo "no benchmarks/bench_*.py found" >&2; exit 1; }
 
 clean:
-	rm -rf build dist .eggs *.egg-info .pytest_cache .ruff_cache .hypothesis
+	rm -rf build dist .eggs *.egg-info .pytest_cache .ruff_cache .mypy_cache .hypothesis
 	find . -path ./$(VENV) -prune -o -type d -name __pycache__ -prune -exec rm -rf {} +
 
 distclean: clean

@@ -6,17 +6,12 @@ import math
 
 import numpy as np
 import pytest
+import reference as ref  # tests/ is on pytest's pythonpath (pyproject.toml)
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import uavpath_env as ue
 from uavpath_env.cost import population_normalized
-
-try:
-    from tests import reference as ref
-except ImportError:  # tests/ is not a package: pytest puts it on sys.path
-    import reference as ref
-
 
 TOL = {"rtol": 1e-9, "atol": 1e-9}
 NS = [2, 3, 4, 5, 7, 10]

@@ -4,14 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import reference as ref  # tests/ is on pytest's pythonpath (pyproject.toml)
 
 from uavpath_env import paths
-
-try:
-    from tests import reference as ref
-except ImportError:  # tests/ is not a package: pytest puts it on sys.path
-    import reference as ref
-
 
 NS = list(range(2, 13))
 MS = [2, 3, 50]

@@ -115,6 +115,7 @@ def test_refused_resume_subprocess(finished):
     assert snapshot(finished) == before
 
 
+@pytest.mark.slow  # the costliest end-to-end training check: resumes with SubprocVecEnv workers
 def test_allowed_resume_overrides(finished):
     res = train(tiny(sets_of(finished), finished, total_timesteps=512, eval_freq=0,
                      checkpoint_freq=64, progress=False, subprocess=True), resume=finished)

@@ -14,17 +14,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import reference as ref  # tests/ is on pytest's pythonpath (pyproject.toml)
 import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import uavpath_env
 from uavpath_env import Scenario, ScenarioSet, Terrain, Threat, load_scenario_set, random_scenario
-
-try:
-    from tests import reference as ref
-except ImportError:  # tests/ is not a package: pytest puts it on sys.path
-    import reference as ref
 
 DATA = Path(uavpath_env.__file__).parent / "data"
 BENCHMARK = DATA / "scenarios" / "benchmark.yaml"
