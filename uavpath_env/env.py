@@ -216,6 +216,8 @@ class UAVPathEnv(gym.Env):
         elif isinstance(scenario, str) and scenario in benchmark_scenarios().names:
             self._set = ScenarioSet([resolve_scenario(scenario)], name=scenario)
         elif isinstance(scenario, (str, os.PathLike)):
+            if not os.path.exists(scenario):
+                resolve_scenario(scenario)  # raises, naming the benchmarks and the file
             self._set = load_scenario_set(scenario)
         elif isinstance(scenario, Sequence):
             items = [s if isinstance(s, Scenario) else resolve_scenario(s)
@@ -333,6 +335,15 @@ class UAVPathEnv(gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
               ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Start an episode: choose the scenario, draw the initial path and evaluate it.
+
+        :param seed: reseeds the env's generator; a seeded reset also restarts
+            the round robin over a scenario set, so one seed gives one episode.
+        :param options: ``scenario_id`` (an index or name in the set; not with
+            ``scenario="random"``) and ``control_points`` (an ``(n, 3)`` initial
+            path instead of a random one).
+        :returns: the observation and the info (with ``scenario``, the name).
+        """
         check_seed(seed, "seed", allow_none=True)
         super().reset(seed=seed)
         if seed is not None:
@@ -440,6 +451,12 @@ class UAVPathEnv(gym.Env):
 
     # ----------------------------------------------------------------- step
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """Apply heuristic ``action`` to the current path and accept or reject the candidate.
+
+        A heuristic that cannot act (or a spent budget) leaves the path unchanged
+        and costs no evaluation.  Returns Gymnasium's 5-tuple; ``terminated`` is
+        always ``False`` and ``truncated`` says the budget is spent.
+        """
         if self._current is None:
             raise RuntimeError("call reset() before step()")
         a = self._check_action(action)
@@ -534,8 +551,12 @@ class UAVPathEnv(gym.Env):
 
     # --------------------------------------------------------------- render
     def render(self) -> np.ndarray | str | None:
-        """The current path: an ``(H, W, 3)`` uint8 picture (``render_mode="rgb_array"``) or
-        an interactive 3-D HTML page with the best path too (``"html"``, a string)."""
+        """The current path, drawn as ``render_mode`` asks.
+
+        An ``(H, W, 3)`` uint8 picture for ``render_mode="rgb_array"``, or an
+        interactive 3-D HTML page (a string) with the best path too for ``"html"``;
+        ``None`` (with a warning) without a render mode.
+        """
         if self.render_mode is None:
             gym.logger.warn("render() called without render_mode ('rgb_array' or 'html')")
             return None
