@@ -1,6 +1,8 @@
-"""What ``eval.py`` compares: heuristic selectors for ``UAVPath-v0`` (the paper's 21
-hyper-heuristics, FIXED baselines, PPO) and the GAs, behind one interface
-(``agent.solve(...) -> RunResult``, :mod:`agents.solver`).
+"""What ``eval.py`` compares: heuristic selectors and the GAs, behind one interface.
+
+The selectors for ``UAVPath-v0`` are the paper's 21 hyper-heuristics, the FIXED
+baselines and PPO; they and the GAs share ``agent.solve(...) -> RunResult``
+(:mod:`agents.solver`).
 
 >>> from agents import make_agent, run_agent
 >>> result = run_agent("SCF-IE", "A-smooth", seed=0, budget=200)

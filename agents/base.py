@@ -75,6 +75,11 @@ class Selector:
     selector: str = "BASE"
     #: Whether :meth:`predict` calls ``env.unwrapped.lookahead`` (needs :meth:`bind`).
     needs_env: bool = False
+    # per-episode state, set by _clear()
+    last_action: int | None
+    n_steps: int
+    clock: int
+    _pending: int | None
 
     def __init__(self, acceptance: str = "IE", *, rng: np.random.Generator | None = None,
                  use_masks: bool = True) -> None:
@@ -90,6 +95,7 @@ class Selector:
 
     @property
     def name(self) -> str:
+        """The selector's label, ``"<selector>-<acceptance>"`` (for example ``"SR-IE"``)."""
         return f"{self.selector}-{self.acceptance}"
 
     def __repr__(self) -> str:
@@ -180,10 +186,10 @@ class Selector:
         return np.arange(self.n_actions)
 
     def _clear(self) -> None:
-        self.last_action: int | None = None
+        self.last_action = None
         self.n_steps = 0
         self.clock = 0
-        self._pending: int | None = None
+        self._pending = None
 
     # ------------------------------------------------------------------ hooks
     def _on_reset(self) -> None:

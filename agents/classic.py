@@ -376,6 +376,7 @@ class FixedHeuristic(Selector):
 
     @property
     def name(self) -> str:
+        """The baseline's label: ``"FIXED-K1"`` under IE, ``"FIXED-K1-OI"`` (etc.) otherwise."""
         return self.selector if self.acceptance == "IE" else f"{self.selector}-{self.acceptance}"
 
     def _select(self) -> int:

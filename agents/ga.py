@@ -122,8 +122,10 @@ MUTATION_ACTIONS: dict[tuple[str, str], int] = {
 
 
 def auto_control_points(scenario: Scenario) -> int:
-    """Initial control points the paper uses for its GA (§6.1): 8 rough, 5 smooth
-    (:func:`uavpath_env.rules.ga_control_points`, the rule's one home)."""
+    """Initial control points the paper uses for its GA (§6.1): 8 rough, 5 smooth.
+
+    The rule's one home is :func:`uavpath_env.rules.ga_control_points`.
+    """
     return ga_control_points(scenario)
 
 
@@ -302,7 +304,8 @@ def run_ga(scenario: Scenario | str | None, seed: int | np.random.SeedSequence, 
     model = CostModel(scen)
     ctx = HeuristicContext(scen, model)
     w = model.weights
-    n0 = auto_control_points(scen) if cfg.n_control_points == "auto" else cfg.n_control_points
+    ncp = cfg.n_control_points  # validated: a positive int or "auto"
+    n0 = auto_control_points(scen) if ncp == "auto" else int(ncp)
     if n0 > ctx.n_cap:
         raise ValueError(f"n_control_points must be <= {ctx.n_cap} for this scenario, got {n0}")
     dest = scen.destination

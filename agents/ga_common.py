@@ -1,6 +1,8 @@
-"""What the paper's GA (:mod:`agents.ga`) and the reference GA (:mod:`agents.reference_ga`)
-share: the result type, the exact evaluation tracker, selection costs (fixed or
-Eq. 10 population-normalized totals), configuration and argument checks.
+"""What the paper's GA (:mod:`agents.ga`) and the reference GA share.
+
+The result type, the exact evaluation tracker, selection costs (fixed or Eq. 10
+population-normalized totals), configuration and argument checks; the reference
+GA is :mod:`agents.reference_ga`.
 """
 
 from __future__ import annotations
@@ -79,14 +81,17 @@ def selection_cost(raw: np.ndarray, totals: np.ndarray, weights: np.ndarray,
 
 
 def cost_row(batch: BatchCost, i: int) -> Cost:
+    """Row ``i`` of ``batch`` as a :class:`Cost` of its own (a copy, not a view)."""
     return batch[i].copy()
 
 
 @dataclass
 class GAResult:
-    """The outcome of one GA run (same fields as :class:`agents.runner.RunResult`
-    where they overlap: ``trace``, ``evaluations``, ``wall_seconds``,
-    ``best_points``, ``best_cost``, ``best_total``).
+    """The outcome of one GA run.
+
+    Where they overlap, the fields are those of :class:`agents.runner.RunResult`:
+    ``trace``, ``evaluations``, ``wall_seconds``, ``best_points``, ``best_cost``,
+    ``best_total``.
 
     Attributes
     ----------
@@ -160,9 +165,16 @@ class Tracker:
 
     @property
     def remaining(self) -> int:
+        """Cost evaluations left in the budget."""
         return self.budget - self.used
 
     def record_batch(self, points: list[np.ndarray] | np.ndarray, batch: BatchCost) -> None:
+        """Record a batch of evaluations, in order, as if evaluated one by one.
+
+        Updates the best path and cost, ``evals_to_feasible`` (the first
+        evaluation after which the best is feasible) and the trace, one entry
+        per evaluation.
+        """
         k = len(batch)
         tot = batch.total
         if self.evals_to_feasible is None and k and batch.feasible.any():
@@ -191,6 +203,7 @@ class Tracker:
         return self.best_points, self.best_cost
 
     def record_one(self, points: np.ndarray, cost: Cost) -> None:
+        """Record one evaluation (the best, ``evals_to_feasible`` and one trace entry)."""
         if cost.total < self.best_total:
             self.best_total = cost.total
             self.best_points = np.array(points, dtype=np.float64)
@@ -202,6 +215,11 @@ class Tracker:
 
 
 def config_from(config_cls: type, config: Any, params: dict[str, Any]) -> Any:
+    """The run's configuration: ``config`` (default ``config_cls()``) with ``params`` applied.
+
+    ``ValueError`` for a ``config`` of another type or a parameter that is no
+    field of ``config_cls``; the dataclass validates the values.
+    """
     if config is None:
         config = config_cls()
     elif not isinstance(config, config_cls):

@@ -14,7 +14,9 @@ from agents.base import Selector
 __all__ = ["DEFAULT_POLICY", "PPOSelector", "policy_probabilities", "resolve_policy",
            "resolve_policy_dir"]
 
-#: The policy shipped with the package (trained by ``make policy``; see the README).
+#: The policy shipped with the package: the ``best/`` model of ``python train.py
+#: total_timesteps=800000 reward=log_best eval_freq=50000 checkpoint_freq=50000``
+#: (its ``README.md`` gives the recipe; ``config.yaml`` and ``run.json`` are that run's).
 DEFAULT_POLICY = Path(__file__).resolve().parent / "policies" / "ppo-default"
 
 
@@ -127,6 +129,7 @@ class PPOSelector(Selector):
 
     @property
     def name(self) -> str:
+        """The policy's label: ``label`` if given, else ``"PPO-<acceptance>"``."""
         return self.label or f"PPO-{self.acceptance}"
 
     def _load(self) -> None:
@@ -195,7 +198,12 @@ class PPOSelector(Selector):
 
     def predict(self, observation: Any = None, state: Any = None, episode_start: Any = None,
                 deterministic: bool | None = None) -> tuple[int | np.ndarray, None]:
-        """The model's action for ``observation`` (``(57,)`` or ``(1, 57)``)."""
+        """The model's action for ``observation`` (``(60,)`` or a batch of one, ``(1, 60)``).
+
+        Sampled with the selector's generator unless ``deterministic`` (default:
+        the selector's ``deterministic``) asks for the most probable action;
+        with ``masks`` and a bound env, heuristics that cannot act get probability 0.
+        """
         if observation is None:
             raise ValueError("PPOSelector.predict needs the observation")
         det = self.deterministic if deterministic is None else deterministic
@@ -205,10 +213,11 @@ class PPOSelector(Selector):
             action = int(np.argmax(self._probs(obs, mask)))
         else:
             action = self._sample(obs, mask)
-        self._pending = int(np.asarray(action).reshape(-1)[0])
+        chosen = int(np.asarray(action).reshape(-1)[0])
+        self._pending = chosen
         if np.ndim(observation) == 2:
             return np.asarray(action, dtype=np.int64).reshape(1), None
-        return self._pending, None
+        return chosen, None
 
     def action_probabilities(self, observation: Any, mask: np.ndarray | None = None
                              ) -> np.ndarray:

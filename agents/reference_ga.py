@@ -219,7 +219,8 @@ def run_reference_ga(scenario: Scenario | str | None, seed: int | np.random.Seed
     t0 = time.perf_counter()
     model = CostModel(scen)
     w = model.weights
-    n = ga_control_points(scen) if cfg.n_control_points == "auto" else cfg.n_control_points
+    ncp = cfg.n_control_points  # validated: a positive int or "auto"
+    n = ga_control_points(scen) if ncp == "auto" else int(ncp)
     n_cap = control_point_cap(scen)
     if n > n_cap:
         raise ValueError(f"n_control_points must be <= {n_cap} for this scenario, got {n}")

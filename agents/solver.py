@@ -46,9 +46,12 @@ class Solver(Protocol):
 class GeneticSolver:
     """The paper's GA (``"GA"``) or the reference GA (``"REF-GA"``) as a :class:`Solver`.
 
-    In ``budget_mode="iterations"`` a GA gets the evaluations of ``budget``
-    steady-state generations (2 per generation) on top of its initial
-    population (the paper's GA population of :class:`agents.ga.GAConfig`).
+    In ``budget_mode="iterations"`` both GAs get the same number of
+    evaluations, the paper's GA's: its default initial population
+    (``GAConfig().population``, 200) plus ``budget`` steady-state generations
+    of 2 evaluations each.  REF-GA (population 100, generational) is held to
+    that count too, so the two compare at equal work, and so is a GA whose
+    ``population`` parameter is changed.
 
     :param algorithm: ``"GA"`` or ``"REF-GA"``.
     :param params: GA configuration fields (:class:`agents.ga.GAConfig` or

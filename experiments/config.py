@@ -13,7 +13,7 @@ import dataclasses
 import os
 import types
 import typing
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -34,59 +34,100 @@ class _Override:
 
 
 def _convert(value: Any, tp: Any, key: str) -> Any:
+    """``value`` checked against (and converted to) type hint ``tp``; ``key`` names it in errors.
+
+    Unions try their members in order; dataclasses are built from mappings
+    (:func:`from_mapping`); lists and tuples convert item by item; ``bool``,
+    ``int``, ``float`` and ``str`` are checked strictly (a bool is no number);
+    other hints pass the value through.
+    """
     if isinstance(value, _Override):
         value = value.text if tp is str else value.parsed
     origin = typing.get_origin(tp)
-    args = typing.get_args(tp)
     if tp is Any:
         return value
     if origin in (typing.Union, types.UnionType):
-        if value is None and type(None) in args:
-            return None
-        errors = []
-        for a in args:
-            if a is type(None):
-                continue
-            try:
-                return _convert(value, a, key)
-            except ValueError as exc:
-                errors.append(str(exc))
-        raise ValueError(errors[0] if errors else f"{key}: invalid value {value!r}")
-    if dataclasses.is_dataclass(tp):
-        if isinstance(value, tp):  # type: ignore[arg-type]
-            return value
-        if not isinstance(value, Mapping):
-            raise ValueError(f"{key}: expected a mapping, got {value!r}")
-        return from_mapping(tp, value, prefix=f"{key}.")
+        return _convert_union(value, typing.get_args(tp), key)
+    if isinstance(tp, type) and dataclasses.is_dataclass(tp):
+        return _convert_dataclass(value, tp, key)
     if origin in (list, tuple, Sequence) or tp in (list, tuple):
-        if isinstance(value, str) or not isinstance(value, Sequence):
-            raise ValueError(f"{key}: expected a list, got {value!r}")
-        inner = args[0] if args else Any
-        items = [_convert(v, inner, f"{key}[{i}]") for i, v in enumerate(value)]
-        return tuple(items) if origin is tuple or tp is tuple else items
+        return _convert_sequence(value, tp, origin, key)
     if origin in (dict, Mapping) or tp is dict:
         if not isinstance(value, Mapping):
             raise ValueError(f"{key}: expected a mapping, got {value!r}")
         return dict(value)
-    if tp is bool:
-        if not isinstance(value, bool):
-            raise ValueError(f"{key}: expected true or false, got {value!r}")
+    scalar = _SCALARS.get(tp) if isinstance(tp, type) else None
+    return value if scalar is None else scalar(value, key)
+
+
+def _convert_union(value: Any, args: tuple[Any, ...], key: str) -> Any:
+    """The first member of a union that accepts ``value`` (``None`` for an optional)."""
+    if value is None and type(None) in args:
+        return None
+    errors = []
+    for a in args:
+        if a is type(None):
+            continue
+        try:
+            return _convert(value, a, key)
+        except ValueError as exc:
+            errors.append(str(exc))
+    raise ValueError(errors[0] if errors else f"{key}: invalid value {value!r}")
+
+
+def _convert_dataclass(value: Any, tp: type, key: str) -> Any:
+    """An instance of dataclass ``tp``: ``value`` itself, or built from a mapping."""
+    if isinstance(value, tp):
         return value
-    if tp is int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            if isinstance(value, float) and value.is_integer():
-                return int(value)
-            raise ValueError(f"{key}: expected an integer, got {value!r}")
-        return value
-    if tp is float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ValueError(f"{key}: expected a number, got {value!r}")
-        return float(value)
-    if tp is str:
-        if not isinstance(value, (str, int, float)) or isinstance(value, bool):
-            raise ValueError(f"{key}: expected a string, got {value!r}")
-        return str(value)
+    if not isinstance(value, Mapping):
+        raise ValueError(f"{key}: expected a mapping, got {value!r}")
+    return from_mapping(tp, value, prefix=f"{key}.")
+
+
+def _convert_sequence(value: Any, tp: Any, origin: Any, key: str) -> list[Any] | tuple[Any, ...]:
+    """A list (or a tuple, for a tuple hint) with each item converted to the item type."""
+    if isinstance(value, str) or not isinstance(value, Sequence):
+        raise ValueError(f"{key}: expected a list, got {value!r}")
+    args = typing.get_args(tp)
+    inner = args[0] if args else Any
+    items = [_convert(v, inner, f"{key}[{i}]") for i, v in enumerate(value)]
+    return tuple(items) if origin is tuple or tp is tuple else items
+
+
+def _to_bool(value: Any, key: str) -> bool:
+    """``value`` if it is a bool (no 0/1, no strings)."""
+    if not isinstance(value, bool):
+        raise ValueError(f"{key}: expected true or false, got {value!r}")
     return value
+
+
+def _to_int(value: Any, key: str) -> int:
+    """``value`` if it is an integer; an integral float becomes an int; a bool is refused."""
+    if isinstance(value, bool) or not isinstance(value, int):
+        if isinstance(value, float) and value.is_integer():
+            return int(value)
+        raise ValueError(f"{key}: expected an integer, got {value!r}")
+    return value
+
+
+def _to_float(value: Any, key: str) -> float:
+    """An int or float as a float; a bool is refused."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ValueError(f"{key}: expected a number, got {value!r}")
+    return float(value)
+
+
+def _to_str(value: Any, key: str) -> str:
+    """A string, or the text of a number (a file's ``name: 1.5`` is read as a float)."""
+    if not isinstance(value, (str, int, float)) or isinstance(value, bool):
+        raise ValueError(f"{key}: expected a string, got {value!r}")
+    return str(value)
+
+
+#: The strict scalar conversions of :func:`_convert`, by type hint.
+_SCALARS: dict[type, Callable[[Any, str], Any]] = {
+    bool: _to_bool, int: _to_int, float: _to_float, str: _to_str,
+}
 
 
 def from_mapping(cls: type[T], data: Mapping[str, Any], prefix: str = "") -> T:

@@ -14,6 +14,13 @@ simply run again).  The header is flushed as soon as the file is opened and
 every row as soon as its run is done; each ``.npz`` is written atomically
 before its row, so a kill (even SIGKILL) loses at most the runs in progress.
 
+A rerun starts by rewriting the CSV with only the rows it reuses
+(:meth:`PartialStore.start`): rows of runs that are not among its jobs (another
+agent list, other seeds or options) or whose ``.npz`` is missing or unreadable
+are dropped.  Their ``.npz`` stays in ``.partial/``, but a later rerun no longer
+finds them (it reads the CSV first), so a rerun with a different command
+discards the stored runs it does not share.
+
 :func:`watch_parent` makes a pool worker exit when the process that started
 it dies, so a killed ``eval.py`` leaves no worker behind.
 """
@@ -160,7 +167,10 @@ class PartialStore:
     # ------------------------------------------------------------------ writing
     def start(self, jobs: Sequence[Sequence[Any]],
               kept: dict[int, tuple[dict[str, Any], np.ndarray, np.ndarray]]) -> None:
-        """Rewrite the CSV with the ``kept`` rows (header flushed now), then append to it."""
+        """Rewrite the CSV with the ``kept`` rows only (header flushed now), then append to it.
+
+        Rows of the file that are not in ``kept`` are dropped; see the module docstring.
+        """
         self.out.mkdir(parents=True, exist_ok=True)
         fields = [*self.columns, "job"]
         buf = io.StringIO()
@@ -186,6 +196,7 @@ class PartialStore:
             self._fh.flush()
 
     def close(self) -> None:
+        """Close the CSV file, if open (the stored runs stay)."""
         if self._fh is not None:
             self._fh.close()
             self._fh = self._writer = None

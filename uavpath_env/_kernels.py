@@ -181,8 +181,9 @@ def point_terms(pts, H, cell, d_min, d_max, threats, out):
         out[k, 3] = _p4(threats, x, y, z)
 
 
+# C901: a hot compiled loop, kept whole (splitting it risks the bit-for-bit results).
 @_jit
-def _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0, mode,
+def _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0, mode,  # noqa: C901
            terms, samp, res):
     """Cost terms of one sampled curve ``S`` (m, 3); see the module docstring.
 
@@ -326,10 +327,12 @@ def _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0
 @_jit
 def evaluate_one(P, B, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0,
                  mode, S, terms, samp, res):
-    """Sample the B-spline of ``P`` (n, 3) with design matrix ``B`` (m, n) and
-    write its cost into ``res`` (RES_LEN,), per-sample shares into ``terms``
-    (m, 6), clearances and weighted penalties into ``samp`` (m, 2) and
-    samples into ``S`` (m, 3)."""
+    """Evaluate the path with control points ``P`` (n, 3), writing into the scratch arrays.
+
+    Samples the B-spline with design matrix ``B`` (m, n) and writes its cost into
+    ``res`` (RES_LEN,), per-sample shares into ``terms`` (m, 6), clearances and
+    weighted penalties into ``samp`` (m, 2) and samples into ``S`` (m, 3).
+    """
     _samples(P, B, S)
     _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0, mode,
            terms, samp, res)
@@ -393,10 +396,12 @@ def band_floor(H, cell, d_min, x, y):
 
 @_jit
 def _feasible_z(H, cell, d_min, d_max, x, y, uz):
-    """A height drawn by ``uz`` in [0, 1) from the clearance band at ``(x, y)`` that
-    passes the 3 x 3 test: ``[band_floor, h + d_max]`` (the band's top alone where
-    the two cross, on slopes steeper than the band allows: SPEC §6 keeps every new
-    point in the band ``h + [d_min, d_max]``)."""
+    """A height drawn by ``uz`` in [0, 1) from the clearance band at ``(x, y)``.
+
+    The height passes the 3 x 3 test: it lies in ``[band_floor, h + d_max]`` (the
+    band's top alone where the two cross, on slopes steeper than the band allows:
+    SPEC §6 keeps every new point in the band ``h + [d_min, d_max]``).
+    """
     lo = band_floor(H, cell, d_min, x, y)
     h = _bilinear1(H, cell, x, y)
     hi = h + d_max * (1.0 - 1e-12)  # just inside the band's top, whatever the rounding
@@ -461,8 +466,9 @@ def feasible_points(H, cell, threats, x_max, y_max, d_min, d_max, xs, ys, uzs, o
         out[k, 2] = z
 
 
+# C901: a hot compiled loop, kept whole (splitting it risks the bit-for-bit results).
 @_jit
-def propose(P, pen, seg, op, knowledge, pos, u, H, threats, prm):
+def propose(P, pen, seg, op, knowledge, pos, u, H, threats, prm):  # noqa: C901
     """One elementary move of a low-level heuristic (SPEC §6) on ``P`` (n, 3).
 
     ``op`` is :data:`OP_UPDATE`, :data:`OP_INSERT` or :data:`OP_DELETE`.  With

@@ -109,8 +109,11 @@ class Cost:
                     self.violation, self.objective)
 
     def as_dict(self) -> dict[str, float | bool]:
-        """Flat mapping ``{"total", "violation", "objective", "feasible", "f1".."f6",
-        "n1".."n6"}``."""
+        """The fields as one flat mapping.
+
+        Keys: ``total``, ``violation``, ``objective``, ``feasible``, ``f1``..``f6``
+        (raw terms) and ``n1``..``n6`` (normalized terms).
+        """
         d: dict[str, float | bool] = {"total": self.total, "violation": self.violation,
                                       "objective": self.objective, "feasible": self.feasible}
         for q in range(6):
@@ -354,7 +357,7 @@ class CostModel:
         return CostDetail(Cost._from_row(res), P, S, samp[:, 0].copy(), terms, pen, seg, pt)
 
     # ---------------------------------------------------------------- batch
-    def evaluate_batch(self, paths: ArrayLike | Sequence[ArrayLike]) -> BatchCost:
+    def evaluate_batch(self, paths: np.ndarray | Sequence[ArrayLike]) -> BatchCost:
         """Costs of many paths at once.
 
         Parameters

@@ -46,6 +46,39 @@ def _solution(pts: np.ndarray, res: np.ndarray, pen: np.ndarray) -> Solution:
     return Solution(pts, Cost._from_row(res), pen)
 
 
+def _scenario_set(scenario: Any) -> ScenarioSet | None:
+    """The env's scenario set for its ``scenario`` argument (``None`` for ``"random"``).
+
+    A :class:`Scenario`, a :class:`ScenarioSet`, a benchmark name, a scenario or
+    scenario-set file, a list of scenarios, benchmark names or files, ``"random"``
+    or ``None`` (the shipped default); anything else raises ``ValueError``.
+    """
+    if scenario is None:
+        return ScenarioSet([default_scenario()], name="default")
+    if isinstance(scenario, Scenario):
+        return ScenarioSet([scenario], name=scenario.name)
+    if isinstance(scenario, ScenarioSet):
+        return scenario
+    if isinstance(scenario, str) and scenario == "random":
+        return None
+    if isinstance(scenario, str) and scenario in benchmark_scenarios().names:
+        return ScenarioSet([resolve_scenario(scenario)], name=scenario)
+    if isinstance(scenario, (str, os.PathLike)):
+        if not os.path.exists(scenario):
+            resolve_scenario(scenario)  # raises, naming the benchmarks and the file
+        return load_scenario_set(scenario)
+    if isinstance(scenario, Sequence):
+        items = [s if isinstance(s, Scenario) else resolve_scenario(s)
+                 if isinstance(s, (str, os.PathLike)) else s for s in scenario]
+        bad = [type(s).__name__ for s in items if not isinstance(s, Scenario)]
+        if bad:
+            raise ValueError(f"scenario: a list must hold Scenario objects, benchmark names "
+                             f"or scenario files, got {bad[0]}")
+        return ScenarioSet(items)
+    raise ValueError(f"scenario must be a Scenario, ScenarioSet, benchmark name, file "
+                     f"path, 'random' or None, got {type(scenario).__name__}")
+
+
 class StepInfo(dict):
     """The ``info`` of a step or reset: a plain ``dict`` whose values are never reused.
 
@@ -203,33 +236,8 @@ class UAVPathEnv(gym.Env):
                  max_steps: int = MAX_EPISODE_STEPS, feasible_moves: bool = True,
                  feasible_start: bool = True) -> None:
         super().__init__()
-        self._random = False
-        if scenario is None:
-            self._set: ScenarioSet | None = ScenarioSet([default_scenario()], name="default")
-        elif isinstance(scenario, Scenario):
-            self._set = ScenarioSet([scenario], name=scenario.name)
-        elif isinstance(scenario, ScenarioSet):
-            self._set = scenario
-        elif isinstance(scenario, str) and scenario == "random":
-            self._set = None
-            self._random = True
-        elif isinstance(scenario, str) and scenario in benchmark_scenarios().names:
-            self._set = ScenarioSet([resolve_scenario(scenario)], name=scenario)
-        elif isinstance(scenario, (str, os.PathLike)):
-            if not os.path.exists(scenario):
-                resolve_scenario(scenario)  # raises, naming the benchmarks and the file
-            self._set = load_scenario_set(scenario)
-        elif isinstance(scenario, Sequence):
-            items = [s if isinstance(s, Scenario) else resolve_scenario(s)
-                     if isinstance(s, (str, os.PathLike)) else s for s in scenario]
-            bad = [type(s).__name__ for s in items if not isinstance(s, Scenario)]
-            if bad:
-                raise ValueError(f"scenario: a list must hold Scenario objects, benchmark names "
-                                 f"or scenario files, got {bad[0]}")
-            self._set = ScenarioSet(items)
-        else:
-                raise ValueError(f"scenario must be a Scenario, ScenarioSet, benchmark name, file "
-                             f"path, 'random' or None, got {type(scenario).__name__}")
+        self._set: ScenarioSet | None = _scenario_set(scenario)
+        self._random = self._set is None
         if acceptance not in ACCEPTANCE:
             raise ValueError(f"acceptance must be one of {ACCEPTANCE}, got {acceptance!r}")
         if reward not in REWARDS:
@@ -385,9 +393,9 @@ class UAVPathEnv(gym.Env):
         self._pending_evals += 1
         return sol
 
-    def _move(self, a: int) -> tuple[str, Any, Any, Any]:
-        """Heuristic ``a`` on the current solution, evaluated (and counted) when it acts."""
-        op, pts, res, pen = propose_evaluate(a, self._current, self._ctx, self.np_random)
+    def _move(self, a: int, cur: Solution) -> tuple[str, Any, Any, Any]:
+        """Heuristic ``a`` on ``cur``, the current solution; evaluated and counted if it acts."""
+        op, pts, res, pen = propose_evaluate(a, cur, self._ctx, self.np_random)
         if res is not None:
             self.evaluations += 1
             self._pending_evals += 1
@@ -412,7 +420,8 @@ class UAVPathEnv(gym.Env):
             candidate costs one evaluation; a following :meth:`step` with a
             looked-ahead action applies that very candidate at no further cost.
         """
-        if self._current is None:
+        cur = self._current
+        if cur is None:
             raise RuntimeError("call reset() before lookahead()")
         acts = range(N_HEURISTICS) if actions is None else actions
         out = np.full(len(acts), np.inf)
@@ -425,7 +434,7 @@ class UAVPathEnv(gym.Env):
             left = self._budget_left()
             if left is not None and left <= 0:
                 continue
-            op, pts, res, pen = self._move(a)
+            op, pts, res, pen = self._move(a, cur)
             sol = None
             if res is not None:
                 sol = _solution(pts, res, pen)
@@ -475,7 +484,7 @@ class UAVPathEnv(gym.Env):
             if left is not None and left <= 0:
                 op = "none"
             else:
-                op, pts, res, pen = self._move(a)
+                op, pts, res, pen = self._move(a, cur)
         acted = op != "none"
         step_evals = self._pending_evals
         self._pending_evals = 0
@@ -560,14 +569,14 @@ class UAVPathEnv(gym.Env):
         if self.render_mode is None:
             gym.logger.warn("render() called without render_mode ('rgb_array' or 'html')")
             return None
-        if self._current is None:
+        s = self.scenario
+        if self._current is None or s is None:
             raise RuntimeError("call reset() before render()")
         if self.render_mode == "html":
             from uavpath_env.view3d import view_html
 
-            return view_html(self.scenario, {"current": self._current.points,
-                                             "best": self._best.points},
-                             title=f"{self.scenario.name}: step {self.steps}")
+            return view_html(s, {"current": self._current.points, "best": self._best.points},
+                             title=f"{s.name}: step {self.steps}")
         from uavpath_env.render import render_rgb
 
-        return render_rgb(self.scenario, self._current.points)
+        return render_rgb(s, self._current.points)

@@ -1,5 +1,4 @@
-"""Getting a planned path out: ``path.json``, ``waypoints.csv``, GeoJSON, KML and a
-QGroundControl mission.
+"""Getting a planned path out: path.json, waypoints.csv, GeoJSON, KML, a QGroundControl plan.
 
 - ``path.json`` holds everything needed to check or reopen a plan: the control
   points, the curve samples, every cost field (``Cost.as_dict()``), each
@@ -366,9 +365,11 @@ def _circle(s: Scenario, cx: float, cy: float, r: float, k: int = 64) -> np.ndar
 
 def geojson_dict(scenario: Scenario, points: ArrayLike, *,
                  detail: CostDetail | None = None) -> dict[str, Any]:
-    """An RFC 7946 FeatureCollection: the path (LineString with Z, WGS84
-    longitude, latitude, altitude in the DEM's vertical datum), source and
-    destination (Points) and the threats' ground footprints (Polygons).
+    """An RFC 7946 FeatureCollection of the path, its endpoints and the threats.
+
+    The path is a LineString with Z (WGS84 longitude, latitude, altitude in the
+    DEM's vertical datum), source and destination are Points and the threats'
+    ground footprints Polygons.
 
     ``ValueError`` for a terrain in a local frame; ``ImportError`` (saying
     ``pip install 'uavpath[geo]'``) without pyproj.
@@ -378,8 +379,10 @@ def geojson_dict(scenario: Scenario, points: ArrayLike, *,
     ll = _wgs84_samples(s, d.samples, "GeoJSON")
     ends = geo.to_wgs84(s.terrain, np.vstack([s.source, s.destination]))
     c = d.cost
+    georef = s.terrain.georef
+    assert georef is not None  # a terrain without one made _wgs84_samples raise
     props = {"name": s.name, "total": c.total, "feasible": c.feasible,
-             "length_m": float(c.raw[4]), "crs_of_dem": s.terrain.georef.crs,
+             "length_m": float(c.raw[4]), "crs_of_dem": georef.crs,
              "altitude": "metres in the DEM's vertical datum (not converted to ellipsoidal "
                          "height)"}
     feats: list[dict[str, Any]] = [
@@ -466,8 +469,9 @@ def qgc_plan_dict(scenario: Scenario, points: ArrayLike, *, altitude: str = "ter
                   takeoff: bool = True, cruise_speed: float = 15.0, hover_speed: float = 5.0,
                   firmware_type: int = 12, vehicle_type: int = 2,
                   detail: CostDetail | None = None) -> dict[str, Any]:
-    """A QGroundControl ``.plan`` mission: optional takeoff at the source, then one
-    waypoint per curve sample.
+    """A QGroundControl ``.plan`` mission.
+
+    An optional takeoff at the source, then one waypoint per curve sample.
 
     ``altitude="amsl"``: absolute altitudes (``MAV_FRAME_GLOBAL``);
     ``"terrain"``: QGroundControl's "calculated above terrain" mode: each
@@ -544,9 +548,10 @@ def write_plan(out_dir: str | os.PathLike[str], scenario: Scenario, points: Arra
                altitude: str = "terrain",
                formats: tuple[str, ...] = ("json", "csv", "geojson", "kml", "qgc")
                ) -> PlanFiles:
-    """Write a plan's files into ``out_dir`` (created): ``path.json``,
-    ``waypoints.csv``, and for a georeferenced terrain with pyproj installed
-    ``path.geojson``, ``mission.kml`` and ``mission.plan``.
+    """Write a plan's files into ``out_dir`` (created).
+
+    ``path.json`` and ``waypoints.csv``, and for a georeferenced terrain with
+    pyproj installed ``path.geojson``, ``mission.kml`` and ``mission.plan``.
 
     Formats that cannot be written are listed in :attr:`PlanFiles.skipped`
     with the reason (a local frame, pyproj missing).  ``ValueError`` naming

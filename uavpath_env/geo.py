@@ -167,8 +167,11 @@ def _datum_family(keys: Mapping[int, Any]) -> str | None:
 
 
 def _utm_zone(keys: Mapping[int, Any]) -> tuple[int, bool] | None:
-    """``(zone, south)`` from ``ProjectionGeoKey`` (16001–16060 north, 16101–16160
-    south) or from transverse-Mercator parameters that are a UTM zone's."""
+    """The UTM ``(zone, south)`` of the GeoKeys, or ``None``.
+
+    Read from ``ProjectionGeoKey`` (16001–16060 north, 16101–16160 south) or from
+    transverse-Mercator parameters that are a UTM zone's.
+    """
     proj = keys.get(_PROJECTION)
     if isinstance(proj, int):
         if 16001 <= proj <= 16060:
@@ -180,7 +183,7 @@ def _utm_zone(keys: Mapping[int, Any]) -> tuple[int, bool] | None:
         lat0 = keys.get(_PROJ_NAT_ORIGIN_LAT, 0.0)
         k0 = keys.get(_PROJ_SCALE_NAT_ORIGIN, keys.get(_PROJ_SCALE_CENTER))
         fe, fn = keys.get(_PROJ_FALSE_EASTING), keys.get(_PROJ_FALSE_NORTHING, 0.0)
-        if None in (lon0, k0, fe) or not isinstance(lon0, float):
+        if k0 is None or fe is None or not isinstance(lon0, float):
             return None
         zone = (lon0 + 183.0) / 6.0
         if (abs(zone - round(zone)) < 1e-9 and 1 <= round(zone) <= 60 and abs(lat0) < 1e-12
@@ -301,10 +304,12 @@ def georef_from_geotiff(tags: Mapping[str, Any]) -> GeoRef | None:
 
 def georef_from_npz(origin: ArrayLike, crs: Any, cell_size: float,
                     pixel_size: ArrayLike | None = None) -> GeoRef:
-    """A :class:`GeoRef` from an ``.npz`` terrain's ``origin`` (CRS coordinates
-    of node (0, 0), 2 floats), ``crs`` (a string, may be empty) and optional
-    ``pixel_size`` (2 signed floats; default ``cell_size`` both ways, rows
-    running north)."""
+    """A :class:`GeoRef` from an ``.npz`` terrain's stored fields.
+
+    ``origin`` holds the CRS coordinates of node (0, 0) (2 floats), ``crs`` is a
+    string (may be empty) and the optional ``pixel_size`` 2 signed floats
+    (default ``cell_size`` both ways, rows running north).
+    """
     o = np.asarray(origin, dtype=np.float64).reshape(-1)
     if o.shape != (2,) or not np.isfinite(o).all():
         raise ValueError(f"origin must be 2 finite numbers (x, y of node (0, 0)), got "

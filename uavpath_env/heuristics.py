@@ -1,9 +1,11 @@
 """The twelve low-level heuristics K1–K6 and R1–R6 (paper §5.1.3, §5.2.1; SPEC §6).
 
-Each heuristic is a pure function ``h(solution, ctx, rng) -> (points, Move)``:
-it reads a :class:`Solution` (control points plus their §5 costs), never
-mutates it, and returns new control points ``(n', 3)`` together with a
-:class:`Move` that says what it did.  A heuristic that cannot act returns the
+Each heuristic is a function ``h(solution, ctx, rng) -> (points, Move)``: it
+reads a :class:`Solution` (control points plus their §5 costs), never mutates
+it, and returns new control points ``(n', 3)`` together with a :class:`Move`
+that says what it did.  It is not pure: its random choices are drawn from
+``rng``, whose state advances, so two calls may give different moves;
+the same ``rng`` state gives the same move.  A heuristic that cannot act returns the
 input points unchanged with ``Move.acted == False``.
 
 Placement rules
@@ -280,8 +282,11 @@ _NO_DRAWS = np.empty(0)
 
 def _choose_op(action: int, n: int, ctx: HeuristicContext, rng: np.random.Generator
                ) -> str | None:
-    """The elementary operator of ``action`` on ``n`` points (uniform among those that
-    can act; a draw only when there are several), or ``None`` when none can."""
+    """The elementary operator of ``action`` on ``n`` points, or ``None`` when none can act.
+
+    Uniform among the operators that can act; ``rng`` is drawn from only when
+    there are several.
+    """
     ops = available_ops(action, n, ctx)
     if not ops:
         return None
@@ -289,8 +294,10 @@ def _choose_op(action: int, n: int, ctx: HeuristicContext, rng: np.random.Genera
 
 
 def _penalty(sol: Solution, ctx: HeuristicContext) -> np.ndarray:
-    """The solution's per-sample penalty, checked against the context's sample count
-    (the compiled kernel trusts its lengths)."""
+    """The solution's per-sample penalty, checked against the context's sample count.
+
+    The compiled kernel trusts its lengths, so a wrong shape raises here.
+    """
     pen = sol.penalty
     if pen is None or pen.shape != (ctx.scenario.n_samples,):
         raise ValueError(f"solution.penalty must have shape ({ctx.scenario.n_samples},) for "

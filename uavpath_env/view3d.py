@@ -128,8 +128,9 @@ def _hover(S: np.ndarray, clearance: np.ndarray, mask: np.ndarray) -> list[str]:
 def figure(scenario: Scenario, paths: Mapping[str, ArrayLike] | ArrayLike | None = None, *,
            max_cells: int = DEFAULT_MAX_CELLS, title: str | None = None,
            details: Mapping[str, CostDetail] | None = None) -> Any:
-    """The plotly figure of ``scenario`` and ``paths`` (one ``(n, 3)`` array, or
-    ``{name: (n, 3)}``); see the module docstring for its traces.
+    """The plotly figure of ``scenario`` and ``paths``; its traces are in the module docstring.
+
+    ``paths`` is one ``(n, 3)`` array or a mapping ``{name: (n, 3)}``.
 
     ``details`` may give a path's :class:`CostDetail` (else it is evaluated
     with ``CostModel(scenario)``).  ``ValueError`` naming the field for bad
@@ -144,9 +145,11 @@ def figure(scenario: Scenario, paths: Mapping[str, ArrayLike] | ArrayLike | None
     s = scenario
     t = s.terrain
     named = _as_paths(paths)
-    model = CostModel(s) if named else None
-    dets = {k: (details[k] if details is not None and k in details
-                else model.evaluate_detailed(P)) for k, P in named.items()}
+    dets: dict[str, CostDetail] = {}
+    if named:
+        model = CostModel(s)
+        dets = {k: (details[k] if details is not None and k in details
+                    else model.evaluate_detailed(P)) for k, P in named.items()}
     traces: list[Any] = []
 
     jj, ii = _grid_indices(t.ny, t.nx, int(max_cells))

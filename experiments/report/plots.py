@@ -131,8 +131,12 @@ def _draw_bands(
     length: int,
     focus: Sequence[str],
 ) -> None:
-    """One median line and IQR band per agent in ``drawn``; a log axis if the range asks."""
-    x = np.arange(length)
+    """One median line and IQR band per agent in ``drawn``; a log axis if the range asks.
+
+    ``trace[i]`` is the best total after ``i + 1`` evaluations, so it is drawn
+    at x = i + 1: the x axis runs over evaluations 1..``length``.
+    """
+    x = np.arange(1, length + 1)
     all_vals = []
     for colour, a in zip(_colours(len(drawn)), drawn):
         m = np.vstack([_pad(t, length) for t in per_agent[a]])
@@ -153,7 +157,7 @@ def _draw_bands(
     vals = np.concatenate(all_vals) if all_vals else np.empty(0)
     if _log_worthy(vals):
         _log_axis(ax, "y")
-    ax.set_xlim(0, max(length - 1, 1))
+    ax.set_xlim(1, max(length, 2))
     ax.legend(
         loc="upper right",
         fontsize="small",
@@ -178,7 +182,9 @@ def convergence_plot(
     ----------
     traces : mapping
         ``{(agent, scenario, seed): (evaluations,) array}``, each the best
-        total after every cost evaluation (the first is the initial path).
+        total after every cost evaluation: ``trace[i]`` is the best after
+        ``i + 1`` evaluations (the first evaluates the initial path), drawn at
+        x = ``i + 1``.
     scenario : str
         Which scenario's traces to draw.
     agents : sequence of str
@@ -187,7 +193,8 @@ def convergence_plot(
         Output PNG, written atomically.
     budget : int, optional
         If given, every trace is cut or padded (with its last value) to
-        ``budget + 1`` points; otherwise padded to the longest trace.
+        ``budget`` points, evaluations 1..``budget``; otherwise padded to the
+        longest trace.
     focus : sequence of str
         Agents drawn with thicker lines.
 
@@ -206,7 +213,7 @@ def convergence_plot(
         )
     else:
         if budget is not None:
-            length = int(budget) + 1
+            length = int(budget)
         else:
             length = max(t.size for a in drawn for t in per_agent[a])
         _draw_bands(ax, per_agent, drawn, length, focus)
