@@ -41,7 +41,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.cm import ScalarMappable
 from matplotlib.collections import LineCollection
 from matplotlib.colors import Colormap, LightSource, LinearSegmentedColormap, Normalize
-from matplotlib.figure import Figure
+from matplotlib.figure import Figure, SubFigure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Patch
 from matplotlib.transforms import offset_copy
@@ -85,7 +85,9 @@ CONSTRAINT_NAMES: tuple[str, ...] = ("C1 collision", "C2 clearance", "C3 curvatu
 #: Legend label (before its count) of the marks on samples that violate C1–C4.
 VIOLATION_LABEL = "violating sample (C1\u2013C4)"
 _VIOLATION_COLOUR = "#e41a1c"
-_VIOLATION_HALO = [patheffects.withStroke(linewidth=3.2, foreground="white")]
+_VIOLATION_HALO: list[patheffects.AbstractPathEffect] = [
+    patheffects.withStroke(linewidth=3.2, foreground="white")
+]
 
 
 @dataclass(frozen=True)
@@ -151,7 +153,8 @@ def _violations_of(detail: CostDetail) -> Violations:
     per = np.asarray(detail.sample_terms, dtype=np.float64)[:, :4] > 0.0
     raw = np.asarray(detail.cost.raw, dtype=np.float64)[:4]
     failed = tuple(name for name, f in zip(CONSTRAINT_NAMES, raw) if f > 0.0)
-    return Violations(detail=detail, per_constraint=per, mask=per.any(axis=1), failed=failed,
+    mask = np.asarray(per.any(axis=1))  # an array: per is 2-D
+    return Violations(detail=detail, per_constraint=per, mask=mask, failed=failed,
                       feasible=not failed)
 
 
@@ -191,7 +194,15 @@ def _new_figure(figsize: tuple[float, float], dpi: float = 100.0) -> Figure:
     return fig
 
 
-def _axes_and_figure(ax: Axes | None, figsize: tuple[float, float]) -> tuple[Axes, Figure]:
+def _root(fig: Figure | SubFigure) -> Figure:
+    """The top-level Figure of ``fig`` (``fig`` itself unless it is a SubFigure)."""
+    return fig if isinstance(fig, Figure) else fig.figure
+
+
+def _axes_and_figure(
+    ax: Axes | None, figsize: tuple[float, float]
+) -> tuple[Axes, Figure | SubFigure]:
+    """``ax`` and its figure (a SubFigure if it is drawn in one), or a new figure's axes."""
     if ax is None:
         fig = _new_figure(figsize)
         return fig.add_subplot(), fig
@@ -339,7 +350,13 @@ def _draw_path(ax: Axes, scenario: Scenario, p: np.ndarray, color_by: str) -> li
         cls = _clearance_class(d, float(scenario.d_min), float(scenario.d_max))
         seg_cls = np.minimum(cls[:-1], cls[1:])  # the worse end of each piece
         colours = [CLEARANCE_CLASSES[k][1] for k in seg_cls]
-        lc = LineCollection(segments, colors=colours, linewidths=2.5, zorder=4, capstyle="round")
+        lc = LineCollection(
+            segments,  # type: ignore[arg-type]  # an (N, 2, 2) array is a sequence of lines
+            colors=colours,
+            linewidths=2.5,
+            zorder=4,
+            capstyle="round",
+        )
         lc.set_path_effects(outline)
         lc.set_gid("path")
         ax.add_collection(lc)
@@ -454,7 +471,7 @@ def plot_scenario(
     legend: bool | Literal["below", "right"] = True,
     colorbar: bool = True,
     mark_violations: bool = True,
-) -> Figure:
+) -> Figure | SubFigure:
     """Plan view of a scenario, optionally with a path.
 
     Draws the hillshaded terrain (``x`` east, ``y`` north, extent in metres,
@@ -496,8 +513,8 @@ def plot_scenario(
 
     Returns
     -------
-    matplotlib.figure.Figure
-        The figure holding ``ax``.
+    matplotlib.figure.Figure or matplotlib.figure.SubFigure
+        The figure holding ``ax`` (a SubFigure when ``ax`` is drawn in one).
 
     Raises
     ------
@@ -539,7 +556,7 @@ def plot_scenario(
             loc="upper center",
             # a fixed distance (points) below the axes, clear of the x label
             bbox_to_anchor=(0.5, 0.0),
-            bbox_transform=offset_copy(ax.transAxes, fig=ax.figure, y=-36.0, units="points"),
+            bbox_transform=offset_copy(ax.transAxes, fig=_root(fig), y=-36.0, units="points"),
             ncol=2,
             fontsize="small",
             framealpha=0.9,
@@ -562,7 +579,7 @@ def plot_clearance(
     *,
     ax: Axes | None = None,
     title: str | None = None,
-) -> Figure:
+) -> Figure | SubFigure:
     """Height above ground along a path.
 
     Plots the clearance ``d_i = z_i - h(x_i, y_i)`` (metres) of the
@@ -589,7 +606,8 @@ def plot_clearance(
 
     Returns
     -------
-    matplotlib.figure.Figure
+    matplotlib.figure.Figure or matplotlib.figure.SubFigure
+        The figure holding ``ax`` (a SubFigure when ``ax`` is drawn in one).
 
     Raises
     ------
@@ -611,7 +629,7 @@ def plot_clearance(
     s = np.concatenate(([0.0], np.cumsum(step)))
     d_min, d_max = float(scenario.d_min), float(scenario.d_max)
 
-    ax, _fig = _axes_and_figure(ax, (8.0, 4.0))
+    ax, fig = _axes_and_figure(ax, (8.0, 4.0))
     band = ax.axhspan(
         d_min,
         d_max,
@@ -689,7 +707,7 @@ def plot_clearance(
         )
     ax.set_title(title, fontsize="medium")
     ax.legend(loc="best", fontsize="small", framealpha=0.9)
-    return ax.figure
+    return fig
 
 
 def save_figure(fig: Figure, path: str | os.PathLike, *, dpi: float | None = None) -> Path:
@@ -763,6 +781,7 @@ def render_rgb(
     ax = fig.add_subplot()
     plot_scenario(scenario, control_points, ax=ax, legend=legend, colorbar=not small)
     canvas = fig.canvas
+    assert isinstance(canvas, FigureCanvasAgg)  # _new_figure attached one
     canvas.draw()
     rgba = np.asarray(canvas.buffer_rgba())
     return np.ascontiguousarray(rgba[:height, :width, :3], dtype=np.uint8)

@@ -20,7 +20,7 @@ import os
 import warnings
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, overload
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -512,7 +512,13 @@ class ScenarioSet(Sequence[Scenario]):
         """Return the number of scenarios."""
         return len(self._items)
 
-    def __getitem__(self, i):  # type: ignore[override]
+    @overload
+    def __getitem__(self, i: int) -> Scenario: ...
+
+    @overload
+    def __getitem__(self, i: slice) -> list[Scenario]: ...
+
+    def __getitem__(self, i: int | slice) -> Scenario | list[Scenario]:
         """Return scenario ``i`` (a list for a slice)."""
         return self._items[i]
 

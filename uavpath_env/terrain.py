@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -67,15 +67,16 @@ def _grid_shape(size: int | tuple[int, int], field: str = "size") -> tuple[int, 
         shape = (int(size), int(size))
     else:
         try:
-            shape = tuple(int(s) for s in size)  # type: ignore[union-attr]
+            dims = tuple(int(s) for s in size)  # type: ignore[union-attr]
         except (TypeError, ValueError) as exc:
             raise ValueError(f"{field} must be an int or a (ny, nx) pair, got {size!r}") from exc
-        if len(shape) != 2:
+        if len(dims) != 2:
             raise ValueError(f"{field} must be an int or a (ny, nx) pair, got {size!r}")
+        shape = (dims[0], dims[1])
     if min(shape) < 2:
         raise ValueError(f"{field} must be >= 2 in each dimension, got {size!r}")
     _check_cells(shape[0], shape[1], field)
-    return shape  # type: ignore[return-value]
+    return shape
 
 
 def _scale(z: np.ndarray, max_height: float) -> np.ndarray:
@@ -427,7 +428,7 @@ class Terrain:
         except Exception as exc:  # noqa: BLE001 - any reader failure is bad input
             raise ValueError(f"terrain file {p} is unreadable: {exc}") from exc
         cs = cell_size if cell_size is not None else (file_cell if file_cell is not None else 1.0)
-        origin = {"file": str(p.resolve())}
+        origin: dict[str, str | float] = {"file": str(p.resolve())}
         if cell_size is not None:
             origin["cell_size"] = float(cell_size)
         return cls(heights, cs, origin=origin, georef=georef)
@@ -478,7 +479,8 @@ def _read_geotiff(path: Path) -> tuple[np.ndarray, float | None, GeoRef | None]:
     log.setLevel(logging.ERROR)  # GDAL_NODATA of -3.4e38 is reported as "not castable"
     try:
         with tifffile.TiffFile(path) as tif:
-            page = tif.pages[0]
+            # the first page of a file is always a TiffPage, never a TiffFrame
+            page = cast("tifffile.TiffPage", tif.pages[0])
             shape = tuple(page.shape)
             if len(shape) >= 2:
                 _check_cells(shape[0], shape[1], f"terrain file {path}")

@@ -61,13 +61,13 @@ def holm(pvalues: Sequence[float | None]) -> list[float | None]:
         Adjusted p-values in the input order.
     """
     vals = [finite(p) for p in pvalues]
-    idx = [i for i, v in enumerate(vals) if v is not None]
+    present = {i: v for i, v in enumerate(vals) if v is not None}
     out: list[float | None] = [None] * len(vals)
-    m = len(idx)
-    order = sorted(idx, key=lambda i: vals[i])
+    m = len(present)
+    order = sorted(present, key=present.__getitem__)
     running = 0.0
     for rank, i in enumerate(order):
-        adj = min(1.0, (m - rank) * vals[i])
+        adj = min(1.0, (m - rank) * present[i])
         running = max(running, adj)
         out[i] = running
     return out
@@ -375,9 +375,11 @@ def _per_scenario(df: pd.DataFrame, agents: Sequence[str], focus: Sequence[str])
         groups = {a: sub.loc[sub["agent"] == a, "total"].to_numpy(dtype=float) for a in agents}
         if focus:
             refs = [f for f in focus if f in agents]
-        else:
+        elif summ is not None:
             srow = summ[(summ["scenario"] == scen)].dropna(subset=["mean_rank"])
             refs = [str(srow.iloc[0]["agent"])] if len(srow) else []
+        else:  # no rows, so no scenarios either: not reached
+            refs = []
         out[scen] = _anova_tukey(groups, refs)
     return out
 
