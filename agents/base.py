@@ -81,8 +81,13 @@ class Selector:
     clock: int
     _pending: int | None
 
-    def __init__(self, acceptance: str = "IE", *, rng: np.random.Generator | None = None,
-                 use_masks: bool = True) -> None:
+    def __init__(
+        self,
+        acceptance: str = "IE",
+        *,
+        rng: np.random.Generator | None = None,
+        use_masks: bool = True,
+    ) -> None:
         if not isinstance(acceptance, str) or acceptance.upper() not in ACCEPTANCE:
             raise ValueError(f"unknown acceptance {acceptance!r}; valid: {list(ACCEPTANCE)}")
         self.acceptance = acceptance.upper()
@@ -102,8 +107,15 @@ class Selector:
         return f"{type(self).__name__}(name={self.name!r})"
 
     # ------------------------------------------------------------------ public API
-    def solve(self, scenario: Any, seed: int, *, budget: int, budget_mode: str = "evaluations",
-              n_control_points: int | str = "auto") -> Any:
+    def solve(
+        self,
+        scenario: Any,
+        seed: int,
+        *,
+        budget: int,
+        budget_mode: str = "evaluations",
+        n_control_points: int | str = "auto",
+    ) -> Any:
         """One seeded episode on ``scenario`` (:class:`agents.solver.Solver`'s interface).
 
         ``budget_mode="evaluations"``: ``budget`` cost evaluations (at most
@@ -114,11 +126,25 @@ class Selector:
         from agents.runner import run_agent
 
         if budget_mode == "evaluations":
-            return run_agent(self, scenario, int(seed), budget=budget, max_steps=20 * budget,
-                             n_control_points=n_control_points, record_actions=False)
+            return run_agent(
+                self,
+                scenario,
+                int(seed),
+                budget=budget,
+                max_steps=20 * budget,
+                n_control_points=n_control_points,
+                record_actions=False,
+            )
         if budget_mode == "iterations":
-            return run_agent(self, scenario, int(seed), budget=None, max_steps=budget,
-                             n_control_points=n_control_points, record_actions=False)
+            return run_agent(
+                self,
+                scenario,
+                int(seed),
+                budget=None,
+                max_steps=budget,
+                n_control_points=n_control_points,
+                record_actions=False,
+            )
         raise ValueError(f"budget_mode must be 'evaluations' or 'iterations', got {budget_mode!r}")
 
     def reset(self, rng: np.random.Generator | None = None) -> None:
@@ -152,8 +178,13 @@ class Selector:
         self.last_action = action
         self._pending = None
 
-    def predict(self, observation: Any = None, state: Any = None, episode_start: Any = None,
-                deterministic: bool = False) -> tuple[int | np.ndarray, None]:
+    def predict(
+        self,
+        observation: Any = None,
+        state: Any = None,
+        episode_start: Any = None,
+        deterministic: bool = False,
+    ) -> tuple[int | np.ndarray, None]:
         """Choose the next heuristic (stable-baselines3 policy interface).
 
         :param observation: the env's observation, ``(d,)`` or a batch of one
@@ -166,8 +197,10 @@ class Selector:
         """
         batched = observation is not None and np.ndim(observation) == 2
         if batched and np.shape(observation)[0] != 1:
-            raise ValueError("classic selectors act on one env: a batched observation must have "
-                             f"shape (1, d), got {np.shape(observation)}")
+            raise ValueError(
+                "classic selectors act on one env: a batched observation must have "
+                f"shape (1, d), got {np.shape(observation)}"
+            )
         if self.needs_env and self.env is None:
             raise RuntimeError(f"{self.name} looks ahead: call bind(env) before predict()")
         action = int(self._select())

@@ -222,9 +222,16 @@ class ChoiceFunctionSelector(Selector):
         :attr:`clock` when each heuristic was last applied (0 at reset).
     """
 
-    def __init__(self, acceptance: str = "IE", *, alpha: float = 0.9, beta: float = 0.1,
-                 delta: float = 1e-2, rng: np.random.Generator | None = None,
-                 use_masks: bool = True) -> None:
+    def __init__(
+        self,
+        acceptance: str = "IE",
+        *,
+        alpha: float = 0.9,
+        beta: float = 0.1,
+        delta: float = 1e-2,
+        rng: np.random.Generator | None = None,
+        use_masks: bool = True,
+    ) -> None:
         for pname, v in (("alpha", alpha), ("beta", beta), ("delta", delta)):
             if not (isinstance(v, int | float) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"{pname} must be a finite number >= 0, got {v!r}")
@@ -248,8 +255,9 @@ class ChoiceFunctionSelector(Selector):
         k = self.last_action
         if k is not None and 0 <= k < self.n_actions and self._prev_it is not None:
             gain_k, spent_k = self._prev_it
-            self.f2[k, action] = ((gain_k + gain) / (spent_k + spent)
-                                  + self.beta * self.f2[k, action])
+            self.f2[k, action] = (gain_k + gain) / (spent_k + spent) + self.beta * self.f2[
+                k, action
+            ]
         self.called[action] = self.clock
         self._prev_it = (gain, spent)
 
@@ -359,17 +367,23 @@ class FixedHeuristic(Selector):
     ``"FIXED-K1-OI"`` (etc.) otherwise.
     """
 
-    def __init__(self, action: int | str, acceptance: str = "IE", *,
-                 rng: np.random.Generator | None = None) -> None:
+    def __init__(
+        self, action: int | str, acceptance: str = "IE", *, rng: np.random.Generator | None = None
+    ) -> None:
         if isinstance(action, str):
             key = action.upper()
             if key not in HEURISTIC_NAMES:
                 raise ValueError(f"unknown heuristic {action!r}; valid: {list(HEURISTIC_NAMES)}")
             action = HEURISTIC_NAMES.index(key)
-        if isinstance(action, bool) or not isinstance(action, int | np.integer) \
-                or not 0 <= int(action) < N_HEURISTICS:
-            raise ValueError(f"action must be in 0..{N_HEURISTICS - 1} or one of "
-                             f"{list(HEURISTIC_NAMES)}, got {action!r}")
+        if (
+            isinstance(action, bool)
+            or not isinstance(action, int | np.integer)
+            or not 0 <= int(action) < N_HEURISTICS
+        ):
+            raise ValueError(
+                f"action must be in 0..{N_HEURISTICS - 1} or one of "
+                f"{list(HEURISTIC_NAMES)}, got {action!r}"
+            )
         self.action = int(action)
         self.selector = f"FIXED-{HEURISTIC_NAMES[self.action]}"
         super().__init__(acceptance, rng=rng, use_masks=False)

@@ -110,14 +110,14 @@ MUTATION_POINTS = ("knowledge-based", "random")
 #: Cost used for selection: fixed SPEC §4 totals or the paper's Eq. 10.
 #: Heuristic action (SPEC §6 index) of each (mutation, mutation_point).
 MUTATION_ACTIONS: dict[tuple[str, str], int] = {
-    ("update", "knowledge-based"): 0,                # K1
-    ("insert-delete", "knowledge-based"): 3,         # K4
+    ("update", "knowledge-based"): 0,  # K1
+    ("insert-delete", "knowledge-based"): 3,  # K4
     ("insert-delete-update", "knowledge-based"): 4,  # K5
-    ("threshold", "knowledge-based"): 5,             # K6
-    ("update", "random"): 6,                         # R1
-    ("insert-delete", "random"): 9,                  # R4
-    ("insert-delete-update", "random"): 10,          # R5
-    ("threshold", "random"): 11,                     # R6
+    ("threshold", "knowledge-based"): 5,  # K6
+    ("update", "random"): 6,  # R1
+    ("insert-delete", "random"): 9,  # R4
+    ("insert-delete-update", "random"): 10,  # R5
+    ("threshold", "random"): 11,  # R6
 }
 
 
@@ -130,8 +130,7 @@ def auto_control_points(scenario: Scenario) -> int:
 
 
 # --------------------------------------------------------------- operators
-def one_point_crossover(p1: np.ndarray, p2: np.ndarray, cut: int
-                        ) -> tuple[np.ndarray, np.ndarray]:
+def one_point_crossover(p1: np.ndarray, p2: np.ndarray, cut: int) -> tuple[np.ndarray, np.ndarray]:
     """One-point crossover at the same index in both parents (§5.1.2, Figure 3(b)).
 
     Parameters
@@ -148,12 +147,15 @@ def one_point_crossover(p1: np.ndarray, p2: np.ndarray, cut: int
     child2 : (n1, 3) float64 ndarray
         ``p2[:cut + 1]`` followed by ``p1[cut + 1:]``.
     """
-    return (np.concatenate([p1[:cut + 1], p2[cut + 1:]]),
-            np.concatenate([p2[:cut + 1], p1[cut + 1:]]))
+    return (
+        np.concatenate([p1[: cut + 1], p2[cut + 1 :]]),
+        np.concatenate([p2[: cut + 1], p1[cut + 1 :]]),
+    )
 
 
-def knowledge_cut_points(p1: np.ndarray, p2: np.ndarray, c1: int, c2: int,
-                         destination: np.ndarray) -> tuple[int, int]:
+def knowledge_cut_points(
+    p1: np.ndarray, p2: np.ndarray, c1: int, c2: int, destination: np.ndarray
+) -> tuple[int, int]:
     """Algorithm 1: move the crossover points so that no offspring turns back.
 
     With ``D1 = |p1[c1] - d|`` and ``D2 = |p2[c2] - d|`` (``d`` the
@@ -187,8 +189,9 @@ def knowledge_cut_points(p1: np.ndarray, p2: np.ndarray, c1: int, c2: int,
     return c1, c2
 
 
-def knowledge_crossover(p1: np.ndarray, p2: np.ndarray, cut: int, destination: np.ndarray
-                        ) -> tuple[np.ndarray, np.ndarray]:
+def knowledge_crossover(
+    p1: np.ndarray, p2: np.ndarray, cut: int, destination: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """Knowledge-based crossover (§5.1.2, Figure 3(c), Algorithm 1).
 
     Both crossover points start at ``cut`` and are moved by
@@ -210,8 +213,10 @@ def knowledge_crossover(p1: np.ndarray, p2: np.ndarray, cut: int, destination: n
     child1, child2 : (n1', 3), (n2', 3) float64 ndarray
     """
     c1, c2 = knowledge_cut_points(p1, p2, cut, cut, destination)
-    return (np.concatenate([p1[:c1 + 1], p2[c2 + 1:]]),
-            np.concatenate([p2[:c2 + 1], p1[c1 + 1:]]))
+    return (
+        np.concatenate([p1[: c1 + 1], p2[c2 + 1 :]]),
+        np.concatenate([p2[: c2 + 1], p1[c1 + 1 :]]),
+    )
 
 
 # ------------------------------------------------------------------ config
@@ -276,14 +281,20 @@ def _evaluate(model: CostModel, paths: list[np.ndarray], batch: bool) -> BatchCo
     if batch:
         n = paths[0].shape[0]
         if all(p.shape[0] == n for p in paths):
-            return model.evaluate_batch(np.stack(paths))    # one (N, n, 3) block: no grouping
+            return model.evaluate_batch(np.stack(paths))  # one (N, n, 3) block: no grouping
         return model.evaluate_batch(paths)
     return BatchCost.stack([model.evaluate(p) for p in paths])
 
 
 # --------------------------------------------------------------------- run
-def run_ga(scenario: Scenario | str | None, seed: int | np.random.SeedSequence, *,
-           budget: int, config: GAConfig | None = None, **params: Any) -> GAResult:
+def run_ga(
+    scenario: Scenario | str | None,
+    seed: int | np.random.SeedSequence,
+    *,
+    budget: int,
+    config: GAConfig | None = None,
+    **params: Any,
+) -> GAResult:
     """Run the paper's steady-state GA for ``budget`` cost evaluations.
 
     :param scenario: a :class:`Scenario`, a benchmark name (``"A-smooth"``,
@@ -350,8 +361,10 @@ def run_ga(scenario: Scenario | str | None, seed: int | np.random.SeedSequence, 
                     c1, c2 = one_point_crossover(a, b, cut)
                 else:
                     c1, c2 = knowledge_crossover(a, b, cut, dest)
-                kids = [c1 if c1.shape[0] <= ctx.n_cap else a,
-                        c2 if c2.shape[0] <= ctx.n_cap else b]
+                kids = [
+                    c1 if c1.shape[0] <= ctx.n_cap else a,
+                    c2 if c2.shape[0] <= ctx.n_cap else b,
+                ]
         # 3. mutation, planned against the remaining budget
         mutate = [rng.random() < cfg.mutation_rate for _ in range(2)]
         probe = [mt and knowledge for mt in mutate]
@@ -375,8 +388,7 @@ def run_ga(scenario: Scenario | str | None, seed: int | np.random.SeedSequence, 
                 else:
                     # the random operators read only the points
                     sol = Solution(child, None, None)  # type: ignore[arg-type]
-                    child, _ = apply_heuristic(action_r if knowledge else action_k, sol,
-                                               ctx, rng)
+                    child, _ = apply_heuristic(action_r if knowledge else action_k, sol, ctx, rng)
             offspring.append(np.array(child, dtype=np.float64))
         # 4. evaluate; the better offspring replaces the worst non-elite individual
         oc = _evaluate(model, offspring, batch)
@@ -384,8 +396,9 @@ def run_ga(scenario: Scenario | str | None, seed: int | np.random.SeedSequence, 
         if cfg.normalization == "fixed":
             o_sel = oc.total
         else:
-            o_sel = population_totals(np.concatenate([raw, oc.raw]),
-                                      np.concatenate([feas, oc.feasible]), w, mode)[P:]
+            o_sel = population_totals(
+                np.concatenate([raw, oc.raw]), np.concatenate([feas, oc.feasible]), w, mode
+            )[P:]
         j = int(np.argmin(o_sel))
         masked = sel.copy()
         masked[elite] = -np.inf
@@ -396,17 +409,27 @@ def run_ga(scenario: Scenario | str | None, seed: int | np.random.SeedSequence, 
         feas[worst] = oc.feasible[j]
         if tot[worst] < tot[elite]:
             elite = worst
-        sel = tot if cfg.normalization == "fixed" else selection_cost(
-            raw, tot, w, cfg.normalization, feas, mode)
+        sel = (
+            tot
+            if cfg.normalization == "fixed"
+            else selection_cost(raw, tot, w, cfg.normalization, feas, mode)
+        )
         generations += 1
         pop_best.append(float(tot[elite]))
 
     wall = time.perf_counter() - t0
     best_points, best_cost = tr.check(model.n_evaluations - start_evals)
     return GAResult(
-        algorithm="GA", scenario=scen.name, seed=int_seed, trace=tr.trace,
-        control_points=best_points, cost=best_cost, evaluations=tr.used,
-        generations=generations, wall_seconds=wall,
-        population_best=np.asarray(pop_best, dtype=np.float64), config=cfg,
+        algorithm="GA",
+        scenario=scen.name,
+        seed=int_seed,
+        trace=tr.trace,
+        control_points=best_points,
+        cost=best_cost,
+        evaluations=tr.used,
+        generations=generations,
+        wall_seconds=wall,
+        population_best=np.asarray(pop_best, dtype=np.float64),
+        config=cfg,
         evals_to_feasible=tr.evals_to_feasible,
     )

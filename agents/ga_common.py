@@ -22,8 +22,18 @@ from uavpath_env.validation import (
     check_seed,
 )
 
-__all__ = ["NORMALIZATIONS", "GAResult", "Tracker", "check_budget", "check_n_points",
-           "check_rate", "config_from", "cost_row", "make_rng", "selection_cost"]
+__all__ = [
+    "NORMALIZATIONS",
+    "GAResult",
+    "Tracker",
+    "check_budget",
+    "check_n_points",
+    "check_rate",
+    "config_from",
+    "cost_row",
+    "make_rng",
+    "selection_cost",
+]
 
 #: How selection compares individuals: fixed SPEC §4 totals, or Eq. 10 over the population.
 NORMALIZATIONS = ("fixed", "population")
@@ -64,9 +74,14 @@ def make_rng(seed: Any) -> tuple[np.random.Generator, int | None]:
     return np.random.default_rng(s), s
 
 
-def selection_cost(raw: np.ndarray, totals: np.ndarray, weights: np.ndarray,
-                    normalization: str, feasible: np.ndarray | None = None,
-                    constraints: str = "weighted") -> np.ndarray:
+def selection_cost(
+    raw: np.ndarray,
+    totals: np.ndarray,
+    weights: np.ndarray,
+    normalization: str,
+    feasible: np.ndarray | None = None,
+    constraints: str = "weighted",
+) -> np.ndarray:
     """(N,) cost that selection minimises: fixed totals or Eq. 10 totals.
 
     Eq. 10 totals follow the scenario's ``constraints`` (SPEC §4:
@@ -191,14 +206,16 @@ class Tracker:
             self.best_points = np.array(points[j], dtype=np.float64)
             self.best_cost = cost_row(batch, j)
         prev = self.trace[self.used - 1] if self.used else np.inf
-        self.trace[self.used:self.used + k] = np.minimum.accumulate(np.minimum(tot, prev))
+        self.trace[self.used : self.used + k] = np.minimum.accumulate(np.minimum(tot, prev))
         self.used += k
 
     def check(self, model_count: int) -> tuple[np.ndarray, Cost]:
         """The best path and cost, after checking that the count is exact."""
         if model_count != self.used or self.used != self.budget or self.best_cost is None:
-            raise RuntimeError(f"evaluation count mismatch: cost model {model_count}, "
-                               f"trace {self.used}, budget {self.budget}")
+            raise RuntimeError(
+                f"evaluation count mismatch: cost model {model_count}, "
+                f"trace {self.used}, budget {self.budget}"
+            )
         assert self.best_points is not None
         return self.best_points, self.best_cost
 
@@ -228,9 +245,8 @@ def config_from(config_cls: type, config: Any, params: dict[str, Any]) -> Any:
         names = {f.name for f in dataclasses.fields(config_cls)}
         unknown = sorted(set(params) - names)
         if unknown:
-            raise ValueError(f"unknown {config_cls.__name__} parameter(s) {unknown}; "
-                             f"valid: {sorted(names)}")
+            raise ValueError(
+                f"unknown {config_cls.__name__} parameter(s) {unknown}; valid: {sorted(names)}"
+            )
         config = dataclasses.replace(config, **params)
     return config
-
-

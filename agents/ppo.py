@@ -11,8 +11,13 @@ import numpy as np
 
 from agents.base import Selector
 
-__all__ = ["DEFAULT_POLICY", "PPOSelector", "policy_probabilities", "resolve_policy",
-           "resolve_policy_dir"]
+__all__ = [
+    "DEFAULT_POLICY",
+    "PPOSelector",
+    "policy_probabilities",
+    "resolve_policy",
+    "resolve_policy_dir",
+]
 
 #: The policy shipped with the package: the ``best/`` model of ``python train.py
 #: total_timesteps=800000 reward=log_best eval_freq=50000 checkpoint_freq=50000``
@@ -63,24 +68,27 @@ def _find_config(folder: Path) -> dict[str, Any]:
         if data is None:
             data = {}
         if not isinstance(data, dict):
-            raise ValueError(f"policy config {cand} is malformed: expected a mapping, "
-                             f"got {type(data).__name__}")
+            raise ValueError(
+                f"policy config {cand} is malformed: expected a mapping, got {type(data).__name__}"
+            )
         for key in ("masks", "normalize"):
             if key in data and not isinstance(data[key], bool):
-                raise ValueError(f"policy config {cand}: {key} must be true or false, "
-                                 f"got {data[key]!r}")
+                raise ValueError(
+                    f"policy config {cand}: {key} must be true or false, got {data[key]!r}"
+                )
         if "acceptance" in data:
             from agents.base import ACCEPTANCE
 
             if data["acceptance"] not in ACCEPTANCE:
-                raise ValueError(f"policy config {cand}: acceptance must be one of "
-                                 f"{list(ACCEPTANCE)}, got {data['acceptance']!r}")
+                raise ValueError(
+                    f"policy config {cand}: acceptance must be one of "
+                    f"{list(ACCEPTANCE)}, got {data['acceptance']!r}"
+                )
         return data
     return {}
 
 
-def policy_probabilities(model: Any, obs: np.ndarray, mask: np.ndarray | None = None
-                         ) -> np.ndarray:
+def policy_probabilities(model: Any, obs: np.ndarray, mask: np.ndarray | None = None) -> np.ndarray:
     """``(12,)`` float64 action probabilities of an SB3 model for one (normalized) observation."""
     import torch
 
@@ -113,9 +121,15 @@ class PPOSelector(Selector):
 
     selector = "PPO"
 
-    def __init__(self, path: str | os.PathLike[str] | None = None, *,
-                 acceptance: str | None = None, deterministic: bool = False,
-                 rng: np.random.Generator | None = None, label: str | None = None) -> None:
+    def __init__(
+        self,
+        path: str | os.PathLike[str] | None = None,
+        *,
+        acceptance: str | None = None,
+        deterministic: bool = False,
+        rng: np.random.Generator | None = None,
+        label: str | None = None,
+    ) -> None:
         self.model_file = resolve_policy(path)
         folder = self.model_file.parent
         cfg = _find_config(folder)
@@ -151,13 +165,18 @@ class PPOSelector(Selector):
             raise ValueError(f"cannot load PPO model {self.model_file}: {exc}") from exc
         space = self.model.observation_space
         if getattr(space, "shape", None) != _OBS_LO.shape or not (
-                np.allclose(space.low, _OBS_LO) and np.allclose(space.high, _OBS_HI)):
-            raise ValueError(f"incompatible model {self.model_file}: observation space "
-                             f"{type(space).__name__}{getattr(space, 'shape', '')} differs "
-                             f"from UAVPath-v0's Box({_OBS_LO.shape[0]},)")
+            np.allclose(space.low, _OBS_LO) and np.allclose(space.high, _OBS_HI)
+        ):
+            raise ValueError(
+                f"incompatible model {self.model_file}: observation space "
+                f"{type(space).__name__}{getattr(space, 'shape', '')} differs "
+                f"from UAVPath-v0's Box({_OBS_LO.shape[0]},)"
+            )
         if getattr(self.model.action_space, "n", None) != 12:
-            raise ValueError(f"incompatible model {self.model_file}: action space "
-                             f"{self.model.action_space} is not Discrete(12)")
+            raise ValueError(
+                f"incompatible model {self.model_file}: action space "
+                f"{self.model.action_space} is not Discrete(12)"
+            )
         if not all(bool(torch.isfinite(t).all()) for t in self.model.policy.state_dict().values()):
             raise ValueError(f"PPO model {self.model_file} has non-finite (NaN or inf) weights")
         self._extract_numpy_net()
@@ -165,10 +184,12 @@ class PPOSelector(Selector):
         vn = self.folder / "vecnormalize.pkl"
         if not vn.is_file():
             if self.config.get("normalize", True):
-                raise ValueError(f"PPO model {self.model_file} has no vecnormalize.pkl beside it "
-                                 "(its observation statistics); copy it next to the model, or "
-                                 "set normalize: false in the run's config.yaml if it was "
-                                 "trained without")
+                raise ValueError(
+                    f"PPO model {self.model_file} has no vecnormalize.pkl beside it "
+                    "(its observation statistics); copy it next to the model, or "
+                    "set normalize: false in the run's config.yaml if it was "
+                    "trained without"
+                )
             return
         try:
             with open(vn, "rb") as f:
@@ -180,10 +201,15 @@ class PPOSelector(Selector):
         except Exception as exc:  # noqa: BLE001 - a broken file is bad input
             first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
             raise ValueError(f"cannot read observation statistics {vn}: {first}") from exc
-        if mean.shape != _OBS_LO.shape or var.shape != _OBS_LO.shape or not (
-                np.isfinite(mean).all() and np.isfinite(var).all() and (var >= 0).all()):
-            raise ValueError(f"observation statistics {vn} do not fit UAVPath-v0 (mean/var of "
-                             f"shape {mean.shape}, expected {_OBS_LO.shape}, finite)")
+        if (
+            mean.shape != _OBS_LO.shape
+            or var.shape != _OBS_LO.shape
+            or not (np.isfinite(mean).all() and np.isfinite(var).all() and (var >= 0).all())
+        ):
+            raise ValueError(
+                f"observation statistics {vn} do not fit UAVPath-v0 (mean/var of "
+                f"shape {mean.shape}, expected {_OBS_LO.shape}, finite)"
+            )
         self.obs_rms = obs_rms
         self.clip_obs = clip_obs
         self.epsilon = epsilon
@@ -196,8 +222,13 @@ class PPOSelector(Selector):
         out = (obs - self.obs_rms.mean) / np.sqrt(self.obs_rms.var + self.epsilon)
         return np.clip(out, -self.clip_obs, self.clip_obs).astype(np.float32)
 
-    def predict(self, observation: Any = None, state: Any = None, episode_start: Any = None,
-                deterministic: bool | None = None) -> tuple[int | np.ndarray, None]:
+    def predict(
+        self,
+        observation: Any = None,
+        state: Any = None,
+        episode_start: Any = None,
+        deterministic: bool | None = None,
+    ) -> tuple[int | np.ndarray, None]:
         """The model's action for ``observation`` (``(60,)`` or a batch of one, ``(1, 60)``).
 
         Sampled with the selector's generator unless ``deterministic`` (default:
@@ -219,8 +250,7 @@ class PPOSelector(Selector):
             return np.asarray(action, dtype=np.int64).reshape(1), None
         return chosen, None
 
-    def action_probabilities(self, observation: Any, mask: np.ndarray | None = None
-                             ) -> np.ndarray:
+    def action_probabilities(self, observation: Any, mask: np.ndarray | None = None) -> np.ndarray:
         """``(12,)`` float64 action probabilities of the policy for a raw observation."""
         return self._probs(self.normalize(observation), mask)
 
@@ -251,8 +281,9 @@ class PPOSelector(Selector):
         try:
             for mod in pol.mlp_extractor.policy_net:
                 if isinstance(mod, torch.nn.Linear):
-                    layers.append((mod.weight.detach().double().numpy(),
-                                   mod.bias.detach().double().numpy()))
+                    layers.append(
+                        (mod.weight.detach().double().numpy(), mod.bias.detach().double().numpy())
+                    )
                 elif not isinstance(mod, torch.nn.Tanh):
                     return
             an = pol.action_net
@@ -262,8 +293,9 @@ class PPOSelector(Selector):
         self._numpy_net = layers
         probe = np.random.default_rng(0).normal(size=(4, layers[0][0].shape[1])).astype(np.float32)
         for o in probe:
-            if not np.allclose(self._probs(o, None), policy_probabilities(self.model, o),
-                               atol=1e-5):
+            if not np.allclose(
+                self._probs(o, None), policy_probabilities(self.model, o), atol=1e-5
+            ):
                 self._numpy_net = None
                 return
 

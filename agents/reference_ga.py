@@ -77,8 +77,7 @@ from uavpath_env.paths import initial_path
 from uavpath_env.rules import control_point_cap, ga_control_points
 from uavpath_env.scenario import Scenario
 
-__all__ = ["ROULETTE_FITNESS", "ReferenceGAConfig", "heuristic_crossover",
-           "run_reference_ga"]
+__all__ = ["ROULETTE_FITNESS", "ReferenceGAConfig", "heuristic_crossover", "run_reference_ga"]
 
 #: Fitness used by the roulette wheel (see the module docstring).
 ROULETTE_FITNESS = ("inverse", "shift")
@@ -126,12 +125,18 @@ class ReferenceGAConfig:
         if t <= 0.0 or t >= 1.0:
             raise ValueError(f"truncation must be in (0, 1), got {self.truncation!r}")
         setv(self, "truncation", t)
-        for name in ("heuristic_crossover", "classical_crossover", "nonuniform_mutation",
-                     "uniform_mutation"):
+        for name in (
+            "heuristic_crossover",
+            "classical_crossover",
+            "nonuniform_mutation",
+            "uniform_mutation",
+        ):
             setv(self, name, check_rate(getattr(self, name), name))
         if self.heuristic_crossover + self.classical_crossover > 1.0 + 1e-12:
-            raise ValueError("heuristic_crossover + classical_crossover must be <= 1, got "
-                             f"{self.heuristic_crossover} + {self.classical_crossover}")
+            raise ValueError(
+                "heuristic_crossover + classical_crossover must be <= 1, got "
+                f"{self.heuristic_crossover} + {self.classical_crossover}"
+            )
         b = self.nonuniform_b
         if isinstance(b, bool) or not isinstance(b, int | float | np.number) or not b > 0:
             raise ValueError(f"nonuniform_b must be a positive number, got {b!r}")
@@ -139,8 +144,10 @@ class ReferenceGAConfig:
         check_choice_of(self.roulette, "roulette", ROULETTE_FITNESS)
         n = check_n_points(self.n_control_points)
         if n != "auto" and int(n) < 3:
-            raise ValueError(f"n_control_points must be >= 3 (at least one interior "
-                             f"point) or 'auto', got {self.n_control_points!r}")
+            raise ValueError(
+                f"n_control_points must be >= 3 (at least one interior "
+                f"point) or 'auto', got {self.n_control_points!r}"
+            )
         setv(self, "n_control_points", n)
         check_choice_of(self.normalization, "normalization", NORMALIZATIONS)
 
@@ -198,9 +205,14 @@ def _roulette_weights(cost: np.ndarray, kind: str) -> np.ndarray:
     return c / c[-1]
 
 
-def run_reference_ga(scenario: Scenario | str | None, seed: int | np.random.SeedSequence, *,
-                     budget: int, config: ReferenceGAConfig | None = None,
-                     **params: Any) -> GAResult:
+def run_reference_ga(
+    scenario: Scenario | str | None,
+    seed: int | np.random.SeedSequence,
+    *,
+    budget: int,
+    config: ReferenceGAConfig | None = None,
+    **params: Any,
+) -> GAResult:
     """Run the reference GA (Nikolos et al.) for ``budget`` cost evaluations.
 
     :param scenario: a :class:`Scenario`, a benchmark name, a scenario file,
@@ -230,7 +242,7 @@ def run_reference_ga(scenario: Scenario | str | None, seed: int | np.random.Seed
     start_evals = model.n_evaluations
 
     P = min(cfg.population, budget)
-    X = np.stack([initial_path(scen, n, rng) for _ in range(P)])        # (P, n, 3)
+    X = np.stack([initial_path(scen, n, rng) for _ in range(P)])  # (P, n, 3)
     bc = model.evaluate_batch(X)
     tr.record_batch(X, bc)
     raw, tot, feas = np.array(bc.raw), np.array(bc.total), np.array(bc.feasible)
@@ -314,7 +326,7 @@ def run_reference_ga(scenario: Scenario | str | None, seed: int | np.random.Seed
                 feas_n[n_keep + i] = feas[parent]
         if todo:
             idx = np.asarray(todo)
-            G = Xn[idx, 1:-1].reshape(-1, 3)        # repair every changed child at once
+            G = Xn[idx, 1:-1].reshape(-1, 3)  # repair every changed child at once
             bounds.repair(G)
             Xn[idx, 1:-1] = G.reshape(idx.size, k, 3)
             oc = model.evaluate_batch(Xn[idx])
@@ -327,9 +339,16 @@ def run_reference_ga(scenario: Scenario | str | None, seed: int | np.random.Seed
     wall = time.perf_counter() - t0
     best_points, best_cost = tr.check(model.n_evaluations - start_evals)
     return GAResult(
-        algorithm="REF-GA", scenario=scen.name, seed=int_seed, trace=tr.trace,
-        control_points=best_points, cost=best_cost, evaluations=tr.used,
-        generations=generations, wall_seconds=wall,
-        population_best=np.asarray(pop_best, dtype=np.float64), config=cfg,
+        algorithm="REF-GA",
+        scenario=scen.name,
+        seed=int_seed,
+        trace=tr.trace,
+        control_points=best_points,
+        cost=best_cost,
+        evaluations=tr.used,
+        generations=generations,
+        wall_seconds=wall,
+        population_best=np.asarray(pop_best, dtype=np.float64),
+        config=cfg,
         evals_to_feasible=tr.evals_to_feasible,
     )

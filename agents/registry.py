@@ -31,16 +31,19 @@ SELECTOR_NAMES: tuple[str, ...] = tuple(SELECTORS)
 #: Acceptance criteria in the paper's Table 4 order.
 _TABLE4_ACCEPTANCE = ("OI", "AM", "IE")
 #: The 21 hyper-heuristics in the paper's Table 4 order (SR-OI, SR-AM, SR-IE, RD-OI, ...).
-CLASSIC_AGENTS: tuple[str, ...] = tuple(f"{s}-{a}" for s in SELECTOR_NAMES
-                                        for a in _TABLE4_ACCEPTANCE)
+CLASSIC_AGENTS: tuple[str, ...] = tuple(
+    f"{s}-{a}" for s in SELECTOR_NAMES for a in _TABLE4_ACCEPTANCE
+)
 #: The twelve fixed-heuristic baselines (IE acceptance), in action order.
 FIXED_AGENTS: tuple[str, ...] = tuple(f"FIXED-{h}" for h in HEURISTIC_NAMES)
 
 
 def _valid_message() -> str:
-    return (f"valid selectors: {list(SELECTOR_NAMES)} or FIXED-<heuristic> with heuristic in "
-            f"{list(HEURISTIC_NAMES)}; valid acceptances: {list(ACCEPTANCE)} "
-            "(e.g. 'SCF-IE', 'GR-OI', 'FIXED-K1', 'FIXED-R6-AM')")
+    return (
+        f"valid selectors: {list(SELECTOR_NAMES)} or FIXED-<heuristic> with heuristic in "
+        f"{list(HEURISTIC_NAMES)}; valid acceptances: {list(ACCEPTANCE)} "
+        "(e.g. 'SCF-IE', 'GR-OI', 'FIXED-K1', 'FIXED-R6-AM')"
+    )
 
 
 def parse_agent_name(name: str) -> tuple[str, str]:
@@ -55,8 +58,9 @@ def parse_agent_name(name: str) -> tuple[str, str]:
         For an unknown selector or acceptance, with the valid ones listed.
     """
     if not isinstance(name, str):
-        raise ValueError(f"agent name must be a string, got {type(name).__name__}; "
-                         + _valid_message())
+        raise ValueError(
+            f"agent name must be a string, got {type(name).__name__}; " + _valid_message()
+        )
     parts = name.strip().upper().split("-")
     if parts[0] == "FIXED":
         if len(parts) not in (2, 3) or parts[1] not in HEURISTIC_NAMES:
@@ -73,8 +77,9 @@ def parse_agent_name(name: str) -> tuple[str, str]:
     return parts[0], parts[1]
 
 
-def make_agent(name: str, *, rng: np.random.Generator | None = None, env: Any = None,
-               **params: Any) -> Any:
+def make_agent(
+    name: str, *, rng: np.random.Generator | None = None, env: Any = None, **params: Any
+) -> Any:
     """Build an agent from its name: a :class:`Selector`, or a :class:`GeneticSolver`.
 
     :param name: e.g. ``"SCF-IE"`` (see :func:`parse_agent_name`), ``"GA"`` or

@@ -76,11 +76,18 @@ class RunResult:
         return float(self.trace[-1])
 
 
-def run_agent(agent: Selector | str, scenario: Scenario | str | os.PathLike[str] | None,
-              seed: int, *, budget: int | None = None, max_steps: int = 1000,
-              n_control_points: int | str = "auto", record_actions: bool = True,
-              env_options: dict[str, Any] | None = None,
-              on_step: Callable[[dict[str, Any]], None] | None = None) -> RunResult:
+def run_agent(
+    agent: Selector | str,
+    scenario: Scenario | str | os.PathLike[str] | None,
+    seed: int,
+    *,
+    budget: int | None = None,
+    max_steps: int = 1000,
+    n_control_points: int | str = "auto",
+    record_actions: bool = True,
+    env_options: dict[str, Any] | None = None,
+    on_step: Callable[[dict[str, Any]], None] | None = None,
+) -> RunResult:
     """Run one episode of ``agent`` on ``scenario``.
 
     The env is a bare :class:`UAVPathEnv` (no ``TimeLimit``) with the
@@ -108,16 +115,23 @@ def run_agent(agent: Selector | str, scenario: Scenario | str | os.PathLike[str]
 
         agent = make_agent(agent)
     if not isinstance(agent, Selector):
-        raise ValueError(f"agent must be a heuristic selector's name or a Selector, got "
-                         f"{agent!r} (a GA runs with its own solve())")
+        raise ValueError(
+            f"agent must be a heuristic selector's name or a Selector, got "
+            f"{agent!r} (a GA runs with its own solve())"
+        )
     scen = resolve_scenario(scenario)
     env_ss, agent_ss = np.random.SeedSequence(int(seed)).spawn(2)
     env_seed = int(env_ss.generate_state(1, dtype=np.uint32)[0])
 
     t0 = time.perf_counter()
-    env = UAVPathEnv(scen, acceptance=agent.acceptance, budget=budget,
-                     n_control_points=n_control_points, max_steps=int(max_steps),
-                     **(env_options or {}))
+    env = UAVPathEnv(
+        scen,
+        acceptance=agent.acceptance,
+        budget=budget,
+        n_control_points=n_control_points,
+        max_steps=int(max_steps),
+        **(env_options or {}),
+    )
     obs, _ = env.reset(seed=env_seed)
     agent.reset(np.random.default_rng(agent_ss))
     agent.bind(env)

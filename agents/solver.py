@@ -36,9 +36,15 @@ class Solver(Protocol):
         """The agent's name in results (``"SCF-IE"``, ``"GA"``, ``"PPO"``)."""
         ...
 
-    def solve(self, scenario: Scenario, seed: int, *, budget: int,
-              budget_mode: str = "evaluations",
-              n_control_points: int | str = "auto") -> RunResult:
+    def solve(
+        self,
+        scenario: Scenario,
+        seed: int,
+        *,
+        budget: int,
+        budget_mode: str = "evaluations",
+        n_control_points: int | str = "auto",
+    ) -> RunResult:
         """One seeded run on ``scenario`` within ``budget``; see the module docstring."""
         ...
 
@@ -70,9 +76,15 @@ class GeneticSolver:
     def __repr__(self) -> str:
         return f"GeneticSolver({self._algorithm!r})"
 
-    def solve(self, scenario: Scenario, seed: int, *, budget: int,
-              budget_mode: str = "evaluations",
-              n_control_points: int | str = "auto") -> RunResult:
+    def solve(
+        self,
+        scenario: Scenario,
+        seed: int,
+        *,
+        budget: int,
+        budget_mode: str = "evaluations",
+        n_control_points: int | str = "auto",
+    ) -> RunResult:
         """Run the GA once; the result in the runner's fields (``steps``: generations)."""
         from agents.ga import GAConfig, run_ga
         from agents.reference_ga import run_reference_ga
@@ -84,7 +96,15 @@ class GeneticSolver:
             kw["n_control_points"] = n_control_points
         evals = budget if budget_mode == "evaluations" else GAConfig().population + 2 * budget
         r = fn(scenario, int(seed), budget=evals, **kw)
-        return RunResult(agent=self.name, scenario=r.scenario, seed=int(seed), trace=r.trace,
-                         best_points=r.control_points, best_cost=r.cost, steps=r.generations,
-                         evaluations=r.evaluations, wall_seconds=r.wall_seconds,
-                         evals_to_feasible=r.evals_to_feasible)
+        return RunResult(
+            agent=self.name,
+            scenario=r.scenario,
+            seed=int(seed),
+            trace=r.trace,
+            best_points=r.control_points,
+            best_cost=r.cost,
+            steps=r.generations,
+            evaluations=r.evaluations,
+            wall_seconds=r.wall_seconds,
+            evals_to_feasible=r.evals_to_feasible,
+        )

@@ -37,8 +37,12 @@ def _bilinear(H: np.ndarray, cell: float, x: np.ndarray, y: np.ndarray) -> np.nd
     i0 = np.minimum(np.floor(fx).astype(int), nx - 2)
     j0 = np.minimum(np.floor(fy).astype(int), ny - 2)
     tx, ty = fx - i0, fy - j0
-    return ((1 - tx) * (1 - ty) * H[j0, i0] + tx * (1 - ty) * H[j0, i0 + 1]
-            + (1 - tx) * ty * H[j0 + 1, i0] + tx * ty * H[j0 + 1, i0 + 1])
+    return (
+        (1 - tx) * (1 - ty) * H[j0, i0]
+        + tx * (1 - ty) * H[j0, i0 + 1]
+        + (1 - tx) * ty * H[j0 + 1, i0]
+        + tx * ty * H[j0 + 1, i0 + 1]
+    )
 
 
 def numpy_cost(s: ue.Scenario, Ps: np.ndarray, V: np.ndarray | None) -> np.ndarray:
@@ -47,19 +51,22 @@ def numpy_cost(s: ue.Scenario, Ps: np.ndarray, V: np.ndarray | None) -> np.ndarr
     ny, nx = H.shape
     m = s.n_samples
     B = design_matrix(Ps.shape[1], m)
-    C = np.einsum("mn,knd->kmd", B, Ps)                       # (N, m, 3)
+    C = np.einsum("mn,knd->kmd", B, Ps)  # (N, m, 3)
     x, y, z = C[..., 0], C[..., 1], C[..., 2]
     d = z - _bilinear(H, cell, x, y)
     f1 = (d <= 0).sum(1)
     ri, rj = np.rint(x / cell).astype(int), np.rint(y / cell).astype(int)
     off = np.array([-1, 0, 1])
-    a = ri[..., None, None] + off[None, None, None, :]          # (N, m, 1, 3)
-    b = rj[..., None, None] + off[None, None, :, None]          # (N, m, 3, 1)
+    a = ri[..., None, None] + off[None, None, None, :]  # (N, m, 1, 3)
+    b = rj[..., None, None] + off[None, None, :, None]  # (N, m, 3, 1)
     a, b = np.broadcast_arrays(a, b)
     ok = (a >= 0) & (a < nx) & (b >= 0) & (b < ny)
     hq = H[np.clip(b, 0, ny - 1), np.clip(a, 0, nx - 1)]
-    dist = np.sqrt((x[..., None, None] - a * cell) ** 2 + (y[..., None, None] - b * cell) ** 2
-                   + (z[..., None, None] - hq) ** 2)
+    dist = np.sqrt(
+        (x[..., None, None] - a * cell) ** 2
+        + (y[..., None, None] - b * cell) ** 2
+        + (z[..., None, None] - hq) ** 2
+    )
     sgn = np.where(z[..., None, None] >= hq, dist, -dist)
     p21 = np.where(ok, np.maximum(0, (s.d_min - sgn) / s.d_min), 0).max(axis=(2, 3))
     p22 = np.maximum(0, (d - s.d_max) / s.d_max)
@@ -79,9 +86,17 @@ def numpy_cost(s: ue.Scenario, Ps: np.ndarray, V: np.ndarray | None) -> np.ndarr
         p4 += np.maximum(0, (th.radius - dd) / th.radius)
     f5 = np.linalg.norm(np.diff(C, axis=1), axis=2).sum(1)
     hidden = (z < _bilinear(V, cell, x, y)).sum(1) if V is not None else np.zeros(len(Ps))
-    n = np.stack([f1 / m, np.minimum(1, p21 + p22).mean(1), p3.sum(1) / (m - 2),
-                  np.minimum(1, p4).mean(1),
-                  np.maximum(0, 1 - s.straight_length / f5), hidden / m], axis=1)
+    n = np.stack(
+        [
+            f1 / m,
+            np.minimum(1, p21 + p22).mean(1),
+            p3.sum(1) / (m - 2),
+            np.minimum(1, p4).mean(1),
+            np.maximum(0, 1 - s.straight_length / f5),
+            hidden / m,
+        ],
+        axis=1,
+    )
     return n @ s.weights
 
 
@@ -106,7 +121,7 @@ def main(argv: list[str] | None = None) -> None:
     args = ap.parse_args(argv)
     rng = np.random.default_rng(0)
     s = default_scenario()
-    s = s.with_(weights=ue.WEIGHT_PRESETS["line_of_sight"])    # w6 > 0, one threat
+    s = s.with_(weights=ue.WEIGHT_PRESETS["line_of_sight"])  # w6 > 0, one threat
     model = ue.CostModel(s)
     V = s.visibility
     P = ue.initial_path(s, 7, rng)
@@ -125,10 +140,14 @@ def main(argv: list[str] | None = None) -> None:
 
     print("cost model throughput (7 control points, 50 samples, 1 threat, w6 > 0; one core)")
     print(f"  max |numpy - kernel| over {len(Ps)} paths: {err:.1e}")
-    print(f"  evaluate, one path per call : {one_kernel:12,.0f} evals/s   "
-          f"numpy {one_numpy:10,.0f} evals/s   ratio {one_kernel / one_numpy:6.1f}x")
-    print(f"  evaluate_batch ({len(Ps)} paths) : {batch_kernel:12,.0f} paths/s   "
-          f"numpy {batch_numpy:10,.0f} paths/s   ratio {batch_kernel / batch_numpy:6.1f}x")
+    print(
+        f"  evaluate, one path per call : {one_kernel:12,.0f} evals/s   "
+        f"numpy {one_numpy:10,.0f} evals/s   ratio {one_kernel / one_numpy:6.1f}x"
+    )
+    print(
+        f"  evaluate_batch ({len(Ps)} paths) : {batch_kernel:12,.0f} paths/s   "
+        f"numpy {batch_numpy:10,.0f} paths/s   ratio {batch_kernel / batch_numpy:6.1f}x"
+    )
     print("targets: one path >= 50,000/s and >= 20x numpy; batch >= 200,000 paths/s")
 
 

@@ -61,6 +61,7 @@ def evaluation_share(n: int, seed: int = 0) -> tuple[float, float]:
             out = fn(*a)
             spent[0] += time.perf_counter() - t
             return out
+
         return inner
 
     name = "propose_evaluate" if hasattr(env_mod, "propose_evaluate") else "_apply_evaluated"
@@ -93,10 +94,18 @@ def protocol(seeds: int, n_jobs: int, results: str = "") -> tuple[float, int]:
 
     sfile = str(data_path("scenarios", "benchmark.yaml"))
     # the paper's protocol runs the paper's cost: the weighted sum (SPEC §4)
-    opts = {"budget": 1000, "budget_mode": "iterations", "n_control_points": "auto",
-            "constraints": "weighted"}
-    jobs = [(a, sfile, s.name, seed, opts) for a in CLASSIC_AGENTS
-            for s in benchmark_scenarios() for seed in range(seeds)]
+    opts = {
+        "budget": 1000,
+        "budget_mode": "iterations",
+        "n_control_points": "auto",
+        "constraints": "weighted",
+    }
+    jobs = [
+        (a, sfile, s.name, seed, opts)
+        for a in CLASSIC_AGENTS
+        for s in benchmark_scenarios()
+        for seed in range(seeds)
+    ]
     t0 = time.perf_counter()
     res = run_jobs(jobs, n_jobs, progress=True, desc="protocol")
     wall = time.perf_counter() - t0
@@ -118,8 +127,11 @@ def main(argv: list[str] | None = None) -> None:
 
     made = gym.make("UAVPath-v0")
     bare = UAVPathEnv()
-    weighted = UAVPathEnv(bare.scenarios[0].with_(constraints="weighted")) \
-        if hasattr(bare.scenarios[0], "constraints") else None
+    weighted = (
+        UAVPathEnv(bare.scenarios[0].with_(constraints="weighted"))
+        if hasattr(bare.scenarios[0], "constraints")
+        else None
+    )
     random_steps(bare, 2000)  # warm-up (numba, caches)
     sps_made = random_steps(made, args.steps)
     sps_bare = random_steps(bare, args.steps)
@@ -129,15 +141,19 @@ def main(argv: list[str] | None = None) -> None:
     print(f"  gymnasium.make (TimeLimit, OrderEnforcing, checker): {sps_made:10,.0f} steps/s")
     print(f"  bare UAVPathEnv                                   : {sps_bare:10,.0f} steps/s")
     print(f"  bare UAVPathEnv, constraints='weighted'           : {sps_weighted:10,.0f} steps/s")
-    print(f"  share of a step in propose_evaluate (draws, compiled move + evaluation): "
-          f"{100 * share:5.1f} %  "
-          f"({epstep:.2f} evaluations per step)")
+    print(
+        f"  share of a step in propose_evaluate (draws, compiled move + evaluation): "
+        f"{100 * share:5.1f} %  "
+        f"({epstep:.2f} evaluations per step)"
+    )
     print("  target: >= 10,000 steps/s")
     if not args.skip_protocol:
         wall, evals = protocol(args.seeds, args.jobs, args.results)
         runs = 21 * 4 * args.seeds
-        print(f"paper protocol: 21 combinations x 4 terrains x {args.seeds} seeds x 1000 "
-              f"iterations = {runs} runs, {evals:,} evaluations, {args.jobs} processes")
+        print(
+            f"paper protocol: 21 combinations x 4 terrains x {args.seeds} seeds x 1000 "
+            f"iterations = {runs} runs, {evals:,} evaluations, {args.jobs} processes"
+        )
         print(f"  wall time: {wall:7.1f} s   (target <= 300 s for 30 seeds)")
 
 

@@ -49,27 +49,41 @@ def ranked(df: pd.DataFrame) -> pd.DataFrame:
     df = df.copy()
     df["rank"] = df.groupby(["scenario", "seed"])["total"].rank()
     g = df.groupby("agent")
-    out = pd.DataFrame({"feasible": g["feasible"].mean(), "mean_rank": g["rank"].mean(),
-                        "runs": g.size()})
+    out = pd.DataFrame(
+        {"feasible": g["feasible"].mean(), "mean_rank": g["rank"].mean(), "runs": g.size()}
+    )
     for q in range(1, 5):
         out[f"C{q}"] = g[f"f{q}"].apply(lambda v: float((v > 0).mean()))
     return out.sort_values(["feasible", "mean_rank"], ascending=[False, True])
 
 
-def agents_table(budget: int, seeds: int, jobs: int, out: str, constraints: str = ""
-                 ) -> pd.DataFrame:
-    cfg = EvalConfig(agents=["classic", "fixed", "ga"], seeds=seeds, budget=budget, n_jobs=jobs,
-                     out=out, progress=True, report=False, constraints=constraints)
+def agents_table(
+    budget: int, seeds: int, jobs: int, out: str, constraints: str = ""
+) -> pd.DataFrame:
+    cfg = EvalConfig(
+        agents=["classic", "fixed", "ga"],
+        seeds=seeds,
+        budget=budget,
+        n_jobs=jobs,
+        out=out,
+        progress=True,
+        report=False,
+        constraints=constraints,
+    )
     t0 = time.perf_counter()
     df = evaluate(cfg, command=["bench_feasibility"]).results
     mode = constraints or "feasibility_first (default)"
-    print(f"\n== test set, {budget:,} evaluations, {seeds} seeds, constraints={mode}: "
-          f"{len(df)} runs in {time.perf_counter() - t0:.0f} s")
+    print(
+        f"\n== test set, {budget:,} evaluations, {seeds} seeds, constraints={mode}: "
+        f"{len(df)} runs in {time.perf_counter() - t0:.0f} s"
+    )
     tab = ranked(df)
     print(tab.to_string(float_format=lambda v: f"{v:.3f}"))
     best = tab.index[0]
-    print(f"best non-learned agent: {best}, feasible in {tab.loc[best, 'feasible']:.1%} of "
-          f"its runs (mean rank {tab.loc[best, 'mean_rank']:.2f})")
+    print(
+        f"best non-learned agent: {best}, feasible in {tab.loc[best, 'feasible']:.1%} of "
+        f"its runs (mean rank {tab.loc[best, 'mean_rank']:.2f})"
+    )
     return tab
 
 
@@ -80,24 +94,46 @@ def ablation(seeds: int, jobs: int, budget: int = 1000) -> None:
     for label, constraints, opts in ABLATION:
         scen = [s.with_(constraints=constraints) if constraints else s for s in test]
         jobs_ = [(a, s, seed) for a in agents for s in scen for seed in range(seeds)]
-        res = run_many(jobs_, n_jobs=jobs, progress=False, budget=budget, max_steps=20 * budget,
-                       record_actions=False, env_options=opts)
-        df = pd.DataFrame([{"agent": r.agent, "scenario": r.scenario, "seed": r.seed,
-                            "feasible": r.best_cost.feasible,
-                            "to_feasible": np.nan if r.evals_to_feasible is None
-                            else r.evals_to_feasible} for r in res])
+        res = run_many(
+            jobs_,
+            n_jobs=jobs,
+            progress=False,
+            budget=budget,
+            max_steps=20 * budget,
+            record_actions=False,
+            env_options=opts,
+        )
+        df = pd.DataFrame(
+            [
+                {
+                    "agent": r.agent,
+                    "scenario": r.scenario,
+                    "seed": r.seed,
+                    "feasible": r.best_cost.feasible,
+                    "to_feasible": np.nan if r.evals_to_feasible is None else r.evals_to_feasible,
+                }
+                for r in res
+            ]
+        )
         classic = df[df["agent"].isin(CLASSIC_AGENTS)]
         fixed = df[~df["agent"].isin(CLASSIC_AGENTS)]
         by = classic.groupby("agent")["feasible"].mean()
-        rows.append({"search": label, "21 classic": f"{classic['feasible'].mean():.1%}",
-                     "worst of 21": f"{by.min():.1%}",
-                     "12 FIXED": f"{fixed['feasible'].mean():.1%}",
-                     "GR-AM": f"{by['GR-AM']:.1%}",
-                     "median evals to feasible (21)": classic["to_feasible"].median(),
-                     "(12 FIXED)": fixed["to_feasible"].median()})
-    print(f"\n== ablation: the 21 classic and 12 FIXED agents on the test set, {budget:,} "
-          f"evaluations, {seeds} seeds (feasible rate of the returned path; evaluations until "
-          "the best path was first feasible, over the runs that got there)")
+        rows.append(
+            {
+                "search": label,
+                "21 classic": f"{classic['feasible'].mean():.1%}",
+                "worst of 21": f"{by.min():.1%}",
+                "12 FIXED": f"{fixed['feasible'].mean():.1%}",
+                "GR-AM": f"{by['GR-AM']:.1%}",
+                "median evals to feasible (21)": classic["to_feasible"].median(),
+                "(12 FIXED)": fixed["to_feasible"].median(),
+            }
+        )
+    print(
+        f"\n== ablation: the 21 classic and 12 FIXED agents on the test set, {budget:,} "
+        f"evaluations, {seeds} seeds (feasible rate of the returned path; evaluations until "
+        "the best path was first feasible, over the runs that got there)"
+    )
     print(pd.DataFrame(rows).to_string(index=False))
 
 
@@ -121,8 +157,9 @@ def planted_scenario(seed: int) -> tuple[ue.Scenario, np.ndarray]:
     xy = src_xy + k[:, None] * (dst_xy - src_xy) + (np.sin(np.pi * k) * bend)[:, None] * perp
     z = np.array([float(t.height(x, y)) for x, y in xy]) + mid
     P = np.column_stack([xy, z])
-    base = ue.Scenario(terrain=t, source=P[0], destination=P[-1], name=f"planted-{seed}",
-                       d_max=d_max)
+    base = ue.Scenario(
+        terrain=t, source=P[0], destination=P[-1], name=f"planted-{seed}", d_max=d_max
+    )
     samples = ue.curve(P, base.n_samples)
     # threats: two cylinders and a sphere beside the route, at least 2 radii off every sample
     threats: list[ue.Threat] = []
@@ -132,8 +169,9 @@ def planted_scenario(seed: int) -> tuple[ue.Scenario, np.ndarray]:
         if np.min(np.hypot(*(samples[:, :2] - c).T)) < 1.5 * r:
             continue
         shape = "sphere" if len(threats) == 2 else "cylinder"
-        threats.append(ue.Threat(centre=(c[0], c[1], mid + float(t.height(*c))), radius=r,
-                                 shape=shape))
+        threats.append(
+            ue.Threat(centre=(c[0], c[1], mid + float(t.height(*c))), radius=r, shape=shape)
+        )
     s = base.with_(threats=threats)
     return s, P
 
@@ -146,12 +184,20 @@ def planted(seeds: int, jobs: int, agent: str, budget: int = 20_000) -> None:
         if not c.feasible:  # the construction failed its own check: try the next layout
             continue
         scen.append(s)
-    res = run_many([(agent, s, seed) for seed, s in enumerate(scen)], n_jobs=jobs,
-                   progress=False, budget=budget, max_steps=20 * budget, record_actions=False)
+    res = run_many(
+        [(agent, s, seed) for seed, s in enumerate(scen)],
+        n_jobs=jobs,
+        progress=False,
+        budget=budget,
+        max_steps=20 * budget,
+        record_actions=False,
+    )
     ok = sum(r.best_cost.feasible for r in res)
-    print(f"\n== planted solutions: {len(scen)} scenarios with a known feasible path; {agent} at "
-          f"{budget:,} evaluations found a feasible path in {ok} of {len(res)} "
-          f"(target: >= 9 of 10)")
+    print(
+        f"\n== planted solutions: {len(scen)} scenarios with a known feasible path; {agent} at "
+        f"{budget:,} evaluations found a feasible path in {ok} of {len(res)} "
+        f"(target: >= 9 of 10)"
+    )
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -162,9 +208,12 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--out", default="reports/bench_feasibility")
     ap.add_argument("--skip-ablation", action="store_true")
     ap.add_argument("--skip-planted", action="store_true")
-    ap.add_argument("--pre-change", action="store_true",
-                    help="also the paper's weighted cost and operators at 1,000 evaluations "
-                         "(the search before feasibility first; feasibility as now defined)")
+    ap.add_argument(
+        "--pre-change",
+        action="store_true",
+        help="also the paper's weighted cost and operators at 1,000 evaluations "
+        "(the search before feasibility first; feasibility as now defined)",
+    )
     args = ap.parse_args(argv)
     best = "GR-AM"
     if args.pre_change:

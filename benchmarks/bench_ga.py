@@ -46,13 +46,14 @@ def main(argv: list[str] | None = None) -> dict[str, float]:
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args(argv)
     s = default_scenario()
-    run_ga(s, 0, budget=300)                       # warm the compiled kernels
+    run_ga(s, 0, budget=300)  # warm the compiled kernels
     run_reference_ga(s, 0, budget=300)
 
     cases = {
         "GA (evaluate_batch)": lambda: run_ga(s, args.seed, budget=args.budget, population=200),
-        "GA (evaluate loop)": lambda: run_ga(s, args.seed, budget=args.budget, population=200,
-                                             batch_evaluation=False),
+        "GA (evaluate loop)": lambda: run_ga(
+            s, args.seed, budget=args.budget, population=200, batch_evaluation=False
+        ),
         "REF-GA (evaluate_batch)": lambda: run_reference_ga(s, args.seed, budget=args.budget),
     }
     res = {name: _best_of(fn, args.repeats) for name, fn in cases.items()}
@@ -61,16 +62,20 @@ def main(argv: list[str] | None = None) -> dict[str, float]:
         raise RuntimeError("batch and loop evaluation gave different runs")
 
     print(f"scenario {s.name}, budget {args.budget} evaluations, best of {args.repeats}")
-    print(f"{'algorithm':<26}{'generations':>12}{'seconds':>10}{'gen/s':>11}{'eval/s':>11}"
-          f"{'best total':>12}")
+    print(
+        f"{'algorithm':<26}{'generations':>12}{'seconds':>10}{'gen/s':>11}{'eval/s':>11}"
+        f"{'best total':>12}"
+    )
     out: dict[str, float] = {}
     for name, r in res.items():
         gps = r.generations / r.wall_seconds
         eps = r.evaluations / r.wall_seconds
         out[f"{name} gen/s"] = gps
         out[f"{name} eval/s"] = eps
-        print(f"{name:<26}{r.generations:>12d}{r.wall_seconds:>10.3f}{gps:>11.0f}{eps:>11.0f}"
-              f"{r.best_total:>12.6f}")
+        print(
+            f"{name:<26}{r.generations:>12d}{r.wall_seconds:>10.3f}{gps:>11.0f}{eps:>11.0f}"
+            f"{r.best_total:>12.6f}"
+        )
     ratio = b.wall_seconds / a.wall_seconds
     out["GA batch / loop speed ratio"] = ratio
     print(f"GA speed-up of evaluate_batch over the evaluate loop: {ratio:.2f}x")

@@ -43,8 +43,9 @@ class NullEnv(gym.Env):
         self.action_space = ref.action_space
         self._obs = np.zeros(self.observation_space.shape, np.float32)
 
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
-              ) -> tuple[np.ndarray, dict[str, Any]]:
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
         return self._obs.copy(), {}
 
@@ -65,8 +66,13 @@ def null_vec_env(n_envs: int, seed: int, budget: int) -> Any:
     return venv
 
 
-def steps_per_second(make_venv: Callable[[int], Any], cfg: TrainConfig, steps: int,
-                     seed: int = 0, sb3_defaults: bool = False) -> float:
+def steps_per_second(
+    make_venv: Callable[[int], Any],
+    cfg: TrainConfig,
+    steps: int,
+    seed: int = 0,
+    sb3_defaults: bool = False,
+) -> float:
     """Training steps per second of one ``model.learn(steps)`` on ``make_venv(seed)``."""
     import torch
     from stable_baselines3 import PPO
@@ -88,36 +94,51 @@ def steps_per_second(make_venv: Callable[[int], Any], cfg: TrainConfig, steps: i
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=20_480, help="training steps per measurement")
-    ap.add_argument("--envs", type=int, default=TrainConfig().n_envs,
-                    help="environments in the DummyVecEnv (default: TrainConfig's)")
+    ap.add_argument(
+        "--envs",
+        type=int,
+        default=TrainConfig().n_envs,
+        help="environments in the DummyVecEnv (default: TrainConfig's)",
+    )
     ap.add_argument("--repeats", type=int, default=3, help="alternating measurements")
     args = ap.parse_args(argv)
     cfg = TrainConfig(n_envs=args.envs, progress=False)
     train_file = cfg.scenario_file()
 
     def uav(seed: int) -> Any:
-        return make_vec_env(train_file, cfg.n_envs, seed, acceptance=cfg.acceptance,
-                            reward=cfg.reward, budget=cfg.budget,
-                            n_control_points=cfg.n_control_points)
+        return make_vec_env(
+            train_file,
+            cfg.n_envs,
+            seed,
+            acceptance=cfg.acceptance,
+            reward=cfg.reward,
+            budget=cfg.budget,
+            n_control_points=cfg.n_control_points,
+        )
 
     def null(seed: int) -> Any:
         return null_vec_env(cfg.n_envs, seed, cfg.budget)
 
     steps_per_second(null, cfg, 2048)  # warm-up (torch, numba, scenario caches)
     steps_per_second(uav, cfg, 2048)
-    for label, sb3 in (("project PPOConfig (n_steps 256, batch 256)", False),
-                       ("stable-baselines3 PPO defaults (n_steps 2048, batch 64)", True)):
+    for label, sb3 in (
+        ("project PPOConfig (n_steps 256, batch 256)", False),
+        ("stable-baselines3 PPO defaults (n_steps 2048, batch 64)", True),
+    ):
         u, z = [], []
         for r in range(args.repeats):
             z.append(steps_per_second(null, cfg, args.steps, seed=r, sb3_defaults=sb3))
             u.append(steps_per_second(uav, cfg, args.steps, seed=r, sb3_defaults=sb3))
         su, sz = max(u), max(z)
-        print(f"PPO training with {label}, {cfg.n_envs} envs, {args.steps} steps, "
-              f"best of {args.repeats}")
+        print(
+            f"PPO training with {label}, {cfg.n_envs} envs, {args.steps} steps, "
+            f"best of {args.repeats}"
+        )
         print(f"  null env    : {sz:8,.0f} steps/s  ({1e6 / sz:6.0f} us/step)")
         print(f"  UAVPath-v0  : {su:8,.0f} steps/s  ({1e6 / su:6.0f} us/step)")
-        print(f"  UAVPath-v0 adds {100 * (sz / su - 1):5.1f} % to the time per step "
-              "(target <= 25 %)")
+        print(
+            f"  UAVPath-v0 adds {100 * (sz / su - 1):5.1f} % to the time per step (target <= 25 %)"
+        )
 
 
 if __name__ == "__main__":

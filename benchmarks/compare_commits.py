@@ -24,18 +24,28 @@ ROOT = Path(__file__).resolve().parent.parent
 #: (script, extra arguments, regex of a figure's label and value)
 BENCHES = (
     ("bench_cost.py", [], r"^\s*(evaluate[^:]*?)\s*:\s*([\d,]+) (?:evals|paths)/s"),
-    ("bench_env.py", ["--skip-protocol", "--steps", "20000"],
-     r"^\s*(gymnasium\.make[^:]*|bare UAVPathEnv[^:]*?)\s*:\s*([\d,]+) steps/s"),
+    (
+        "bench_env.py",
+        ["--skip-protocol", "--steps", "20000"],
+        r"^\s*(gymnasium\.make[^:]*|bare UAVPathEnv[^:]*?)\s*:\s*([\d,]+) steps/s",
+    ),
 )
 
 
 def run(tree: Path, script: str, extra: list[str]) -> dict[str, float]:
     env = dict(os.environ, PYTHONPATH=str(tree))
-    out = subprocess.run([sys.executable, str(tree / "benchmarks" / script), *extra], cwd=tree,
-                         env=env, capture_output=True, text=True, check=True).stdout
+    out = subprocess.run(
+        [sys.executable, str(tree / "benchmarks" / script), *extra],
+        cwd=tree,
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
     pat = dict((s, p) for s, _, p in BENCHES)[script]
-    return {m.group(1).strip(): float(m.group(2).replace(",", ""))
-            for m in re.finditer(pat, out, re.M)}
+    return {
+        m.group(1).strip(): float(m.group(2).replace(",", "")) for m in re.finditer(pat, out, re.M)
+    }
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -45,8 +55,12 @@ def main(argv: list[str] | None = None) -> None:
     args = ap.parse_args(argv)
     with tempfile.TemporaryDirectory() as tmp:
         old = Path(tmp) / "old"
-        subprocess.run(["git", "worktree", "add", "--detach", str(old), args.old], cwd=ROOT,
-                       check=True, capture_output=True)
+        subprocess.run(
+            ["git", "worktree", "add", "--detach", str(old), args.old],
+            cwd=ROOT,
+            check=True,
+            capture_output=True,
+        )
         try:
             figs: dict[tuple[str, str], dict[str, list[float]]] = {}
             for r in range(args.rounds):
@@ -56,8 +70,12 @@ def main(argv: list[str] | None = None) -> None:
                             figs.setdefault((script, k), {}).setdefault(label, []).append(v)
                 print(f"round {r + 1}/{args.rounds} done", file=sys.stderr)
         finally:
-            subprocess.run(["git", "worktree", "remove", "--force", str(old)], cwd=ROOT,
-                           check=False, capture_output=True)
+            subprocess.run(
+                ["git", "worktree", "remove", "--force", str(old)],
+                cwd=ROOT,
+                check=False,
+                capture_output=True,
+            )
     print(f"median over {args.rounds} alternating rounds: {args.old} (old) vs this tree (new)")
     for (script, k), d in figs.items():
         o = statistics.median(d.get("old", [float("nan")]))

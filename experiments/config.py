@@ -126,7 +126,10 @@ def _to_str(value: Any, key: str) -> str:
 
 #: The strict scalar conversions of :func:`_convert`, by type hint.
 _SCALARS: dict[type, Callable[[Any, str], Any]] = {
-    bool: _to_bool, int: _to_int, float: _to_float, str: _to_str,
+    bool: _to_bool,
+    int: _to_int,
+    float: _to_float,
+    str: _to_str,
 }
 
 
@@ -138,8 +141,10 @@ def from_mapping(cls: type[T], data: Mapping[str, Any], prefix: str = "") -> T:
     names = {f.name for f in dataclasses.fields(cls) if f.init}  # type: ignore[arg-type]
     unknown = set(data) - names
     if unknown:
-        raise ValueError(f"unknown config keys {sorted(prefix + k for k in unknown)}; "
-                         f"valid: {sorted(prefix + n for n in names)}")
+        raise ValueError(
+            f"unknown config keys {sorted(prefix + k for k in unknown)}; "
+            f"valid: {sorted(prefix + n for n in names)}"
+        )
     kw = {k: _convert(v, hints[k], prefix + k) for k, v in data.items()}
     return cls(**kw)
 
@@ -204,8 +209,9 @@ def _merge(base: dict[str, Any], extra: Mapping[str, Any]) -> dict[str, Any]:
     return out
 
 
-def load_config(cls: type[T], path: str | os.PathLike[str] | None = None,
-                overrides: Sequence[str] = ()) -> T:
+def load_config(
+    cls: type[T], path: str | os.PathLike[str] | None = None, overrides: Sequence[str] = ()
+) -> T:
     """Defaults of ``cls``, updated by the YAML file ``path`` and then by ``overrides``."""
     data: dict[str, Any] = to_mapping(cls())
     if path is not None:
@@ -220,8 +226,7 @@ def load_config(cls: type[T], path: str | os.PathLike[str] | None = None,
             raise ValueError(f"config {p} must be a mapping")
         unknown = set(loaded) - set(data)
         if unknown:
-            raise ValueError(f"unknown config keys {sorted(unknown)} in {p}; "
-                             f"valid: {sorted(data)}")
+            raise ValueError(f"unknown config keys {sorted(unknown)} in {p}; valid: {sorted(data)}")
         data = _merge(data, loaded)
     data = _merge(data, parse_overrides(overrides, keep_text=True))
     return from_mapping(cls, data)

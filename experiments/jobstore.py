@@ -47,8 +47,14 @@ from uavpath_env.atomic import atomic_save, atomic_write_text
 __all__ = ["PREVIOUS_OUTPUTS", "PartialStore", "clean_previous", "job_key", "watch_parent"]
 
 #: What an earlier evaluation in the same folder wrote and a new one replaces.
-PREVIOUS_OUTPUTS = ("results.csv", "traces.npz", "report.md", "report.html", "summary.csv",
-                    "statistics.json")
+PREVIOUS_OUTPUTS = (
+    "results.csv",
+    "traces.npz",
+    "report.md",
+    "report.html",
+    "summary.csv",
+    "statistics.json",
+)
 
 
 def watch_parent(interval: float = 0.5) -> None:
@@ -123,8 +129,9 @@ class PartialStore:
     :param columns: the result columns (``RESULT_COLUMNS``), in order.
     """
 
-    def __init__(self, out: Path, columns: Sequence[str], name: str = "results.partial.csv"
-                 ) -> None:
+    def __init__(
+        self, out: Path, columns: Sequence[str], name: str = "results.partial.csv"
+    ) -> None:
         self.out = Path(out)
         self.columns = list(columns)
         self.csv = self.out / name
@@ -133,8 +140,9 @@ class PartialStore:
         self._writer: Any = None
 
     # ------------------------------------------------------------------ reading
-    def load(self, jobs: Sequence[Sequence[Any]]) -> dict[int, tuple[dict[str, Any], np.ndarray,
-                                                                     np.ndarray]]:
+    def load(
+        self, jobs: Sequence[Sequence[Any]]
+    ) -> dict[int, tuple[dict[str, Any], np.ndarray, np.ndarray]]:
         """The results already stored for ``jobs``, by job index."""
         if not self.csv.is_file():
             return {}
@@ -165,8 +173,11 @@ class PartialStore:
         return found
 
     # ------------------------------------------------------------------ writing
-    def start(self, jobs: Sequence[Sequence[Any]],
-              kept: dict[int, tuple[dict[str, Any], np.ndarray, np.ndarray]]) -> None:
+    def start(
+        self,
+        jobs: Sequence[Sequence[Any]],
+        kept: dict[int, tuple[dict[str, Any], np.ndarray, np.ndarray]],
+    ) -> None:
         """Rewrite the CSV with the ``kept`` rows only (header flushed now), then append to it.
 
         Rows of the file that are not in ``kept`` are dropped; see the module docstring.
@@ -188,9 +199,16 @@ class PartialStore:
         key = job_key(job)
         plain = {k: _plain(v) for k, v in row.items()}
         self.dir.mkdir(parents=True, exist_ok=True)
-        atomic_save(self.dir / f"{key}.npz", lambda tmp: np.savez(
-            tmp, row=np.array(json.dumps(plain)), job=np.array(key),
-            trace=np.asarray(trace, dtype=np.float64), points=np.asarray(pts, dtype=np.float64)))
+        atomic_save(
+            self.dir / f"{key}.npz",
+            lambda tmp: np.savez(
+                tmp,
+                row=np.array(json.dumps(plain)),
+                job=np.array(key),
+                trace=np.asarray(trace, dtype=np.float64),
+                points=np.asarray(pts, dtype=np.float64),
+            ),
+        )
         if self._writer is not None:
             self._writer.writerow({**plain, "job": key})
             self._fh.flush()

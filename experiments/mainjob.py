@@ -28,8 +28,9 @@ def main(argv: list[str]) -> int:
     from experiments.evaluation import EvalConfig, evaluate
     from experiments.training import TrainConfig, train
 
-    ap: argparse.ArgumentParser = OneLineParser(prog="python -m experiments.mainjob",
-                                          description=__doc__.splitlines()[0])
+    ap: argparse.ArgumentParser = OneLineParser(
+        prog="python -m experiments.mainjob", description=__doc__.splitlines()[0]
+    )
     ap.add_argument("--timesteps", type=int, default=100_000, help="PPO training steps")
     ap.add_argument("--seeds", type=int, default=5, help="runs per agent and scenario")
     ap.add_argument("--budget", type=int, default=1000, help="cost evaluations per run")
@@ -39,9 +40,14 @@ def main(argv: list[str]) -> int:
     args = ap.parse_args(argv)
     t0 = time.time()
     run_dir = Path(args.runs)
-    cfg = TrainConfig(total_timesteps=args.timesteps, budget=args.budget, run_dir=str(run_dir),
-                      eval_freq=max(args.timesteps // 3, 1), checkpoint_freq=10_000,
-                      reward="log_best")  # validates before anything is removed
+    cfg = TrainConfig(
+        total_timesteps=args.timesteps,
+        budget=args.budget,
+        run_dir=str(run_dir),
+        eval_freq=max(args.timesteps // 3, 1),
+        checkpoint_freq=10_000,
+        reward="log_best",
+    )  # validates before anything is removed
     EvalConfig(seeds=args.seeds, budget=args.budget, n_jobs=args.jobs)
     from uavpath_env.atomic import check_output_dir
 
@@ -51,9 +57,14 @@ def main(argv: list[str]) -> int:
         shutil.rmtree(run_dir)
     res = train(cfg, command=["python", "-m", "experiments.mainjob", *argv])
     print(f"trained {res.timesteps} steps in {res.wall_seconds:.0f} s -> {res.run_dir}")
-    ecfg = EvalConfig(agents=[f"PPO:{res.run_dir}", "PPO", "classic", "fixed", "ga"],
-                      seeds=args.seeds, budget=args.budget, n_jobs=args.jobs, out=args.out,
-                      title="uavpath main job: PPO vs classic selectors on the test set")
+    ecfg = EvalConfig(
+        agents=[f"PPO:{res.run_dir}", "PPO", "classic", "fixed", "ga"],
+        seeds=args.seeds,
+        budget=args.budget,
+        n_jobs=args.jobs,
+        out=args.out,
+        title="uavpath main job: PPO vs classic selectors on the test set",
+    )
     out = evaluate(ecfg, command=["python", "-m", "experiments.mainjob", *argv])
     print(f"report: {out.report_md} and {out.report_html}")
     print(f"main job done in {time.time() - t0:.0f} s")

@@ -43,10 +43,15 @@ def init_worker() -> None:
         pass
 
 
-def run_pool(fn: Callable[[J], R], jobs: Sequence[J], n_jobs: int, *,
-             on_done: Callable[[int, R], None] | None = None,
-             weight: Callable[[J], float] | None = None,
-             todo: Iterable[int] | None = None) -> list[R | None]:
+def run_pool(
+    fn: Callable[[J], R],
+    jobs: Sequence[J],
+    n_jobs: int,
+    *,
+    on_done: Callable[[int, R], None] | None = None,
+    weight: Callable[[J], float] | None = None,
+    todo: Iterable[int] | None = None,
+) -> list[R | None]:
     """``fn(job)`` for each job index in ``todo`` (default: all), over ``n_jobs`` processes.
 
     ``n_jobs <= 1`` (or a single job) runs in this process.  ``weight`` orders
@@ -89,8 +94,13 @@ def _check_positive(value: Any, what: str, allow_none: bool) -> None:
     check_positive_int(value, what)
 
 
-def run_many(jobs: Iterable[tuple[Selector | str, Any, int]], *, n_jobs: int | None = None,
-             progress: bool = True, **run_kwargs: Any) -> list[RunResult]:
+def run_many(
+    jobs: Iterable[tuple[Selector | str, Any, int]],
+    *,
+    n_jobs: int | None = None,
+    progress: bool = True,
+    **run_kwargs: Any,
+) -> list[RunResult]:
     """Run many ``(agent, scenario, seed)`` episodes with :func:`agents.run_agent`.
 
     Results come in job order and do not depend on ``n_jobs``.
@@ -115,8 +125,10 @@ def run_many(jobs: Iterable[tuple[Selector | str, Any, int]], *, n_jobs: int | N
     _check_positive(run_kwargs.get("budget"), "budget", allow_none=True)
     n_jobs = max(1, min(int(n_jobs), len(triples)))
     if n_jobs > 1 and any(isinstance(j[0], Selector) for j in triples):
-        raise ValueError("Selector instances can only run in-process (n_jobs=1); "
-                         "pass agent names to run in parallel")
+        raise ValueError(
+            "Selector instances can only run in-process (n_jobs=1); "
+            "pass agent names to run in parallel"
+        )
     full = [(a, s, seed, run_kwargs) for a, s, seed in triples]
     with tqdm(total=len(full), disable=not progress, desc="episodes") as bar:
         out = run_pool(_run_one, full, n_jobs, on_done=lambda i, r: bar.update(1))

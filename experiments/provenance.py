@@ -7,8 +7,16 @@ import platform
 __all__ = ["package_versions"]
 
 #: The distributions whose versions every run records.
-PACKAGES = ("uavpath", "numpy", "scipy", "numba", "gymnasium", "stable-baselines3",
-            "sb3-contrib", "torch")
+PACKAGES = (
+    "uavpath",
+    "numpy",
+    "scipy",
+    "numba",
+    "gymnasium",
+    "stable-baselines3",
+    "sb3-contrib",
+    "torch",
+)
 
 
 def package_versions() -> dict[str, str]:

@@ -338,9 +338,9 @@ def evaluate(sc: RefScenario, P) -> RefResult:
     if sc.constraints == "weighted":
         shares = (0, 1, 2, 3, 5)
     elif feasible:
-        shares = (5,)                      # once feasible: line of sight only
+        shares = (5,)  # once feasible: line of sight only
     else:
-        shares = (0, 1, 2, 3)              # while infeasible: the violation only
+        shares = (0, 1, 2, 3)  # while infeasible: the violation only
     penalty = np.array([sum(w[q] * terms[i, q] for q in shares) for i in range(m)])
     seg = sample_segments(n, m)
     segment_cost = np.zeros(n - 1)

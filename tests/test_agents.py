@@ -31,8 +31,11 @@ class StubEnv:
     """A toy env: fixed lookahead costs and masks, records every lookahead call."""
 
     def __init__(self, costs=None, mask=None):
-        self.costs = np.arange(N_HEURISTICS, dtype=float)[::-1].copy() if costs is None \
+        self.costs = (
+            np.arange(N_HEURISTICS, dtype=float)[::-1].copy()
+            if costs is None
             else np.asarray(costs, dtype=float)
+        )
         self.mask = np.ones(N_HEURISTICS, bool) if mask is None else np.asarray(mask, bool)
         self.calls: list[list[int]] = []
 
@@ -50,9 +53,12 @@ class StubEnv:
 
 
 def info(action, delta=0.0, improved=None, step_evaluations=1):
-    return {"action": action, "delta": delta,
-            "improved": (delta < 0) if improved is None else improved,
-            "step_evaluations": step_evaluations}
+    return {
+        "action": action,
+        "delta": delta,
+        "improved": (delta < 0) if improved is None else improved,
+        "step_evaluations": step_evaluations,
+    }
 
 
 # ---------------------------------------------------------------- registry
@@ -61,9 +67,10 @@ def test_agent_lists():
     assert CLASSIC_AGENTS[:4] == ("SR-OI", "SR-AM", "SR-IE", "RD-OI")
     assert CLASSIC_AGENTS[-1] == "OCF-IE"
     assert SELECTOR_NAMES == ("SR", "RD", "RPD", "GR", "SCF", "RCF", "OCF")
-    assert FIXED_AGENTS == tuple(f"FIXED-{h}" for h in
-                                 ("K1", "K2", "K3", "K4", "K5", "K6",
-                                  "R1", "R2", "R3", "R4", "R5", "R6"))
+    assert FIXED_AGENTS == tuple(
+        f"FIXED-{h}"
+        for h in ("K1", "K2", "K3", "K4", "K5", "K6", "R1", "R2", "R3", "R4", "R5", "R6")
+    )
 
 
 @pytest.mark.parametrize("name", CLASSIC_AGENTS + FIXED_AGENTS + ("FIXED-K1-OI", "FIXED-R6-AM"))

@@ -53,8 +53,10 @@ def find_chromium() -> str | None:
 
 CHROMIUM = find_chromium()
 needs_browser = pytest.mark.skipif(
-    CHROMIUM is None, reason="no Chromium found (Debian: apt-get install chromium; .ci/run "
-    "installs it when it can; UAVPATH_CHROMIUM names another executable)")
+    CHROMIUM is None,
+    reason="no Chromium found (Debian: apt-get install chromium; .ci/run "
+    "installs it when it can; UAVPATH_CHROMIUM names another executable)",
+)
 
 
 @dataclass
@@ -78,22 +80,41 @@ class Chromium:
         self._tmp = tempfile.TemporaryDirectory(prefix="uavpath-chromium-")
         cmd_r, self._cmd_w = os.pipe()  # we write commands, Chromium reads fd 3
         self._out_r, out_w = os.pipe()  # Chromium writes fd 4, we read
-        args = [exe, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
-                "--no-first-run", "--no-default-browser-check",
-                "--disable-background-networking", "--disable-component-update",
-                "--disable-sync", "--disable-extensions", "--mute-audio",
-                "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
-                "--allow-file-access-from-files", f"--window-size={window[0]},{window[1]}",
-                f"--user-data-dir={self._tmp.name}", "--remote-debugging-pipe", "about:blank"]
+        args = [
+            exe,
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--no-default-browser-check",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--disable-extensions",
+            "--mute-audio",
+            "--use-angle=swiftshader",
+            "--enable-unsafe-swiftshader",
+            "--allow-file-access-from-files",
+            f"--window-size={window[0]},{window[1]}",
+            f"--user-data-dir={self._tmp.name}",
+            "--remote-debugging-pipe",
+            "about:blank",
+        ]
 
         def child() -> None:  # put the two pipe ends at fds 3 and 4
             a, b = os.dup(cmd_r), os.dup(out_w)
             os.dup2(a, 3)
             os.dup2(b, 4)
 
-        self.proc = subprocess.Popen(args, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-                                     stderr=subprocess.PIPE, pass_fds=(3, 4),
-                                     preexec_fn=child)  # noqa: PLW1509 - no threads here
+        self.proc = subprocess.Popen(
+            args,
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+            pass_fds=(3, 4),
+            preexec_fn=child,
+        )  # noqa: PLW1509 - no threads here
         os.close(cmd_r)
         os.close(out_w)
         self._buf = b""
@@ -113,14 +134,18 @@ class Chromium:
                 return None
             chunk = os.read(self._out_r, 1 << 20)
             if not chunk:
-                raise RuntimeError("Chromium closed the DevTools pipe: "
-                                   + self._stderr_tail())
+                raise RuntimeError("Chromium closed the DevTools pipe: " + self._stderr_tail())
             self._buf += chunk
         msg, self._buf = self._buf.split(b"\0", 1)
         return json.loads(msg)
 
-    def send(self, method: str, params: dict[str, Any] | None = None,
-             session: str | None = None, timeout: float = 30.0) -> dict[str, Any]:
+    def send(
+        self,
+        method: str,
+        params: dict[str, Any] | None = None,
+        session: str | None = None,
+        timeout: float = 30.0,
+    ) -> dict[str, Any]:
         self._id += 1
         mid = self._id
         m: dict[str, Any] = {"id": mid, "method": method, "params": params or {}}
@@ -154,16 +179,30 @@ class Chromium:
             return ""
 
     # ----------------------------------------------------------------- pages
-    def open(self, url: str, *, ready_js: str | None = "window.uavpathViewReady || 0",
-             timeout: float = 60.0, settle: float = 0.3) -> PageResult:
+    def open(
+        self,
+        url: str,
+        *,
+        ready_js: str | None = "window.uavpathViewReady || 0",
+        timeout: float = 60.0,
+        settle: float = 0.3,
+    ) -> PageResult:
         """Load ``url`` in a new tab; wait until ``ready_js`` is truthy (or the load
         event where None); collect errors; screenshot."""
         tid = self.send("Target.createTarget", {"url": "about:blank"})["targetId"]
         sid = self.send("Target.attachToTarget", {"targetId": tid, "flatten": True})["sessionId"]
         for m in ("Runtime.enable", "Log.enable", "Page.enable"):
             self.send(m, session=sid)
-        self.send("Emulation.setDeviceMetricsOverride", {"width": self.window[0], "height":
-                  self.window[1], "deviceScaleFactor": 1, "mobile": False}, session=sid)
+        self.send(
+            "Emulation.setDeviceMetricsOverride",
+            {
+                "width": self.window[0],
+                "height": self.window[1],
+                "deviceScaleFactor": 1,
+                "mobile": False,
+            },
+            session=sid,
+        )
         self.events.clear()
         res = PageResult(url=url)
         t0 = time.monotonic()
@@ -179,8 +218,9 @@ class Chromium:
                 continue
             if ready_js is None:
                 break
-            v = self.send("Runtime.evaluate", {"expression": ready_js, "returnByValue": True},
-                          session=sid)["result"].get("value")
+            v = self.send(
+                "Runtime.evaluate", {"expression": ready_js, "returnByValue": True}, session=sid
+            )["result"].get("value")
             if v:
                 res.ready_s = time.monotonic() - t0
                 res.page_ready_ms = float(v) if isinstance(v, (int, float)) else None
@@ -190,7 +230,11 @@ class Chromium:
         if ready_js is None:
             res.ready_s = time.monotonic() - t0
         self.pump(settle)
-        info = self.send("Runtime.evaluate", {"returnByValue": True, "expression": """(() => {
+        info = self.send(
+            "Runtime.evaluate",
+            {
+                "returnByValue": True,
+                "expression": """(() => {
             const imgs = Array.from(document.images);
             const bad = imgs.filter(i => !(i.complete && i.naturalWidth > 0)).map(i => i.src);
             let gl = 0;
@@ -199,7 +243,10 @@ class Chromium:
                         || c.getContext('webgl2')) gl++; } catch (e) {}
             }
             return {n: imgs.length, bad: bad, gl: gl};
-        })()"""}, session=sid)["result"]["value"]
+        })()""",
+            },
+            session=sid,
+        )["result"]["value"]
         res.n_images, res.broken_images, res.n_webgl = info["n"], info["bad"], info["gl"]
         shot = self.send("Page.captureScreenshot", {"format": "png"}, session=sid)
         res.png = base64.b64decode(shot["data"])
@@ -207,11 +254,16 @@ class Chromium:
             m, p = e.get("method"), e.get("params", {})
             if m == "Runtime.exceptionThrown":
                 d = p.get("exceptionDetails", {})
-                res.errors.append("uncaught: " + str(d.get("exception", {}).get(
-                    "description") or d.get("text")))
+                res.errors.append(
+                    "uncaught: " + str(d.get("exception", {}).get("description") or d.get("text"))
+                )
             elif m == "Runtime.consoleAPICalled" and p.get("type") in ("error", "assert"):
-                res.errors.append("console.error: " + " ".join(
-                    str(a.get("value", a.get("description", ""))) for a in p.get("args", [])))
+                res.errors.append(
+                    "console.error: "
+                    + " ".join(
+                        str(a.get("value", a.get("description", ""))) for a in p.get("args", [])
+                    )
+                )
             elif m == "Log.entryAdded" and p.get("entry", {}).get("level") == "error":
                 res.errors.append("log: " + p["entry"].get("text", ""))
         self.send("Target.closeTarget", {"targetId": tid})
@@ -237,8 +289,9 @@ class Chromium:
         self._tmp.cleanup()
 
 
-def plot_region_stats(png: bytes, box: tuple[int, int, int, int] | None = None
-                      ) -> tuple[float, float]:
+def plot_region_stats(
+    png: bytes, box: tuple[int, int, int, int] | None = None
+) -> tuple[float, float]:
     """``(standard deviation of grey levels, share of non-white pixels)`` in ``box``
     (default: the screenshot without its top 80 px of title and a 10 % border)."""
     from PIL import Image
@@ -289,9 +342,11 @@ def test_harness_reports_script_errors(browser, tmp_path):
     """The checks can fail: an uncaught exception, a console error and a broken image
     on a tiny page are all reported."""
     page = tmp_path / "broken.html"
-    page.write_text("<html><body><img src='missing.png'><script>console.error('bad thing');"
-                    "window.uavpathViewReady = 1; throw new Error('boom');</script>"
-                    "</body></html>")
+    page.write_text(
+        "<html><body><img src='missing.png'><script>console.error('bad thing');"
+        "window.uavpathViewReady = 1; throw new Error('boom');</script>"
+        "</body></html>"
+    )
     r = browser.open(page.as_uri())
     text = "\n".join(r.errors)
     assert "boom" in text and "bad thing" in text, r.errors
@@ -313,16 +368,19 @@ def test_christmas_view_renders(browser, tmp_path):
     assert r.errors == [], r.errors
     assert r.n_webgl >= 1, "no WebGL canvas on the page"
     std, ink = plot_region_stats(r.png)
-    assert std > 15.0 and ink > 0.2, (f"3-D canvas looks blank: std {std:.1f}, ink "
-                                      f"{ink:.2f} ({shot})")
+    assert std > 15.0 and ink > 0.2, (
+        f"3-D canvas looks blank: std {std:.1f}, ink {ink:.2f} ({shot})"
+    )
     times = [r.ready_s]
     if r.ready_s is None or r.ready_s > RENDER_TARGET_S:
         again = browser.open(page.as_uri())
         assert again.errors == [], again.errors
         times.append(again.ready_s)
     best = min(t for t in times if t is not None)
-    print(f"\nview.html {size / 1e6:.2f} MB, drawn in "
-          f"{', '.join(f'{t:.2f}' for t in times if t is not None)} s, screenshot {shot}")
+    print(
+        f"\nview.html {size / 1e6:.2f} MB, drawn in "
+        f"{', '.join(f'{t:.2f}' for t in times if t is not None)} s, screenshot {shot}"
+    )
     assert best <= RENDER_TARGET_S, f"drawn in {times} s, over the {RENDER_TARGET_S} s target"
 
 
@@ -332,8 +390,12 @@ def test_directory_mode_pages_render(browser, tmp_path):
     s = ue.Scenario.from_file(ue.data_path("scenarios", "benchmark.yaml"))
     rng = np.random.default_rng(1)
     for name in ("a", "b"):
-        view3d.view_html(s, {"p": ue.initial_path(s, 5, rng)}, path=tmp_path / f"{name}.html",
-                         include_plotlyjs="directory")
+        view3d.view_html(
+            s,
+            {"p": ue.initial_path(s, 5, rng)},
+            path=tmp_path / f"{name}.html",
+            include_plotlyjs="directory",
+        )
     assert (tmp_path / view3d.PLOTLY_JS_NAME).is_file()
     assert (tmp_path / "a.html").stat().st_size < 200_000
     for name in ("a", "b"):

@@ -19,8 +19,9 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def run(*args: str, timeout: float = 120) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, *args], cwd=ROOT, capture_output=True, text=True,
-                          timeout=timeout)
+    return subprocess.run(
+        [sys.executable, *args], cwd=ROOT, capture_output=True, text=True, timeout=timeout
+    )
 
 
 def assert_clean_error(p: subprocess.CompletedProcess, *words: str) -> str:
@@ -37,28 +38,45 @@ def assert_clean_error(p: subprocess.CompletedProcess, *words: str) -> str:
 @pytest.fixture(scope="module")
 def files(tmp_path_factory) -> dict[str, Path]:
     d = tmp_path_factory.mktemp("cli")
-    ScenarioSet([random_scenario(np.random.default_rng(3), size=33, name="s3")],
-                name="one").to_file(d / "one.yaml")
-    ScenarioSet([random_scenario(np.random.default_rng(k), size=33, name=f"t{k}")
-                 for k in range(2)], name="two").to_file(d / "two.yaml")
+    ScenarioSet(
+        [random_scenario(np.random.default_rng(3), size=33, name="s3")], name="one"
+    ).to_file(d / "one.yaml")
+    ScenarioSet(
+        [random_scenario(np.random.default_rng(k), size=33, name=f"t{k}") for k in range(2)],
+        name="two",
+    ).to_file(d / "two.yaml")
     (d / "empty.yaml").write_text(yaml.safe_dump({"name": "empty", "scenarios": []}))
     import gymnasium as gym
     from stable_baselines3 import PPO
 
     env = gym.make("CartPole-v1")
     (d / "cartpole").mkdir()
-    PPO("MlpPolicy", env, n_steps=32, batch_size=32, policy_kwargs={"net_arch": [8]},
-        device="cpu").save(d / "cartpole" / "model.zip")
+    PPO(
+        "MlpPolicy", env, n_steps=32, batch_size=32, policy_kwargs={"net_arch": [8]}, device="cpu"
+    ).save(d / "cartpole" / "model.zip")
     env.close()
-    return {"one": d / "one.yaml", "two": d / "two.yaml", "empty": d / "empty.yaml",
-            "cartpole": d / "cartpole", "dir": d}
+    return {
+        "one": d / "one.yaml",
+        "two": d / "two.yaml",
+        "empty": d / "empty.yaml",
+        "cartpole": d / "cartpole",
+        "dir": d,
+    }
 
 
 # ------------------------------------------------------------------ eval.py
 def test_eval_runs(files, tmp_path):
     out = tmp_path / "out"
-    p = run("eval.py", "agents=[SR-IE]", "seeds=1", "budget=30", f"scenarios={files['one']}",
-            f"out={out}", "n_jobs=1", "progress=false")
+    p = run(
+        "eval.py",
+        "agents=[SR-IE]",
+        "seeds=1",
+        "budget=30",
+        f"scenarios={files['one']}",
+        f"out={out}",
+        "n_jobs=1",
+        "progress=false",
+    )
     assert p.returncode == 0, p.stderr
     assert "Traceback" not in p.stderr
     df = pd.read_csv(out / "results.csv")
@@ -75,42 +93,69 @@ def test_eval_parallel_compiles_in_fresh_workers(files, tmp_path):
 
     out = tmp_path / "out"
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba-cache"))
-    p = subprocess.run([sys.executable, "eval.py", "agents=[SR-IE,GR-AM]", "seeds=2",
-                        "budget=40", f"scenarios={files['one']}", f"out={out}", "n_jobs=2",
-                        "progress=false", "report=false"], cwd=ROOT, capture_output=True,
-                       text=True, timeout=300, env=env)
+    p = subprocess.run(
+        [
+            sys.executable,
+            "eval.py",
+            "agents=[SR-IE,GR-AM]",
+            "seeds=2",
+            "budget=40",
+            f"scenarios={files['one']}",
+            f"out={out}",
+            "n_jobs=2",
+            "progress=false",
+            "report=false",
+        ],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env=env,
+    )
     assert p.returncode == 0, p.stderr[-2000:]
     df = pd.read_csv(out / "results.csv")
     assert len(df) == 4 and (df["evaluations"] == 40).all()
 
 
 def eval_args(files, tmp_path, *extra: str) -> list[str]:
-    return ["eval.py", "agents=[SR-IE]", "seeds=1", "budget=30", f"scenarios={files['one']}",
-            f"out={tmp_path / 'out'}", "n_jobs=1", "progress=false", *extra]
+    return [
+        "eval.py",
+        "agents=[SR-IE]",
+        "seeds=1",
+        "budget=30",
+        f"scenarios={files['one']}",
+        f"out={tmp_path / 'out'}",
+        "n_jobs=1",
+        "progress=false",
+        *extra,
+    ]
 
 
-@pytest.mark.parametrize("extra, words", [
-    (["agents=[NOPE-IE]"], ["NOPE", "valid"]),
-    (["bogus=1"], ["bogus"]),
-    (["seeds=0"], ["seeds"]),
-    (["seeds=many"], ["seeds"]),
-    (["budget_mode=steps"], ["budget_mode"]),
-    (["agents=[PPO:/nonexistent/run]"], ["/nonexistent/run"]),
-    (["scenarios=/nonexistent/set.yaml"], ["/nonexistent/set.yaml"]),
-    (["--config", "/nonexistent/eval.yaml"], ["/nonexistent/eval.yaml"]),
-])
+@pytest.mark.parametrize(
+    "extra, words",
+    [
+        (["agents=[NOPE-IE]"], ["NOPE", "valid"]),
+        (["bogus=1"], ["bogus"]),
+        (["seeds=0"], ["seeds"]),
+        (["seeds=many"], ["seeds"]),
+        (["budget_mode=steps"], ["budget_mode"]),
+        (["agents=[PPO:/nonexistent/run]"], ["/nonexistent/run"]),
+        (["scenarios=/nonexistent/set.yaml"], ["/nonexistent/set.yaml"]),
+        (["--config", "/nonexistent/eval.yaml"], ["/nonexistent/eval.yaml"]),
+    ],
+)
 def test_eval_bad_input(files, tmp_path, extra, words):
     assert_clean_error(run(*eval_args(files, tmp_path, *extra)), *words)
 
 
 def test_eval_empty_scenario_set(files, tmp_path):
-    assert_clean_error(run(*eval_args(files, tmp_path, f"scenarios={files['empty']}")),
-                       "empty")
+    assert_clean_error(run(*eval_args(files, tmp_path, f"scenarios={files['empty']}")), "empty")
 
 
 def test_eval_incompatible_model(files, tmp_path):
-    assert_clean_error(run(*eval_args(files, tmp_path, f"agents=[PPO:{files['cartpole']}]")),
-                       "observation space")
+    assert_clean_error(
+        run(*eval_args(files, tmp_path, f"agents=[PPO:{files['cartpole']}]")), "observation space"
+    )
 
 
 def test_eval_bad_option_shows_usage():
@@ -125,14 +170,17 @@ def test_eval_help():
 
 
 # ------------------------------------------------------------------ train.py
-@pytest.mark.parametrize("args, words", [
-    (["total_timesteps=0"], ["total_timesteps"]),
-    (["--resume", "/nonexistent/run"], ["/nonexistent/run"]),
-    (["bogus=1"], ["bogus"]),
-    (["ppo.bogus=1"], ["ppo.bogus"]),
-    (["acceptance=XX"], ["acceptance", "IE"]),
-    (["ppo.batch_size=100000"], ["batch_size"]),
-])
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["total_timesteps=0"], ["total_timesteps"]),
+        (["--resume", "/nonexistent/run"], ["/nonexistent/run"]),
+        (["bogus=1"], ["bogus"]),
+        (["ppo.bogus=1"], ["ppo.bogus"]),
+        (["acceptance=XX"], ["acceptance", "IE"]),
+        (["ppo.batch_size=100000"], ["batch_size"]),
+    ],
+)
 def test_train_bad_input(args, words):
     assert_clean_error(run("train.py", *args), *words)
 
@@ -140,10 +188,22 @@ def test_train_bad_input(args, words):
 @pytest.fixture(scope="module")
 def train_run(files):
     run_dir = files["dir"] / "trainrun"
-    args = ["total_timesteps=256", "n_envs=2", "ppo.n_steps=128", "ppo.batch_size=64",
-            "ppo.n_epochs=2", "ppo.net_arch=[16]", "budget=64", "eval_freq=128",
-            "eval_episodes=2", "checkpoint_freq=128", "progress=false",
-            f"scenarios={files['two']}", f"validation={files['one']}", f"run_dir={run_dir}"]
+    args = [
+        "total_timesteps=256",
+        "n_envs=2",
+        "ppo.n_steps=128",
+        "ppo.batch_size=64",
+        "ppo.n_epochs=2",
+        "ppo.net_arch=[16]",
+        "budget=64",
+        "eval_freq=128",
+        "eval_episodes=2",
+        "checkpoint_freq=128",
+        "progress=false",
+        f"scenarios={files['two']}",
+        f"validation={files['one']}",
+        f"run_dir={run_dir}",
+    ]
     return run_dir, args, run("train.py", *args)
 
 
@@ -152,8 +212,14 @@ def test_train_runs(train_run):
     assert p.returncode == 0, p.stderr
     assert "Traceback" not in p.stderr
     assert "finished: 256 steps" in p.stdout and str(run_dir) in p.stdout
-    for name in ("model.zip", "vecnormalize.pkl", "config.yaml", "best/model.zip",
-                 "checkpoints/state.json", "evaluations.csv"):
+    for name in (
+        "model.zip",
+        "vecnormalize.pkl",
+        "config.yaml",
+        "best/model.zip",
+        "checkpoints/state.json",
+        "evaluations.csv",
+    ):
         assert (run_dir / name).is_file(), name
     meta = json.loads((run_dir / "run.json").read_text())
     assert meta["command"] == ["train.py", *args] and meta["timesteps"] == 256
@@ -221,8 +287,16 @@ def test_train_main_in_process_passes_config(tmp_path, monkeypatch):
 
 # ------------------------------------------------------------------ the main job
 def test_mainjob_bad_input(tmp_path):
-    p = run("-m", "experiments.mainjob", "--timesteps", "0", "--runs", str(tmp_path / "r"),
-            "--out", str(tmp_path / "o"))
+    p = run(
+        "-m",
+        "experiments.mainjob",
+        "--timesteps",
+        "0",
+        "--runs",
+        str(tmp_path / "r"),
+        "--out",
+        str(tmp_path / "o"),
+    )
     assert_clean_error(p, "total_timesteps")
 
 
@@ -230,7 +304,15 @@ def test_mainjob_bad_input_keeps_previous_run(tmp_path):
     runs = tmp_path / "r"
     runs.mkdir()
     (runs / "keep.txt").write_text("previous run")
-    p = run("-m", "experiments.mainjob", "--timesteps", "0", "--runs", str(runs),
-            "--out", str(tmp_path / "o"))
+    p = run(
+        "-m",
+        "experiments.mainjob",
+        "--timesteps",
+        "0",
+        "--runs",
+        str(runs),
+        "--out",
+        str(tmp_path / "o"),
+    )
     assert p.returncode == 2
     assert (runs / "keep.txt").is_file()

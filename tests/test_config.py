@@ -27,9 +27,12 @@ def test_defaults():
 
 
 def test_yaml_file(tmp_path):
-    f = write(tmp_path / "c.yaml", "total_timesteps: 2048\nseed: 3\nmasks: true\n"
-                                   "acceptance: OI\nppo:\n  learning_rate: 0.001\n"
-                                   "  net_arch: [8, 8, 8]\n")
+    f = write(
+        tmp_path / "c.yaml",
+        "total_timesteps: 2048\nseed: 3\nmasks: true\n"
+        "acceptance: OI\nppo:\n  learning_rate: 0.001\n"
+        "  net_arch: [8, 8, 8]\n",
+    )
     cfg = load_config(TrainConfig, f)
     assert cfg.total_timesteps == 2048 and cfg.seed == 3 and cfg.masks is True
     assert cfg.acceptance == "OI"
@@ -92,8 +95,9 @@ def test_override_list():
     assert ecfg.agents == ["SR-IE", "GR-OI", "PPO:runs/x"]
 
 
-@pytest.mark.parametrize("raw, value", [("true", True), ("false", False), ("True", True),
-                                        ("no", False)])
+@pytest.mark.parametrize(
+    "raw, value", [("true", True), ("false", False), ("True", True), ("no", False)]
+)
 def test_override_bool(raw, value):
     cfg = load_config(TrainConfig, overrides=[f"masks={raw}"])
     assert cfg.masks is value
@@ -101,8 +105,7 @@ def test_override_bool(raw, value):
 
 def test_override_union_int_or_str():
     assert load_config(TrainConfig, overrides=["n_control_points=7"]).n_control_points == 7
-    assert load_config(TrainConfig, overrides=["n_control_points=auto"]).n_control_points \
-        == "auto"
+    assert load_config(TrainConfig, overrides=["n_control_points=auto"]).n_control_points == "auto"
 
 
 def test_override_string_and_empty():
@@ -118,7 +121,11 @@ def test_override_nested_mapping_merges():
 
 def test_parse_overrides():
     assert parse_overrides(["a=1", "ppo.lr=1e-4", "b.c.d=x", "e=[1, 2]"]) == {
-        "a": 1, "ppo": {"lr": 1e-4}, "b": {"c": {"d": "x"}}, "e": [1, 2]}
+        "a": 1,
+        "ppo": {"lr": 1e-4},
+        "b": {"c": {"d": "x"}},
+        "e": [1, 2],
+    }
     assert parse_overrides(["a=b=c"]) == {"a": "b=c"}
 
 
@@ -166,22 +173,25 @@ def test_unknown_key_lists_valid_ones():
 
 
 # ------------------------------------------------------------------ wrong types
-@pytest.mark.parametrize("item, key", [
-    ("total_timesteps=abc", "total_timesteps"),
-    ("total_timesteps=1.5", "total_timesteps"),
-    ("total_timesteps=true", "total_timesteps"),
-    ("seed=[1, 2]", "seed"),
-    ("masks=1", "masks"),
-    ("masks=maybe", "masks"),
-    ("ppo.learning_rate=fast", "ppo.learning_rate"),
-    ("ppo.learning_rate=true", "ppo.learning_rate"),
-    ("ppo.net_arch=5", "ppo.net_arch"),
-    ("ppo.net_arch=abc", "ppo.net_arch"),
-    ("ppo.net_arch=[a, 8]", "ppo.net_arch[0]"),
-    ("ppo=3", "ppo"),
-    ("scenarios=[a, b]", "scenarios"),
-    ("n_control_points=[5]", "n_control_points"),
-])
+@pytest.mark.parametrize(
+    "item, key",
+    [
+        ("total_timesteps=abc", "total_timesteps"),
+        ("total_timesteps=1.5", "total_timesteps"),
+        ("total_timesteps=true", "total_timesteps"),
+        ("seed=[1, 2]", "seed"),
+        ("masks=1", "masks"),
+        ("masks=maybe", "masks"),
+        ("ppo.learning_rate=fast", "ppo.learning_rate"),
+        ("ppo.learning_rate=true", "ppo.learning_rate"),
+        ("ppo.net_arch=5", "ppo.net_arch"),
+        ("ppo.net_arch=abc", "ppo.net_arch"),
+        ("ppo.net_arch=[a, 8]", "ppo.net_arch[0]"),
+        ("ppo=3", "ppo"),
+        ("scenarios=[a, b]", "scenarios"),
+        ("n_control_points=[5]", "n_control_points"),
+    ],
+)
 def test_wrong_type_names_key(item, key):
     with pytest.raises(ValueError) as err:
         load_config(TrainConfig, overrides=[item])
@@ -216,21 +226,26 @@ def test_no_eval_in_overrides():
 def test_python_tags_rejected_in_overrides(tmp_path):
     marker = tmp_path / "pwned"
     with pytest.raises(ValueError, match="run_dir"):
-        load_config(TrainConfig, overrides=[
-            f"run_dir=!!python/object/apply:os.system ['touch {marker}']"])
+        load_config(
+            TrainConfig, overrides=[f"run_dir=!!python/object/apply:os.system ['touch {marker}']"]
+        )
     assert not marker.exists()
 
 
-@pytest.mark.parametrize("tag", ["!!python/object/apply:os.getcwd []",
-                                 "!!python/object:experiments.training.PPOConfig {}",
-                                 "!!python/name:os.system"])
+@pytest.mark.parametrize(
+    "tag",
+    [
+        "!!python/object/apply:os.getcwd []",
+        "!!python/object:experiments.training.PPOConfig {}",
+        "!!python/name:os.system",
+    ],
+)
 def test_python_tags_rejected_in_file(tmp_path, tag):
     marker = tmp_path / "pwned"
     f = write(tmp_path / "c.yaml", f"seed: 1\nrun_dir: {tag}\n")
     with pytest.raises(ValueError, match="cannot read config"):
         load_config(TrainConfig, f)
-    f = write(tmp_path / "d.yaml",
-              f"run_dir: !!python/object/apply:os.system ['touch {marker}']\n")
+    f = write(tmp_path / "d.yaml", f"run_dir: !!python/object/apply:os.system ['touch {marker}']\n")
     with pytest.raises(ValueError):
         load_config(TrainConfig, f)
     assert not marker.exists()
@@ -238,8 +253,13 @@ def test_python_tags_rejected_in_file(tmp_path, tag):
 
 # ------------------------------------------------------------------ to_mapping
 def test_to_mapping_round_trip(tmp_path):
-    cfg = TrainConfig(total_timesteps=512, seed=7, masks=True, n_control_points=6,
-                      ppo=PPOConfig(learning_rate=1e-4, net_arch=[32, 16]))
+    cfg = TrainConfig(
+        total_timesteps=512,
+        seed=7,
+        masks=True,
+        n_control_points=6,
+        ppo=PPOConfig(learning_rate=1e-4, net_arch=[32, 16]),
+    )
     data = to_mapping(cfg)
     assert isinstance(data, dict) and isinstance(data["ppo"], dict)
     assert data["ppo"]["net_arch"] == [32, 16] and data["n_control_points"] == 6
@@ -248,8 +268,10 @@ def test_to_mapping_round_trip(tmp_path):
     f = write(tmp_path / "c.yaml", yaml.safe_dump(data, sort_keys=False))
     assert load_config(TrainConfig, f) == cfg
     ecfg = EvalConfig(agents=["SR-IE", "classic"], seeds=3, budget=50, out="x")
-    assert load_config(EvalConfig, write(tmp_path / "e.yaml",
-                                         yaml.safe_dump(to_mapping(ecfg)))) == ecfg
+    assert (
+        load_config(EvalConfig, write(tmp_path / "e.yaml", yaml.safe_dump(to_mapping(ecfg))))
+        == ecfg
+    )
 
 
 def test_to_mapping_plain_types():

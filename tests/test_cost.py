@@ -538,8 +538,13 @@ def test_border_neighbourhood_at_a_corner_has_four_nodes(corner):
         wrap_nodes = [(a, b, 50.0) for a in (3, 4, 5) for b in (3, 4, 5) if 5 in (a, b)]
     # the path under test dips under the ground at the corner; the scenario's own
     # endpoints (which only enter L0, the length term) must be above it (SPEC §4)
-    params = {"heights": H, "cell": 1.0, "source": (2.0, 2.0, 60.0),
-              "destination": (2.1, 2.0, 60.0), "m": m}
+    params = {
+        "heights": H,
+        "cell": 1.0,
+        "source": (2.0, 2.0, 60.0),
+        "destination": (2.1, 2.0, 60.0),
+        "m": m,
+    }
     sc, rs = make_pair(params)
     P = np.array([src, dst])
     samples = [np.array(src) + (i / (m - 1)) * (np.array(dst) - np.array(src)) for i in range(m)]
@@ -559,8 +564,13 @@ def test_border_neighbourhood_on_an_edge_has_six_nodes():
     H[0, 1] = H[0, 3] = H[1, 1] = H[1, 2] = H[1, 3] = 0.0
     src, dst = (2.0, 0.0, 2.0), (2.2, 0.3, 2.0)
     m = 5
-    params = {"heights": H, "cell": 1.0, "source": (2.0, 3.0, 60.0),
-              "destination": (2.1, 3.0, 60.0), "m": m}
+    params = {
+        "heights": H,
+        "cell": 1.0,
+        "source": (2.0, 3.0, 60.0),
+        "destination": (2.1, 3.0, 60.0),
+        "m": m,
+    }
     sc, rs = make_pair(params)
     samples = [np.array(src) + (i / (m - 1)) * (np.array(dst) - np.array(src)) for i in range(m)]
     nodes = [(a, b, H[b, a]) for a in (1, 2, 3) for b in (0, 1)]
@@ -932,15 +942,19 @@ def _f3_all_angles(S: np.ndarray, theta_min: float) -> float:
 
 
 @settings(max_examples=120, deadline=None)
-@given(seed=st.integers(0, 2**32 - 1), theta_min=st.sampled_from([1.0, 30.0, 50.0, 90.0,
-                                                                  150.0, 179.9, 179.999]),
-       n=st.integers(3, 12), zigzag=st.floats(0.0, 30.0))
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    theta_min=st.sampled_from([1.0, 30.0, 50.0, 90.0, 150.0, 179.9, 179.999]),
+    n=st.integers(3, 12),
+    zigzag=st.floats(0.0, 30.0),
+)
 def test_curvature_skips_no_angle_that_counts(seed, theta_min, n, zigzag):
     """The kernel skips acos for clearly wide angles; f3 is bit-for-bit the full computation."""
     rng = np.random.default_rng(seed)
     t = ue.Terrain.hills(32, n_hills=5, max_height=20.0, seed=int(seed % 1000))
-    s = ue.Scenario(terrain=t, source=(1.0, 1.0, 30.0), destination=(30.0, 29.0, 30.0),
-                    theta_min=theta_min)
+    s = ue.Scenario(
+        terrain=t, source=(1.0, 1.0, 30.0), destination=(30.0, 29.0, 30.0), theta_min=theta_min
+    )
     P = np.linspace(s.source, s.destination, n)
     P[1:-1, :2] += rng.uniform(-zigzag, zigzag, (n - 2, 2))
     P[1:-1, 2] += rng.uniform(0.0, 10.0, n - 2)

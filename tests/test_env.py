@@ -276,14 +276,25 @@ def reference_observation(env: UAVPathEnv, stats: dict, info: dict | None) -> np
     else:
         used = env.steps / env.max_steps
     onehot = [1.0 if h == last else 0.0 for h in range(12)]
-    vals = [*cur.normalized, *best.normalized,
-            min(cur.total / scale, 2.0), min(best.total / scale, 1.0),
-            min(max(delta / scale, -1.0), 1.0), float(accepted), float(improved_best),
-            min(math.log1p(stats["stall"]) / math.log1p(1000.0), 1.0), min(used, 1.0),
-            min(env.current.n / env.context.n_cap, 1.0), float(cur.feasible),
-            min(cur.violation / vscale, 1.0), min(best.violation / vscale, 1.0),
-            float(best.feasible),
-            *onehot, *stats["succ"], *np.clip(stats["gain"], -1.0, 1.0)]
+    vals = [
+        *cur.normalized,
+        *best.normalized,
+        min(cur.total / scale, 2.0),
+        min(best.total / scale, 1.0),
+        min(max(delta / scale, -1.0), 1.0),
+        float(accepted),
+        float(improved_best),
+        min(math.log1p(stats["stall"]) / math.log1p(1000.0), 1.0),
+        min(used, 1.0),
+        min(env.current.n / env.context.n_cap, 1.0),
+        float(cur.feasible),
+        min(cur.violation / vscale, 1.0),
+        min(best.violation / vscale, 1.0),
+        float(best.feasible),
+        *onehot,
+        *stats["succ"],
+        *np.clip(stats["gain"], -1.0, 1.0),
+    ]
     assert len(vals) == len(OBS_NAMES)
     return np.array(vals, dtype=np.float32)
 
@@ -293,8 +304,13 @@ def reference_observation(env: UAVPathEnv, stats: dict, info: dict | None) -> np
 def test_observation_matches_the_documented_table(acceptance, budget):
     """Every entry of every observation against a naive recomputation (bit for bit)."""
     if budget is None:
-        env = gym.make("UAVPath-v0", scenario=str(BENCH_FILE), acceptance=acceptance,
-                       max_episode_steps=150, max_steps=150).unwrapped
+        env = gym.make(
+            "UAVPath-v0",
+            scenario=str(BENCH_FILE),
+            acceptance=acceptance,
+            max_episode_steps=150,
+            max_steps=150,
+        ).unwrapped
         assert env.max_steps == 150
     else:
         env = UAVPathEnv(BENCH_FILE, acceptance=acceptance, budget=budget)
@@ -665,8 +681,9 @@ def test_docstring_table_is_the_observation_layout():
 
     from uavpath_env.observation import OBS_HIGH, OBS_LOW, OBS_SIZE
 
-    rows = re.findall(r"^\s+(\d+)(?:–(\d+))?\s+(\S+)\s+(-?\d+)\s+(-?\d+)\s", UAVPathEnv.__doc__,
-                      re.M)
+    rows = re.findall(
+        r"^\s+(\d+)(?:–(\d+))?\s+(\S+)\s+(-?\d+)\s+(-?\d+)\s", UAVPathEnv.__doc__, re.M
+    )
     covered = []
     for a, b, name, lo, hi in rows:
         idx = range(int(a), int(b or a) + 1)

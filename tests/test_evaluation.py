@@ -33,14 +33,22 @@ SCEN = "s3"
 def one(tmp_path_factory) -> Path:
     """A scenario-set file with one small scenario."""
     f = tmp_path_factory.mktemp("sets") / "one.yaml"
-    ScenarioSet([random_scenario(np.random.default_rng(3), size=33, name=SCEN)],
-                name="one").to_file(f)
+    ScenarioSet(
+        [random_scenario(np.random.default_rng(3), size=33, name=SCEN)], name="one"
+    ).to_file(f)
     return f
 
 
 def cfg(one: Path, out: Path, **kw) -> EvalConfig:
-    base = dict(agents=["SR-IE", "GR-IE"], scenarios=str(one), seeds=2, budget=60, n_jobs=1,
-                out=str(out), progress=False)
+    base = dict(
+        agents=["SR-IE", "GR-IE"],
+        scenarios=str(one),
+        seeds=2,
+        budget=60,
+        n_jobs=1,
+        out=str(out),
+        progress=False,
+    )
     base.update(kw)
     return EvalConfig(**base)
 
@@ -58,8 +66,12 @@ def test_results_csv(ev, one):
     df = pd.read_csv(res.results_csv)
     assert list(df.columns) == list(RESULT_COLUMNS)
     assert len(df) == 4
-    assert sorted(zip(df["agent"], df["seed"])) == [("GR-IE", 0), ("GR-IE", 1),
-                                                   ("SR-IE", 0), ("SR-IE", 1)]
+    assert sorted(zip(df["agent"], df["seed"])) == [
+        ("GR-IE", 0),
+        ("GR-IE", 1),
+        ("SR-IE", 0),
+        ("SR-IE", 1),
+    ]
     assert set(df["scenario"]) == {SCEN}
     assert (df["evaluations"] == 60).all()  # equal work: exactly the budget
     assert (df["total"] > 0).all() and df["total"].notna().all()
@@ -78,8 +90,9 @@ def test_totals_match_an_independent_run(ev, one):
     df = pd.read_csv(res.results_csv)
     scen = load_scenario_set(one).get(SCEN)
     for row in df.itertuples(index=False):
-        r = run_agent(row.agent, scen, int(row.seed), budget=60, max_steps=1200,
-                      record_actions=False)
+        r = run_agent(
+            row.agent, scen, int(row.seed), budget=60, max_steps=1200, record_actions=False
+        )
         assert row.total == pytest.approx(r.best_cost.total, rel=1e-12, abs=1e-15)
         assert row.evaluations == r.evaluations and row.steps == r.steps
         assert row.n1 == pytest.approx(float(r.best_cost.normalized[0]), abs=1e-12)
@@ -140,8 +153,9 @@ def test_parallel_equals_serial(ev, one, tmp_path):
 
 
 def test_iterations_budget_mode(one, tmp_path):
-    out = evaluate(cfg(one, tmp_path / "it", budget=10, budget_mode="iterations", seeds=1,
-                       report=False))
+    out = evaluate(
+        cfg(one, tmp_path / "it", budget=10, budget_mode="iterations", seeds=1, report=False)
+    )
     df = out.results.set_index("agent")
     assert (df["steps"] == 10).all()  # equal iterations, not equal evaluations
     assert df.loc["SR-IE", "evaluations"] == 10 + 1  # the initial path, then one per step
@@ -153,8 +167,9 @@ def test_iterations_budget_mode(one, tmp_path):
 
 def test_seed_offset(one, tmp_path, ev):
     res, _ = ev
-    out = evaluate(cfg(one, tmp_path / "off", agents=["SR-IE"], seeds=1, seed_offset=1,
-                       report=False))
+    out = evaluate(
+        cfg(one, tmp_path / "off", agents=["SR-IE"], seeds=1, seed_offset=1, report=False)
+    )
     assert list(out.results["seed"]) == [1]
     full = pd.read_csv(res.results_csv)
     want = full[(full["agent"] == "SR-IE") & (full["seed"] == 1)]["total"].iloc[0]
@@ -185,10 +200,15 @@ def test_expand_normalizes_and_deduplicates():
     assert expand_agents(["fixed-k1", "FIXED-K1"]) == ["FIXED-K1"]
 
 
-@pytest.mark.parametrize("name, match", [("XX-IE", "valid selectors"),
-                                         ("SR-XX", "valid acceptances"),
-                                         ("FIXED-Z9", "valid"),
-                                         ("", "valid")])
+@pytest.mark.parametrize(
+    "name, match",
+    [
+        ("XX-IE", "valid selectors"),
+        ("SR-XX", "valid acceptances"),
+        ("FIXED-Z9", "valid"),
+        ("", "valid"),
+    ],
+)
 def test_unknown_agent_lists_valid_names(name, match):
     with pytest.raises(ValueError, match=match) as err:
         expand_agents(["SR-IE", name])
@@ -226,10 +246,17 @@ def test_missing_scenario_file(tmp_path):
         evaluate(cfg(tmp_path / "nope.yaml", tmp_path / "out"))
 
 
-@pytest.mark.parametrize("kw, match", [({"seeds": 0}, "seeds"), ({"budget": 0}, "budget"),
-                                       ({"seed_offset": -1}, "seed_offset"),
-                                       ({"budget_mode": "steps"}, "budget_mode"),
-                                       ({"n_jobs": -1}, "n_jobs"), ({"agents": []}, "agents")])
+@pytest.mark.parametrize(
+    "kw, match",
+    [
+        ({"seeds": 0}, "seeds"),
+        ({"budget": 0}, "budget"),
+        ({"seed_offset": -1}, "seed_offset"),
+        ({"budget_mode": "steps"}, "budget_mode"),
+        ({"n_jobs": -1}, "n_jobs"),
+        ({"agents": []}, "agents"),
+    ],
+)
 def test_invalid_eval_config(kw, match):
     with pytest.raises(ValueError, match=match):
         EvalConfig(**kw)
@@ -240,19 +267,33 @@ def test_invalid_eval_config(kw, match):
 def ppo_run(one, tmp_path_factory) -> Path:
     d = tmp_path_factory.mktemp("ppo")
     tset = d / "train.yaml"
-    ScenarioSet([random_scenario(np.random.default_rng(k), size=33, name=f"t{k}")
-                 for k in range(2)], name="t").to_file(tset)
+    ScenarioSet(
+        [random_scenario(np.random.default_rng(k), size=33, name=f"t{k}") for k in range(2)],
+        name="t",
+    ).to_file(tset)
     run = d / "tinyrun"
-    train(TrainConfig(total_timesteps=256, n_envs=2, budget=64, eval_freq=128, eval_episodes=2,
-                      checkpoint_freq=128, progress=False, scenarios=str(tset),
-                      validation=str(one), run_dir=str(run),
-                      ppo=PPOConfig(n_steps=128, batch_size=64, n_epochs=2, net_arch=[16])))
+    train(
+        TrainConfig(
+            total_timesteps=256,
+            n_envs=2,
+            budget=64,
+            eval_freq=128,
+            eval_episodes=2,
+            checkpoint_freq=128,
+            progress=False,
+            scenarios=str(tset),
+            validation=str(one),
+            run_dir=str(run),
+            ppo=PPOConfig(n_steps=128, batch_size=64, n_epochs=2, net_arch=[16]),
+        )
+    )
     return run
 
 
 def test_ppo_agent_from_run_dir(ppo_run, one, tmp_path):
-    out = evaluate(cfg(one, tmp_path / "ppo", agents=[f"PPO:{ppo_run}", "SR-IE"], seeds=2,
-                       budget=40))
+    out = evaluate(
+        cfg(one, tmp_path / "ppo", agents=[f"PPO:{ppo_run}", "SR-IE"], seeds=2, budget=40)
+    )
     df = pd.read_csv(out.results_csv)
     assert list(dict.fromkeys(df["agent"])) == ["PPO[tinyrun]", "SR-IE"]
     assert (df["evaluations"] == 40).all() and (df["total"] > 0).all()
@@ -274,12 +315,20 @@ def test_incompatible_ppo_model(one, tmp_path):
 
     env = gym.make("CartPole-v1")
     (tmp_path / "cart").mkdir()
-    PPO("MlpPolicy", env, n_steps=32, batch_size=32, policy_kwargs={"net_arch": [8]},
-        device="cpu").save(tmp_path / "cart" / "model.zip")
+    PPO(
+        "MlpPolicy", env, n_steps=32, batch_size=32, policy_kwargs={"net_arch": [8]}, device="cpu"
+    ).save(tmp_path / "cart" / "model.zip")
     env.close()
     with pytest.raises(ValueError, match="observation space"):
-        evaluate(cfg(one, tmp_path / "out", agents=[f"PPO:{tmp_path / 'cart'}", "SR-IE"],
-                     seeds=1, report=False))
+        evaluate(
+            cfg(
+                one,
+                tmp_path / "out",
+                agents=[f"PPO:{tmp_path / 'cart'}", "SR-IE"],
+                seeds=1,
+                report=False,
+            )
+        )
 
 
 def test_ppo_model_zip_with_another_name(ppo_run, tmp_path):

@@ -37,8 +37,9 @@ def local():
 def christmas_plan(christmas, tmp_path_factory):
     s, P = christmas
     out = tmp_path_factory.mktemp("plan")
-    return out, export.write_plan(out, s, P, agent="SR-IE", seed=3, budget=100,
-                                  extra={"wall_s": 1.5})
+    return out, export.write_plan(
+        out, s, P, agent="SR-IE", seed=3, budget=100, extra={"wall_s": 1.5}
+    )
 
 
 def test_write_plan_files(christmas_plan):
@@ -60,20 +61,28 @@ def test_path_json_contents(christmas, christmas_plan):
     assert (rec["agent"], rec["seed"], rec["budget"]) == ("SR-IE", 3, 100)
     assert rec["extra"] == {"wall_s": 1.5}
     assert rec["cost"] == d.cost.as_dict()
-    assert set(rec["cost"]) == {"total", "violation", "objective", "feasible",
-                                *(f"f{q}" for q in range(1, 7)), *(f"n{q}" for q in range(1, 7))}
+    assert set(rec["cost"]) == {
+        "total",
+        "violation",
+        "objective",
+        "feasible",
+        *(f"f{q}" for q in range(1, 7)),
+        *(f"n{q}" for q in range(1, 7)),
+    }
     np.testing.assert_array_equal(rec["control_points"], P)
     np.testing.assert_array_equal(rec["samples"], d.samples)
     np.testing.assert_allclose(rec["samples"], ue.curve(P, s.n_samples), atol=1e-9)
     np.testing.assert_array_equal(rec["clearance"], d.clearance)
-    np.testing.assert_array_equal(rec["ground"], s.terrain.height(d.samples[:, 0],
-                                                                  d.samples[:, 1]))
+    np.testing.assert_array_equal(rec["ground"], s.terrain.height(d.samples[:, 0], d.samples[:, 1]))
     mask = d.sample_terms[:, :4] > 0
     for q, lab in enumerate(("C1", "C2", "C3", "C4")):
         assert rec["sample_violations"][lab] == mask[:, q].tolist()
     listed = {v["constraint"]: v["samples"] for v in rec["violations"]}
-    assert listed == {lab: np.flatnonzero(mask[:, q]).tolist()
-                      for q, lab in enumerate(("C1", "C2", "C3", "C4")) if mask[:, q].any()}
+    assert listed == {
+        lab: np.flatnonzero(mask[:, q]).tolist()
+        for q, lab in enumerate(("C1", "C2", "C3", "C4"))
+        if mask[:, q].any()
+    }
     assert rec["scenario"]["name"] == "christmas"
     assert rec["georef"]["crs"] == "EPSG:28348"
     assert "numpy" in rec["versions"] and "python" in rec["versions"]
@@ -138,8 +147,18 @@ def test_waypoints_csv_georeferenced(christmas, christmas_plan):
     d = ue.CostModel(s).evaluate_detailed(P)
     rows = list(csv.DictReader(io.StringIO((out / "waypoints.csv").read_text())))
     assert len(rows) == s.n_samples
-    assert list(rows[0]) == ["index", "distance", "x", "y", "z", "easting", "northing",
-                             "ground", "agl", "violations"]
+    assert list(rows[0]) == [
+        "index",
+        "distance",
+        "x",
+        "y",
+        "z",
+        "easting",
+        "northing",
+        "ground",
+        "agl",
+        "violations",
+    ]
     xyz = np.array([[float(r[k]) for k in ("x", "y", "z")] for r in rows])
     np.testing.assert_array_equal(xyz, d.samples)
     en = np.array([[float(r["easting"]), float(r["northing"])] for r in rows])
@@ -171,8 +190,7 @@ def test_geojson_rfc7946_on_christmas_island(christmas, christmas_plan):
     e, n = tr.transform(ll[:, 0], ll[:, 1])
     xmin, ymin, xmax, ymax = geo.crs_bounds(s.terrain)
     assert ((e > xmin) & (e < xmax) & (n > ymin) & (n < ymax)).all()
-    np.testing.assert_allclose(np.column_stack([e, n]), geo.to_crs(s.terrain, d.samples),
-                               atol=1e-6)
+    np.testing.assert_allclose(np.column_stack([e, n]), geo.to_crs(s.terrain, d.samples), atol=1e-6)
     kinds = [f["geometry"]["type"] for f in fc["features"]]
     assert kinds == ["LineString", "Point", "Point"] + ["Polygon"] * len(s.threats)
     for f in fc["features"][3:]:
@@ -192,14 +210,15 @@ def test_kml(christmas, altitude, tmp_path):
     ls = pm.find(f"{KML}LineString")
     mode = ls.find(f"{KML}altitudeMode").text
     assert mode == {"terrain": "relativeToGround", "amsl": "absolute"}[altitude]
-    pts = np.array([[float(v) for v in c.split(",")]
-                    for c in ls.find(f"{KML}coordinates").text.split()])
+    pts = np.array(
+        [[float(v) for v in c.split(",")] for c in ls.find(f"{KML}coordinates").text.split()]
+    )
     d = ue.CostModel(s).evaluate_detailed(P)
     assert pts.shape == (s.n_samples, 3)
-    np.testing.assert_allclose(pts[:, :2], geo.to_wgs84(s.terrain, d.samples)[:, :2],
-                               atol=1e-12)
-    np.testing.assert_allclose(pts[:, 2], d.clearance if altitude == "terrain"
-                               else d.samples[:, 2], atol=1e-9)
+    np.testing.assert_allclose(pts[:, :2], geo.to_wgs84(s.terrain, d.samples)[:, :2], atol=1e-12)
+    np.testing.assert_allclose(
+        pts[:, 2], d.clearance if altitude == "terrain" else d.samples[:, 2], atol=1e-9
+    )
 
 
 @pytest.mark.parametrize("altitude", ["terrain", "amsl"])
@@ -231,8 +250,9 @@ def test_qgc_plan(christmas, altitude, tmp_path):
     else:
         assert {it["AltitudeMode"] for it in wps} == {3}
         np.testing.assert_allclose(alt, d.clearance, atol=1e-9)
-        np.testing.assert_allclose([it["AMSLAltAboveTerrain"] for it in wps],
-                                   d.samples[:, 2], atol=1e-9)
+        np.testing.assert_allclose(
+            [it["AMSLAltAboveTerrain"] for it in wps], d.samples[:, 2], atol=1e-9
+        )
     home = m["plannedHomePosition"]
     assert home[2] == pytest.approx(float(s.terrain.height(*s.source[:2])))
 
@@ -293,13 +313,21 @@ def test_read_path_json_errors(tmp_path):
     bad.write_text(json.dumps({"format": "uavpath-path", "cost": {"total": 1.0}}))
     with pytest.raises(ValueError, match="control_points"):
         export.read_path_json(bad)
-    bad.write_text(json.dumps({"format": "uavpath-path", "control_points": [[0, 0]],
-                               "cost": {"total": 1.0}}))
+    bad.write_text(
+        json.dumps({"format": "uavpath-path", "control_points": [[0, 0]], "cost": {"total": 1.0}})
+    )
     with pytest.raises(ValueError, match="control_points"):
         export.read_path_json(bad)
-    bad.write_text(json.dumps({"format": "uavpath-path", "control_points": [[0, 0, 0],
-                               [1, 1, 1]], "cost": {"total": 1.0},
-                               "scenario": {"name": "x", "terrain": {"file": "gone.tif"}}}))
+    bad.write_text(
+        json.dumps(
+            {
+                "format": "uavpath-path",
+                "control_points": [[0, 0, 0], [1, 1, 1]],
+                "cost": {"total": 1.0},
+                "scenario": {"name": "x", "terrain": {"file": "gone.tif"}},
+            }
+        )
+    )
     with pytest.raises(ValueError, match="scenario"):
         export.read_path_json(bad)
 

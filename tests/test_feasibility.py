@@ -38,10 +38,15 @@ def scenario(**kw) -> ue.Scenario:
 
 def point_fails(s: ue.Scenario, p) -> list[str]:
     """Naive per-point tests of SPEC §4 through the independent reference."""
-    rs = ref.RefScenario(heights=s.terrain.heights, cell=s.terrain.cell_size,
-                         source=s.source, destination=s.destination,
-                         threats=[ref.RefThreat(t.centre, t.radius, t.shape) for t in s.threats],
-                         d_min=s.d_min, d_max=s.d_max)
+    rs = ref.RefScenario(
+        heights=s.terrain.heights,
+        cell=s.terrain.cell_size,
+        source=s.source,
+        destination=s.destination,
+        threats=[ref.RefThreat(t.centre, t.radius, t.shape) for t in s.threats],
+        d_min=s.d_min,
+        d_max=s.d_max,
+    )
     x, y, z = (float(v) for v in p)
     d = z - rs.h(x, y)
     out = []
@@ -99,14 +104,15 @@ def test_feasible_needs_the_3x3_test_not_only_the_band():
     # a single tall node beside the route: every sample is inside [d_min, d_max] above the
     # bilinear ground, but one passes within d_min of the tall node (old rule: feasible)
     H = np.full((21, 21), 10.0)
-    H[11, 11] = 30.0       # at (55, 55): the route at y = 50 passes 5.1 m from its top
+    H[11, 11] = 30.0  # at (55, 55): the route at y = 50 passes 5.1 m from its top
     t = ue.Terrain(H, cell_size=5.0)
-    s = ue.Scenario(terrain=t, source=(5.0, 50.0, 31.0), destination=(95.0, 50.0, 31.0),
-                    n_samples=91, d_min=6.0)
+    s = ue.Scenario(
+        terrain=t, source=(5.0, 50.0, 31.0), destination=(95.0, 50.0, 31.0), n_samples=91, d_min=6.0
+    )
     P = np.array([s.source, s.destination])
     det = ue.CostModel(s).evaluate_detailed(P)
     d = det.clearance
-    assert np.all((d >= s.d_min) & (d <= s.d_max))       # the old definition's test
+    assert np.all((d >= s.d_min) & (d <= s.d_max))  # the old definition's test
     assert det.cost.raw[1] > 0 and not det.cost.feasible  # the 3 x 3 test fails
     rs_fail = [point_fails(s, q) for q in det.samples]
     assert any("3x3" in f for f in rs_fail)
@@ -135,11 +141,16 @@ def test_population_totals_against_naive():
     w = rng.uniform(0, 1, 6)
     pn = ref.population_normalized(raw)
     want_w = [sum(w[q] * pn[i, q] for q in range(6)) for i in range(30)]
-    want_ff = [w[4] * pn[i, 4] + w[5] * pn[i, 5] if feas[i] else
-               w[4] + w[5] + 1 + sum(w[q] * pn[i, q] for q in range(4)) for i in range(30)]
+    want_ff = [
+        w[4] * pn[i, 4] + w[5] * pn[i, 5]
+        if feas[i]
+        else w[4] + w[5] + 1 + sum(w[q] * pn[i, q] for q in range(4))
+        for i in range(30)
+    ]
     np.testing.assert_allclose(population_totals(raw, feas, w, "weighted"), want_w, rtol=1e-12)
-    np.testing.assert_allclose(population_totals(raw, feas, w, "feasibility_first"), want_ff,
-                               rtol=1e-12)
+    np.testing.assert_allclose(
+        population_totals(raw, feas, w, "feasibility_first"), want_ff, rtol=1e-12
+    )
     with pytest.raises(ValueError, match="constraints"):
         population_totals(raw, feas, w, "hard")
 
@@ -156,11 +167,14 @@ def test_endpoint_below_ground_is_an_error():
         scenario(destination=(90.0, 90.0, 0.0))
 
 
-@pytest.mark.parametrize("kw, which, test", [
-    ({"source": (10.0, 10.0, 12.0)}, "source", "3 x 3"),
-    ({"destination": (90.0, 90.0, 60.0)}, "destination", "above d_max"),
-    ({"threats": [ue.Threat((10.0, 12.0, 0.0), 5.0, shape="cylinder")]}, "source", "threat"),
-])
+@pytest.mark.parametrize(
+    "kw, which, test",
+    [
+        ({"source": (10.0, 10.0, 12.0)}, "source", "3 x 3"),
+        ({"destination": (90.0, 90.0, 60.0)}, "destination", "above d_max"),
+        ({"threats": [ue.Threat((10.0, 12.0, 0.0), 5.0, shape="cylinder")]}, "source", "threat"),
+    ],
+)
 def test_endpoint_failing_its_sample_tests_warns(kw, which, test):
     with pytest.warns(UserWarning, match=f"{which} fails.*{test}"):
         s = scenario(**kw)
@@ -174,11 +188,14 @@ def test_passing_endpoints_build_quietly():
     assert s.endpoint_tests() == {"source": [], "destination": []}
 
 
-@pytest.mark.parametrize("weights, text", [
-    ((0.2, 0.2, 0.2, 0.2, 0.0, 0.0), "w5 = w6 = 0"),
-    ((0.2, 0.0, 0.2, 0.2, 0.2, 0.0), "w2 = 0"),
-    ((0.0, 0.0, 0.0, 0.0, 1.0, 0.0), "every constraint weight"),
-])
+@pytest.mark.parametrize(
+    "weights, text",
+    [
+        ((0.2, 0.2, 0.2, 0.2, 0.0, 0.0), "w5 = w6 = 0"),
+        ((0.2, 0.0, 0.2, 0.2, 0.2, 0.0), "w2 = 0"),
+        ((0.0, 0.0, 0.0, 0.0, 1.0, 0.0), "every constraint weight"),
+    ],
+)
 def test_weights_warn_in_feasibility_first_only(weights, text):
     with pytest.warns(UserWarning, match=text):
         scenario(weights=weights)
@@ -195,12 +212,19 @@ def test_source_equal_destination_and_sample_limit():
 
 
 @PROP
-@given(seed=st.integers(0, 2**32 - 1), kind=st.sampled_from(["smooth", "rough"]),
-       d_min=st.floats(1.0, 20.0), span=st.floats(2.0, 60.0))
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    kind=st.sampled_from(["smooth", "rough"]),
+    d_min=st.floats(1.0, 20.0),
+    span=st.floats(2.0, 60.0),
+)
 def test_random_endpoints_pass_their_tests(seed, kind, d_min, span):
     rng = np.random.default_rng(seed)
-    t = (ue.Terrain.hills(40, n_hills=20, max_height=60.0, seed=seed % 1000) if kind == "smooth"
-         else ue.Terrain.diamond_square(33, 0.9, 80.0, seed=seed % 1000))
+    t = (
+        ue.Terrain.hills(40, n_hills=20, max_height=60.0, seed=seed % 1000)
+        if kind == "smooth"
+        else ue.Terrain.diamond_square(33, 0.9, 80.0, seed=seed % 1000)
+    )
     src, dst = random_endpoints(t, rng, d_min, d_min + span)
     s = ue.Scenario(terrain=t, source=src, destination=dst, d_min=d_min, d_max=d_min + span)
     for p in (src, dst):
@@ -216,12 +240,13 @@ def test_random_endpoints_pass_their_tests(seed, kind, d_min, span):
 
 def test_xy_clearance_endpoint_is_lifted_to_pass_the_3x3_test():
     H = np.zeros((11, 11))
-    H[5, 6] = 8.0          # a spike one node east of the endpoint
+    H[5, 6] = 8.0  # a spike one node east of the endpoint
     t = ue.Terrain(H, cell_size=2.0)
     d = {"terrain": {"file": "unused"}, "name": "x"}
     z = lift_to_band(t, 5.0, 40.0, 10.0, 10.0, 5.0)
-    assert z > 5.0 and not point_fails(ue.Scenario(terrain=t, source=(10.0, 10.0, z),
-                                                   destination=(0.0, 0.0, 20.0)), (10, 10, z))
+    assert z > 5.0 and not point_fails(
+        ue.Scenario(terrain=t, source=(10.0, 10.0, z), destination=(0.0, 0.0, 20.0)), (10, 10, z)
+    )
     from uavpath_env.scenario import _endpoint
 
     p = _endpoint({"xy": [10.0, 10.0], "clearance": 5.0}, t, "source", "here", 5.0)
@@ -247,8 +272,9 @@ def test_shipped_endpoints_pass(name):
 @functools.cache
 def _threat_scenario(mode: str) -> ue.Scenario:
     t = ue.Terrain.diamond_square(48, 0.7, 50.0, seed=5)
-    s = ue.random_scenario(np.random.default_rng(3), size=48, kind="rough", n_threats=2,
-                           threat_shape="cylinder")
+    s = ue.random_scenario(
+        np.random.default_rng(3), size=48, kind="rough", n_threats=2, threat_shape="cylinder"
+    )
     s = s.with_(terrain=t, threats=list(s.threats) + [ue.Threat((20.0, 25.0, 40.0), 8.0)])
     return s.with_(constraints=mode)
 
@@ -268,8 +294,11 @@ def test_new_points_avoid_threats_and_pass_the_clearance_test(seed, action, n):
         x, y = q[0], q[1]
         steep = band_floor(s.terrain, s.d_min, x, y) > float(s.terrain.height(x, y)) + s.d_max
         border = x in (0.0, s.terrain.x_max) or y in (0.0, s.terrain.y_max)
-        assert (not fails or (steep and set(fails) <= {"3x3"})
-                or (border and set(fails) <= {"threat", "3x3"})), (q, fails)
+        assert (
+            not fails
+            or (steep and set(fails) <= {"3x3"})
+            or (border and set(fails) <= {"threat", "3x3"})
+        ), (q, fails)
 
 
 @PROP
@@ -280,8 +309,9 @@ def test_placement_draws_the_same_numbers_in_both_modes(seed, action, n):
         s = _threat_scenario(mode)
         ctx = HeuristicContext(s)
         # a feasible-looking penalty is never all zero here: the path is random
-        sol = ctx.solution(ue.initial_path(s.with_(constraints="weighted"), n,
-                                           np.random.default_rng(seed)))
+        sol = ctx.solution(
+            ue.initial_path(s.with_(constraints="weighted"), n, np.random.default_rng(seed))
+        )
         if mode == "feasibility_first" and not sol.penalty.any():
             return
         rng = np.random.default_rng(seed + 1)
@@ -317,17 +347,22 @@ def test_knowledge_based_point_is_drawn_uniformly_when_every_point_costs_zero():
 
 
 def test_penalty_is_violation_first_then_line_of_sight():
-    s = scenario(weights=(0.3, 0.1, 0.3, 0.15, 0.1, 0.05), observer=(50.0, 50.0, 11.0),
-                 threats=[ue.Threat((50.0, 20.0, 30.0), 20.0)])
+    s = scenario(
+        weights=(0.3, 0.1, 0.3, 0.15, 0.1, 0.05),
+        observer=(50.0, 50.0, 11.0),
+        threats=[ue.Threat((50.0, 20.0, 30.0), 20.0)],
+    )
     m = ue.CostModel(s)
     bad = m.evaluate_detailed(np.array([s.source, (50, 20, 30), s.destination]))
     assert not bad.cost.feasible
-    np.testing.assert_allclose(bad.sample_penalty, bad.sample_terms[:, :4] @ s.weights[:4],
-                               rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(
+        bad.sample_penalty, bad.sample_terms[:, :4] @ s.weights[:4], rtol=1e-12, atol=1e-15
+    )
     good = m.evaluate_detailed(np.array([s.source, s.destination]))
     assert good.cost.feasible
-    np.testing.assert_allclose(good.sample_penalty, good.sample_terms[:, 5] * s.weights[5],
-                               rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(
+        good.sample_penalty, good.sample_terms[:, 5] * s.weights[5], rtol=1e-12, atol=1e-15
+    )
 
 
 def test_initial_path_is_sorted_and_repaired_only_in_feasibility_first():
@@ -351,7 +386,8 @@ def test_initial_path_is_sorted_and_repaired_only_in_feasibility_first():
         W = ue.initial_path(s.with_(constraints="weighted"), 9, b)
         assert a.bit_generator.state == b.bit_generator.state
         np.testing.assert_array_equal(
-            W, ue.initial_path(s, 9, np.random.default_rng(seed), repair=False))
+            W, ue.initial_path(s, 9, np.random.default_rng(seed), repair=False)
+        )
 
 
 # ----------------------------------------------------------------------------
@@ -364,8 +400,9 @@ def test_env_observation_and_info_carry_feasibility():
     obs, info = env.reset(seed=2)
     for k in ("violation", "objective", "feasible", "best_feasible", "evals_to_feasible"):
         assert k in info
-    i_v, i_bv, i_bf = (OBS_NAMES.index(n) for n in ("current_violation", "best_violation",
-                                                    "best_feasible"))
+    i_v, i_bv, i_bf = (
+        OBS_NAMES.index(n) for n in ("current_violation", "best_violation", "best_feasible")
+    )
     scale = float(np.sum(env.scenario.weights[:4]))
     jmax = env.scenario.objective_bound
     total_reward = 0.0
@@ -381,7 +418,7 @@ def test_env_observation_and_info_carry_feasibility():
     trace = np.asarray(env.trace)
     hit = np.flatnonzero(trace <= jmax)
     assert info["evals_to_feasible"] == (int(hit[0]) + 1 if hit.size else None)
-    assert hit.size and np.all(trace[hit[0]:] <= jmax)
+    assert hit.size and np.all(trace[hit[0] :] <= jmax)
     # the reward tracks the best total
     assert total_reward == pytest.approx((env.initial_cost - env.best_cost) / env.initial_cost)
 
@@ -426,11 +463,13 @@ def test_ablation_switches_change_only_what_they_name():
 #: Verified before the feasibility-first change (commit b8b8a2a) and against the
 #: independent reference cost model below: SR-IE on A-smooth, seed 0, 200 evaluations.
 PIN_SR_IE = 0.008149295611949204
-PIN_POINTS = [[8.0, 10.0, 43.375712869263225],
-              [38.83806783423527, 63.81348791409963, 56.262758228326774],
-              [42.82453706169266, 64.5590308454868, 44.604216675879044],
-              [55.41430623116534, 74.75973969495236, 64.40297079695266],
-              [118.0, 120.0, 45.632366645907275]]
+PIN_POINTS = [
+    [8.0, 10.0, 43.375712869263225],
+    [38.83806783423527, 63.81348791409963, 56.262758228326774],
+    [42.82453706169266, 64.5590308454868, 44.604216675879044],
+    [55.41430623116534, 74.75973969495236, 64.40297079695266],
+    [118.0, 120.0, 45.632366645907275],
+]
 
 
 def test_regression_pin_weighted_mode():
@@ -438,11 +477,19 @@ def test_regression_pin_weighted_mode():
     r = run_agent("SR-IE", s, seed=0, budget=200)
     assert r.best_total == PIN_SR_IE
     np.testing.assert_array_equal(r.best_points, np.array(PIN_POINTS))
-    rs = ref.RefScenario(heights=s.terrain.heights, cell=s.terrain.cell_size, source=s.source,
-                         destination=s.destination,
-                         threats=[ref.RefThreat(t.centre, t.radius, t.shape) for t in s.threats],
-                         d_min=s.d_min, d_max=s.d_max, theta_min=s.theta_min, m=s.n_samples,
-                         weights=np.asarray(s.weights), constraints="weighted")
+    rs = ref.RefScenario(
+        heights=s.terrain.heights,
+        cell=s.terrain.cell_size,
+        source=s.source,
+        destination=s.destination,
+        threats=[ref.RefThreat(t.centre, t.radius, t.shape) for t in s.threats],
+        d_min=s.d_min,
+        d_max=s.d_max,
+        theta_min=s.theta_min,
+        m=s.n_samples,
+        weights=np.asarray(s.weights),
+        constraints="weighted",
+    )
     assert ref.evaluate(rs, np.array(PIN_POINTS)).total == pytest.approx(PIN_SR_IE, rel=1e-9)
     assert math.isfinite(PIN_SR_IE)
 

@@ -51,18 +51,18 @@ def test_one_point_crossover_keeps_endpoints_and_swaps_tails(scen):
         for c in (c1, c2):
             np.testing.assert_array_equal(c[0], scen.source)
             np.testing.assert_array_equal(c[-1], scen.destination)
-        np.testing.assert_array_equal(c1[:cut + 1], a[:cut + 1])
-        np.testing.assert_array_equal(c1[cut + 1:], b[cut + 1:])
-        np.testing.assert_array_equal(c2[:cut + 1], b[:cut + 1])
+        np.testing.assert_array_equal(c1[: cut + 1], a[: cut + 1])
+        np.testing.assert_array_equal(c1[cut + 1 :], b[cut + 1 :])
+        np.testing.assert_array_equal(c2[: cut + 1], b[: cut + 1])
 
 
 def test_knowledge_cut_points_advance_past_turn_back(scen):
     d = scen.destination
-    p1 = _line(scen, [0.2, 0.4, 0.6])           # lags behind
-    p2 = _line(scen, [0.7, 0.8, 0.9])           # ahead
+    p1 = _line(scen, [0.2, 0.4, 0.6])  # lags behind
+    p2 = _line(scen, [0.7, 0.8, 0.9])  # ahead
     # the naive cut at 1 would give p2[:2] + p1[2:]: 0.7 -> 0.4, back toward the start
     c1, c2 = knowledge_cut_points(p1, p2, 1, 1, d)
-    assert (c1, c2) == (3, 1)                   # p1 advanced to its last interior point
+    assert (c1, c2) == (3, 1)  # p1 advanced to its last interior point
     # the other way round the second parent advances: |p2[3] - d| <= |p1[1] - d|
     c1, c2 = knowledge_cut_points(p2, p1, 1, 1, d)
     assert (c1, c2) == (1, 3)
@@ -71,7 +71,7 @@ def test_knowledge_cut_points_advance_past_turn_back(scen):
     p3 = _line(scen, [0.1, 0.5, 0.8, 0.95])
     p4 = _line(scen, [0.3, 0.6, 0.7])
     assert knowledge_cut_points(p3, p4, 1, 1, d) == (2, 2)
-    assert knowledge_cut_points(p4, p3, 1, 1, d) == (1, 2)   # only p3: 0.1 -> 0.5
+    assert knowledge_cut_points(p4, p3, 1, 1, d) == (1, 2)  # only p3: 0.1 -> 0.5
     # no advance when the naive cut is already sound
     assert knowledge_cut_points(p4, p4, 2, 2, d) == (2, 2)
 
@@ -87,9 +87,9 @@ def test_knowledge_crossover_offspring_never_turn_back(scen):
             np.testing.assert_array_equal(c[0], scen.source)
             np.testing.assert_array_equal(c[-1], d)
     dist = [np.linalg.norm(c - d, axis=1) for c in (c1, c2)]
-    assert all(np.all(np.diff(x) < 0) for x in dist)       # monotone progress
+    assert all(np.all(np.diff(x) < 0) for x in dist)  # monotone progress
     naive_dist = np.linalg.norm(naive[1] - d, axis=1)
-    assert np.any(np.diff(naive_dist) > 0)                   # the naive one turns back
+    assert np.any(np.diff(naive_dist) > 0)  # the naive one turns back
     assert c1.shape[0] + c2.shape[0] == p1.shape[0] + p2.shape[0]
     np.testing.assert_array_equal(c1, p1[:4].tolist() + p2[2:].tolist())
     np.testing.assert_array_equal(c2, p2[:2].tolist() + p1[4:].tolist())
@@ -145,20 +145,20 @@ def test_elitism_and_trace(scen, algo, normalization):
     r = RUNNERS[algo](scen, 0, budget=1500, normalization=normalization, **SMALL[algo])
     assert isinstance(r, GAResult) and r.algorithm == algo
     assert r.trace.dtype == np.float64 and r.trace.shape == (1500,)
-    assert np.all(np.diff(r.trace) <= 0)                     # trace non-increasing
-    assert np.all(np.diff(r.population_best) <= 0)           # population's best too
+    assert np.all(np.diff(r.trace) <= 0)  # trace non-increasing
+    assert np.all(np.diff(r.population_best) <= 0)  # population's best too
     assert r.population_best.shape == (r.generations + 1,)
     assert r.trace[-1] <= r.population_best[-1]
     assert r.cost.total == r.trace[-1] == r.best_total
-    again = CostModel(scen).evaluate(r.control_points)       # reported cost is the fixed total
+    again = CostModel(scen).evaluate(r.control_points)  # reported cost is the fixed total
     assert again.total == pytest.approx(r.cost.total, abs=1e-12)
-    assert r.trace[-1] < r.trace[19]                         # it does optimise
+    assert r.trace[-1] < r.trace[19]  # it does optimise
 
 
 def test_steady_state_generation_accounting(scen):
     # no mutation, hence no probe evaluations: exactly 2 offspring per generation
     r = run_ga(scen, 0, budget=20 + 2 * 50 + 1, population=20, mutation_rate=0.0)
-    assert r.evaluations == 121 and r.generations == 51        # the last generation: 1 offspring
+    assert r.evaluations == 121 and r.generations == 51  # the last generation: 1 offspring
 
 
 @pytest.mark.parametrize("algo", ["GA", "REF-GA"])
@@ -179,7 +179,7 @@ def test_determinism_by_seed(scen, algo):
     np.testing.assert_array_equal(a.control_points, b.control_points)
     assert not np.array_equal(a.trace, c.trace)
     ss = RUNNERS[algo](scen, np.random.SeedSequence(11), budget=500, **SMALL[algo])
-    np.testing.assert_array_equal(ss.trace, a.trace)       # default_rng(SeedSequence(11))
+    np.testing.assert_array_equal(ss.trace, a.trace)  # default_rng(SeedSequence(11))
 
 
 def test_batch_and_loop_evaluation_agree(scen):
@@ -191,8 +191,16 @@ def test_batch_and_loop_evaluation_agree(scen):
 @pytest.mark.parametrize("crossover", CROSSOVERS)
 @pytest.mark.parametrize("mutation,point", sorted(MUTATION_ACTIONS))
 def test_every_operator_combination_runs(rough, crossover, mutation, point):
-    r = run_ga(rough, 1, budget=150, population=10, crossover=crossover, mutation=mutation,
-               mutation_point=point, mutation_rate=0.5)
+    r = run_ga(
+        rough,
+        1,
+        budget=150,
+        population=10,
+        crossover=crossover,
+        mutation=mutation,
+        mutation_point=point,
+        mutation_rate=0.5,
+    )
     assert r.evaluations == 150
     assert np.all(np.diff(r.trace) <= 0)
     n = r.control_points.shape[0]
@@ -205,11 +213,18 @@ def test_variable_length_parents(scen, rough):
     d = scen.destination
     p3 = _line(scen, [0.1, 0.5, 0.8, 0.95])
     p4 = _line(scen, [0.3, 0.6, 0.7])
-    c1, c2 = knowledge_crossover(p3, p4, 1, d)              # cuts (2, 2)
+    c1, c2 = knowledge_crossover(p3, p4, 1, d)  # cuts (2, 2)
     assert (c1.shape[0], c2.shape[0]) == (5, 6)
     # insert/delete mutation at every offspring mixes lengths in the population
-    r = run_ga(rough, 4, budget=400, population=10, mutation_rate=1.0, mutation="insert-delete",
-               crossover="knowledge-based")
+    r = run_ga(
+        rough,
+        4,
+        budget=400,
+        population=10,
+        mutation_rate=1.0,
+        mutation="insert-delete",
+        crossover="knowledge-based",
+    )
     assert r.evaluations == 400
 
 
@@ -218,23 +233,27 @@ def test_knowledge_probe_counts(scen):
     r = run_ga(scen, 0, budget=20 + 4 * 10, population=20, mutation_rate=1.0)
     assert r.generations == 10 and r.evaluations == 60
     # random-point mutation needs no probe
-    r = run_ga(scen, 0, budget=20 + 2 * 10, population=20, mutation_rate=1.0,
-               mutation_point="random")
+    r = run_ga(
+        scen, 0, budget=20 + 2 * 10, population=20, mutation_rate=1.0, mutation_point="random"
+    )
     assert r.generations == 10
 
 
 # ------------------------------------------------------------- validation
-@pytest.mark.parametrize("kwargs,field", [
-    ({"population": 1}, "population"),
-    ({"crossover_rate": 1.5}, "crossover_rate"),
-    ({"mutation_rate": -0.1}, "mutation_rate"),
-    ({"crossover": "two-point"}, "crossover"),
-    ({"mutation": "swap"}, "mutation"),
-    ({"mutation_point": "worst"}, "mutation_point"),
-    ({"normalization": "minmax"}, "normalization"),
-    ({"n_control_points": 1}, "n_control_points"),
-    ({"tournament": 0}, "tournament"),
-])
+@pytest.mark.parametrize(
+    "kwargs,field",
+    [
+        ({"population": 1}, "population"),
+        ({"crossover_rate": 1.5}, "crossover_rate"),
+        ({"mutation_rate": -0.1}, "mutation_rate"),
+        ({"crossover": "two-point"}, "crossover"),
+        ({"mutation": "swap"}, "mutation"),
+        ({"mutation_point": "worst"}, "mutation_point"),
+        ({"normalization": "minmax"}, "normalization"),
+        ({"n_control_points": 1}, "n_control_points"),
+        ({"tournament": 0}, "tournament"),
+    ],
+)
 def test_ga_config_validation(kwargs, field):
     with pytest.raises(ValueError, match=field):
         GAConfig(**kwargs)
@@ -247,17 +266,20 @@ def test_unknown_operator_lists_valid_ones():
         GAConfig(mutation="bogus")
 
 
-@pytest.mark.parametrize("kwargs,field", [
-    ({"population": 0}, "population"),
-    ({"truncation": 0.0}, "truncation"),
-    ({"heuristic_crossover": 2.0}, "heuristic_crossover"),
-    ({"classical_crossover": 0.5}, "classical_crossover"),   # 0.75 + 0.5 > 1
-    ({"nonuniform_mutation": -1}, "nonuniform_mutation"),
-    ({"uniform_mutation": 1.1}, "uniform_mutation"),
-    ({"roulette": "rank"}, "roulette"),
-    ({"normalization": "x"}, "normalization"),
-    ({"n_control_points": 2}, "n_control_points"),
-])
+@pytest.mark.parametrize(
+    "kwargs,field",
+    [
+        ({"population": 0}, "population"),
+        ({"truncation": 0.0}, "truncation"),
+        ({"heuristic_crossover": 2.0}, "heuristic_crossover"),
+        ({"classical_crossover": 0.5}, "classical_crossover"),  # 0.75 + 0.5 > 1
+        ({"nonuniform_mutation": -1}, "nonuniform_mutation"),
+        ({"uniform_mutation": 1.1}, "uniform_mutation"),
+        ({"roulette": "rank"}, "roulette"),
+        ({"normalization": "x"}, "normalization"),
+        ({"n_control_points": 2}, "n_control_points"),
+    ],
+)
 def test_reference_config_validation(kwargs, field):
     with pytest.raises(ValueError, match=field):
         ReferenceGAConfig(**kwargs)

@@ -75,8 +75,11 @@ def _scenarios() -> tuple[ue.Scenario, ...]:
     scaled = ue.Scenario(
         terrain=cell2,
         source=(3.0, 4.0, float(cell2.height(3.0, 4.0)) + 5.0),
-        destination=(cell2.x_max - 3.0, cell2.y_max - 2.0,
-                     float(cell2.height(cell2.x_max - 3.0, cell2.y_max - 2.0)) + 5.0),
+        destination=(
+            cell2.x_max - 3.0,
+            cell2.y_max - 2.0,
+            float(cell2.height(cell2.x_max - 3.0, cell2.y_max - 2.0)) + 5.0,
+        ),
         threats=[ue.Threat(centre=(50.0, 50.0, 30.0), radius=20.0)],
         n_min=4,
         n_max=8,
@@ -704,5 +707,6 @@ def test_solution_of_another_sample_count_is_refused():
         for fn in (apply_heuristic, propose_evaluate):
             with pytest.raises(ValueError, match="penalty"):
                 fn(K1, bad, ctx, np.random.default_rng(0))
-    apply_heuristic(R1, Solution(sol.points, sol.cost, np.zeros(m + 150)), ctx,
-                    np.random.default_rng(0))  # random moves do not read it
+    apply_heuristic(
+        R1, Solution(sol.points, sol.cost, np.zeros(m + 150)), ctx, np.random.default_rng(0)
+    )  # random moves do not read it

@@ -31,14 +31,23 @@ _REAL = evaluation.run_job
 @pytest.fixture(scope="module")
 def one(tmp_path_factory) -> Path:
     f = tmp_path_factory.mktemp("sets") / "one.yaml"
-    ScenarioSet([random_scenario(np.random.default_rng(3), size=33, name="s3")],
-                name="one").to_file(f)
+    ScenarioSet(
+        [random_scenario(np.random.default_rng(3), size=33, name="s3")], name="one"
+    ).to_file(f)
     return f
 
 
 def cfg(one: Path, out: Path, **kw) -> EvalConfig:
-    base = dict(agents=["SR-IE", "GR-IE"], scenarios=str(one), seeds=3, budget=40, n_jobs=1,
-                out=str(out), progress=False, report=False)
+    base = dict(
+        agents=["SR-IE", "GR-IE"],
+        scenarios=str(one),
+        seeds=3,
+        budget=40,
+        n_jobs=1,
+        out=str(out),
+        progress=False,
+        report=False,
+    )
     base.update(kw)
     return EvalConfig(**base)
 
@@ -53,8 +62,11 @@ def one_error_line(err: str, *words: str) -> str:
 
 
 def comparable(df: pd.DataFrame) -> pd.DataFrame:
-    return df.drop(columns=["wall_seconds"]).sort_values(["agent", "scenario", "seed"]) \
+    return (
+        df.drop(columns=["wall_seconds"])
+        .sort_values(["agent", "scenario", "seed"])
         .reset_index(drop=True)
+    )
 
 
 # ------------------------------------------------------------------ 4. SIGKILL: no orphans
@@ -97,10 +109,21 @@ def test_sigkill_leaves_no_worker_and_rerun_continues(one, tmp_path):
     """Before: pool workers and the resource tracker outlived a SIGKILLed eval.py (over
     60 s), and a rerun started from scratch."""
     out = tmp_path / "out"
-    args = [sys.executable, "eval.py", "agents=[SR-IE,RD-IE,GR-AM]", "seeds=30", "budget=800",
-            f"scenarios={one}", f"out={out}", "n_jobs=2", "progress=false", "report=false"]
-    proc = subprocess.Popen(args, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                            text=True)
+    args = [
+        sys.executable,
+        "eval.py",
+        "agents=[SR-IE,RD-IE,GR-AM]",
+        "seeds=30",
+        "budget=800",
+        f"scenarios={one}",
+        f"out={out}",
+        "n_jobs=2",
+        "progress=false",
+        "report=false",
+    ]
+    proc = subprocess.Popen(
+        args, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
+    )
     kids: set[int] = set()
     try:
         partial = out / "results.partial.csv"
@@ -140,13 +163,16 @@ def test_sigkill_leaves_no_worker_and_rerun_continues(one, tmp_path):
 
 def test_worker_exits_when_its_parent_dies(tmp_path):
     """The mechanism itself: a process running watch_parent() exits once its parent is gone."""
-    code = ("import os, subprocess, sys, time\n"
-            "child = subprocess.Popen([sys.executable, '-c', 'from experiments.jobstore import "
-            "watch_parent; import time; watch_parent(0.1); time.sleep(60)'])\n"
-            "print(child.pid, flush=True)\n"
-            "time.sleep(60)\n")
-    parent = subprocess.Popen([sys.executable, "-c", code], cwd=ROOT, stdout=subprocess.PIPE,
-                              text=True)
+    code = (
+        "import os, subprocess, sys, time\n"
+        "child = subprocess.Popen([sys.executable, '-c', 'from experiments.jobstore import "
+        "watch_parent; import time; watch_parent(0.1); time.sleep(60)'])\n"
+        "print(child.pid, flush=True)\n"
+        "time.sleep(60)\n"
+    )
+    parent = subprocess.Popen(
+        [sys.executable, "-c", code], cwd=ROOT, stdout=subprocess.PIPE, text=True
+    )
     try:
         child = int(parent.stdout.readline())
         time.sleep(1.0)
@@ -285,15 +311,32 @@ def test_ga_alone(one, tmp_path):
     """Before: agents=[GA] ran GA and REF-GA (the group 'ga' shadowed the agent)."""
     res = evaluate(cfg(one, tmp_path / "out", agents=["GA"], seeds=1, budget=300))
     assert list(res.results["agent"].unique()) == ["GA"]
-    assert cli.eval_main.__doc__ and "GA" in subprocess.run(
-        [sys.executable, "eval.py", "--help"], cwd=ROOT, capture_output=True, text=True,
-        timeout=60).stdout
+    assert (
+        cli.eval_main.__doc__
+        and "GA"
+        in subprocess.run(
+            [sys.executable, "eval.py", "--help"],
+            cwd=ROOT,
+            capture_output=True,
+            text=True,
+            timeout=60,
+        ).stdout
+    )
 
 
 # ------------------------------------------------------------------ 6. one line, exit 2
 def eval_args(one: Path, out: Path, *extra: str) -> list[str]:
-    return ["agents=[SR-IE]", "seeds=1", "budget=30", f"scenarios={one}", f"out={out}",
-            "n_jobs=1", "progress=false", "report=false", *extra]
+    return [
+        "agents=[SR-IE]",
+        "seeds=1",
+        "budget=30",
+        f"scenarios={one}",
+        f"out={out}",
+        "n_jobs=1",
+        "progress=false",
+        "report=false",
+        *extra,
+    ]
 
 
 def test_out_that_is_a_file_or_unwritable(one, tmp_path, capsys):
@@ -309,8 +352,9 @@ def test_out_that_is_a_file_or_unwritable(one, tmp_path, capsys):
     one_error_line(capsys.readouterr().err, "out")
 
 
-@pytest.mark.skipif(hasattr(os, "geteuid") and os.geteuid() == 0,
-                    reason="root writes to read-only folders")
+@pytest.mark.skipif(
+    hasattr(os, "geteuid") and os.geteuid() == 0, reason="root writes to read-only folders"
+)
 def test_out_in_a_read_only_folder(one, tmp_path, capsys):
     ro = tmp_path / "ro"
     ro.mkdir()
@@ -325,8 +369,13 @@ def test_out_in_a_read_only_folder(one, tmp_path, capsys):
 def test_out_file_subprocess(one, tmp_path):
     f = tmp_path / "afile"
     f.write_text("x")
-    p = subprocess.run([sys.executable, "eval.py", *eval_args(one, f)], cwd=ROOT,
-                       capture_output=True, text=True, timeout=120)
+    p = subprocess.run(
+        [sys.executable, "eval.py", *eval_args(one, f)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert p.returncode == 2
     one_error_line(p.stderr, "out")
 
@@ -335,22 +384,37 @@ def test_out_file_subprocess(one, tmp_path):
 def ppo_run(one, tmp_path_factory) -> Path:
     d = tmp_path_factory.mktemp("ppo")
     tset = d / "train.yaml"
-    ScenarioSet([random_scenario(np.random.default_rng(k), size=33, name=f"t{k}")
-                 for k in range(2)], name="t").to_file(tset)
+    ScenarioSet(
+        [random_scenario(np.random.default_rng(k), size=33, name=f"t{k}") for k in range(2)],
+        name="t",
+    ).to_file(tset)
     run = d / "tinyrun"
-    train(TrainConfig(total_timesteps=256, n_envs=2, budget=64, eval_freq=0, progress=False,
-                      scenarios=str(tset), validation="none", run_dir=str(run),
-                      ppo=PPOConfig(n_steps=128, batch_size=64, n_epochs=1, net_arch=[8])))
+    train(
+        TrainConfig(
+            total_timesteps=256,
+            n_envs=2,
+            budget=64,
+            eval_freq=0,
+            progress=False,
+            scenarios=str(tset),
+            validation="none",
+            run_dir=str(run),
+            ppo=PPOConfig(n_steps=128, batch_size=64, n_epochs=1, net_arch=[8]),
+        )
+    )
     return run
 
 
-@pytest.mark.parametrize("spoil, words", [
-    (lambda d: (d / "vecnormalize.pkl").write_bytes(b"\x80\x04garbage"), ["vecnormalize.pkl"]),
-    (lambda d: (d / "vecnormalize.pkl").unlink(), ["vecnormalize.pkl"]),
-    (lambda d: (d / "config.yaml").write_text("masks: [unclosed\n"), ["config.yaml"]),
-    (lambda d: (d / "config.yaml").write_text("- a list\n"), ["config.yaml"]),
-    (lambda d: (d / "config.yaml").write_text("masks: maybe\n"), ["masks"]),
-])
+@pytest.mark.parametrize(
+    "spoil, words",
+    [
+        (lambda d: (d / "vecnormalize.pkl").write_bytes(b"\x80\x04garbage"), ["vecnormalize.pkl"]),
+        (lambda d: (d / "vecnormalize.pkl").unlink(), ["vecnormalize.pkl"]),
+        (lambda d: (d / "config.yaml").write_text("masks: [unclosed\n"), ["config.yaml"]),
+        (lambda d: (d / "config.yaml").write_text("- a list\n"), ["config.yaml"]),
+        (lambda d: (d / "config.yaml").write_text("masks: maybe\n"), ["masks"]),
+    ],
+)
 def test_broken_policy_files(ppo_run, one, tmp_path, capsys, spoil, words):
     """Before: a corrupt vecnormalize.pkl or config.yaml gave a traceback with exit 1, and a
     missing vecnormalize.pkl was ignored (the policy ran on unnormalized observations)."""
@@ -379,9 +443,16 @@ def test_unnormalized_policy_without_statistics_is_fine(ppo_run, one, tmp_path, 
 def test_huge_terrain_in_a_scenario_file(tmp_path, capsys):
     """Before: a 128 GiB allocation error after seconds (16000^2 ate 6.5 GB first)."""
     f = tmp_path / "huge.yaml"
-    f.write_text(yaml.safe_dump({"name": "huge", "terrain": {
-        "generator": "diamond_square", "size": [100000, 100000], "seed": 0},
-        "source": [1, 1, 60], "destination": [50, 50, 60]}))
+    f.write_text(
+        yaml.safe_dump(
+            {
+                "name": "huge",
+                "terrain": {"generator": "diamond_square", "size": [100000, 100000], "seed": 0},
+                "source": [1, 1, 60],
+                "destination": [50, 50, 60],
+            }
+        )
+    )
     t0 = time.perf_counter()
     assert cli.eval_main(eval_args(f, tmp_path / "out")) == 2
     one_error_line(capsys.readouterr().err, "size", "cells")

@@ -33,25 +33,38 @@ ROOT = Path(__file__).resolve().parents[1]
 @pytest.fixture(scope="module")
 def sets(tmp_path_factory) -> tuple[Path, Path]:
     d = tmp_path_factory.mktemp("sets")
-    ScenarioSet([random_scenario(np.random.default_rng(k), size=33, name=f"train-{k}")
-                 for k in range(2)], name="tiny-train").to_file(d / "train.yaml")
-    ScenarioSet([random_scenario(np.random.default_rng(9), size=33, name="val-9")],
-                name="tiny-val").to_file(d / "val.yaml")
+    ScenarioSet(
+        [random_scenario(np.random.default_rng(k), size=33, name=f"train-{k}") for k in range(2)],
+        name="tiny-train",
+    ).to_file(d / "train.yaml")
+    ScenarioSet(
+        [random_scenario(np.random.default_rng(9), size=33, name="val-9")], name="tiny-val"
+    ).to_file(d / "val.yaml")
     return d / "train.yaml", d / "val.yaml"
 
 
 def tiny(sets, run_dir: Path | str = "", **kw) -> TrainConfig:
-    base = dict(total_timesteps=256, n_envs=2, budget=64, eval_freq=128, eval_episodes=2,
-                checkpoint_freq=128, progress=False, scenarios=str(sets[0]),
-                validation=str(sets[1]), run_dir=str(run_dir),
-                ppo=PPOConfig(n_steps=128, batch_size=64, n_epochs=2, net_arch=[16]))
+    base = dict(
+        total_timesteps=256,
+        n_envs=2,
+        budget=64,
+        eval_freq=128,
+        eval_episodes=2,
+        checkpoint_freq=128,
+        progress=False,
+        scenarios=str(sets[0]),
+        validation=str(sets[1]),
+        run_dir=str(run_dir),
+        ppo=PPOConfig(n_steps=128, batch_size=64, n_epochs=2, net_arch=[16]),
+    )
     base.update(kw)
     return TrainConfig(**base)
 
 
 def snapshot(folder: Path) -> dict[str, bytes]:
-    return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*"))
-            if p.is_file()}
+    return {
+        str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()
+    }
 
 
 def one_error_line(err: str, *words: str) -> str:
@@ -78,14 +91,17 @@ def finished(sets, tmp_path) -> Path:
 
 
 # ------------------------------------------------------------------ 1. refused resume
-@pytest.mark.parametrize("override, field", [
-    ("masks=true", "masks"),
-    ("ppo.net_arch=[8]", "ppo.net_arch"),
-    ("n_envs=4", "n_envs"),
-    ("ppo.learning_rate=1e-3", "ppo.learning_rate"),
-    ("acceptance=AM", "acceptance"),
-    ("validation=none", "validation"),
-])
+@pytest.mark.parametrize(
+    "override, field",
+    [
+        ("masks=true", "masks"),
+        ("ppo.net_arch=[8]", "ppo.net_arch"),
+        ("n_envs=4", "n_envs"),
+        ("ppo.learning_rate=1e-3", "ppo.learning_rate"),
+        ("acceptance=AM", "acceptance"),
+        ("validation=none", "validation"),
+    ],
+)
 def test_refused_resume_leaves_run_dir_untouched(finished, override, field, capsys):
     """Before: config.yaml was rewritten before the check (masks=true then made the run
     unloadable), and net_arch / n_envs overrides were accepted silently."""
@@ -108,8 +124,13 @@ def sets_of(run: Path) -> tuple[Path, Path]:
 
 def test_refused_resume_subprocess(finished):
     before = snapshot(finished)
-    p = subprocess.run([sys.executable, "train.py", "--resume", str(finished), "masks=true"],
-                       cwd=ROOT, capture_output=True, text=True, timeout=120)
+    p = subprocess.run(
+        [sys.executable, "train.py", "--resume", str(finished), "masks=true"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert p.returncode == 2
     one_error_line(p.stderr, "masks")
     assert snapshot(finished) == before
@@ -117,33 +138,57 @@ def test_refused_resume_subprocess(finished):
 
 @pytest.mark.slow  # the costliest end-to-end training check: resumes with SubprocVecEnv workers
 def test_allowed_resume_overrides(finished):
-    res = train(tiny(sets_of(finished), finished, total_timesteps=512, eval_freq=0,
-                     checkpoint_freq=64, progress=False, subprocess=True), resume=finished)
+    res = train(
+        tiny(
+            sets_of(finished),
+            finished,
+            total_timesteps=512,
+            eval_freq=0,
+            checkpoint_freq=64,
+            progress=False,
+            subprocess=True,
+        ),
+        resume=finished,
+    )
     assert res.timesteps == 512
     assert load_config(TrainConfig, finished / "config.yaml").subprocess is True
 
 
 # ------------------------------------------------------------------ 2. hyperparameters, NaN
-@pytest.mark.parametrize("kw, field", [
-    ({"gamma": 5.0}, "ppo.gamma"), ({"gamma": 0.0}, "ppo.gamma"),
-    ({"gamma": float("nan")}, "ppo.gamma"),
-    ({"n_epochs": 0}, "ppo.n_epochs"), ({"net_arch": [-5]}, "ppo.net_arch"),
-    ({"net_arch": [0, 8]}, "ppo.net_arch"), ({"learning_rate": 0.0}, "ppo.learning_rate"),
-    ({"learning_rate": -1e-3}, "ppo.learning_rate"), ({"batch_size": 1}, "ppo.batch_size"),
-    ({"n_steps": 0}, "ppo.n_steps"), ({"clip_range": 0.0}, "ppo.clip_range"),
-    ({"gae_lambda": 1.5}, "ppo.gae_lambda"), ({"ent_coef": -0.1}, "ppo.ent_coef"),
-    ({"vf_coef": float("inf")}, "ppo.vf_coef"), ({"max_grad_norm": 0.0}, "ppo.max_grad_norm"),
-])
+@pytest.mark.parametrize(
+    "kw, field",
+    [
+        ({"gamma": 5.0}, "ppo.gamma"),
+        ({"gamma": 0.0}, "ppo.gamma"),
+        ({"gamma": float("nan")}, "ppo.gamma"),
+        ({"n_epochs": 0}, "ppo.n_epochs"),
+        ({"net_arch": [-5]}, "ppo.net_arch"),
+        ({"net_arch": [0, 8]}, "ppo.net_arch"),
+        ({"learning_rate": 0.0}, "ppo.learning_rate"),
+        ({"learning_rate": -1e-3}, "ppo.learning_rate"),
+        ({"batch_size": 1}, "ppo.batch_size"),
+        ({"n_steps": 0}, "ppo.n_steps"),
+        ({"clip_range": 0.0}, "ppo.clip_range"),
+        ({"gae_lambda": 1.5}, "ppo.gae_lambda"),
+        ({"ent_coef": -0.1}, "ppo.ent_coef"),
+        ({"vf_coef": float("inf")}, "ppo.vf_coef"),
+        ({"max_grad_norm": 0.0}, "ppo.max_grad_norm"),
+    ],
+)
 def test_ppo_hyperparameters_validated(kw, field):
     """Before: gamma=5 trained into NaN; n_epochs=0 / net_arch=[-5] crashed inside SB3."""
     with pytest.raises(ValueError, match=field.replace(".", r"\.")):
         PPOConfig(**kw)
 
 
-@pytest.mark.parametrize("override, field", [
-    ("ppo.gamma=5", "ppo.gamma"), ("ppo.n_epochs=0", "ppo.n_epochs"),
-    ("ppo.net_arch=[-5]", "ppo.net_arch"),
-])
+@pytest.mark.parametrize(
+    "override, field",
+    [
+        ("ppo.gamma=5", "ppo.gamma"),
+        ("ppo.n_epochs=0", "ppo.n_epochs"),
+        ("ppo.net_arch=[-5]", "ppo.net_arch"),
+    ],
+)
 def test_ppo_hyperparameters_cli(override, field, tmp_path, capsys):
     assert cli.train_main([override, f"run_dir={tmp_path / 'r'}", "progress=false"]) == 2
     one_error_line(capsys.readouterr().err, field)
@@ -198,8 +243,10 @@ def test_diverged_run_cli_one_line(finished, monkeypatch, capsys):
 
 def test_guarded_collapses_multiline_messages(capsys):
     def boom(argv):
-        raise ValueError("Expected parameter probs to satisfy Simplex(), found:\n"
-                         + "tensor([[nan, nan]])\n" * 60)
+        raise ValueError(
+            "Expected parameter probs to satisfy Simplex(), found:\n"
+            + "tensor([[nan, nan]])\n" * 60
+        )
 
     def oserr(argv):
         raise PermissionError(13, "Permission denied", "/x")
@@ -231,9 +278,21 @@ def test_run_dir_that_is_a_file(sets, tmp_path, capsys):
     assert cli.train_main([f"run_dir={f}", f"scenarios={sets[0]}", "progress=false"]) == 2
     one_error_line(capsys.readouterr().err, "run_dir", str(f))
     assert f.read_text() == "keep"
-    assert cli.train_main(["run_dir=/proc/uavpath-no/run", f"scenarios={sets[0]}",
-                           "total_timesteps=256", "n_envs=2", "ppo.n_steps=128",
-                           "ppo.batch_size=64", "progress=false", "validation=none"]) == 2
+    assert (
+        cli.train_main(
+            [
+                "run_dir=/proc/uavpath-no/run",
+                f"scenarios={sets[0]}",
+                "total_timesteps=256",
+                "n_envs=2",
+                "ppo.n_steps=128",
+                "ppo.batch_size=64",
+                "progress=false",
+                "validation=none",
+            ]
+        )
+        == 2
+    )
     one_error_line(capsys.readouterr().err, "run_dir")
 
 
@@ -337,13 +396,21 @@ def test_resumed_run_ends_where_an_uninterrupted_one_does(sets, tmp_path, monkey
     assert whole.timesteps == 768  # 3 rollouts of 256
     orig = PPO.learn
     with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(PPO, "learn", lambda model, *a, callback=None, **k: orig(
-            model, *a, callback=CallbackList([callback, StopAt(300)]), **k))
-        cut = train(tiny(sets, tmp_path / "cut", total_timesteps=600, eval_freq=0,
-                         checkpoint_freq=256))
+        mp.setattr(
+            PPO,
+            "learn",
+            lambda model, *a, callback=None, **k: orig(
+                model, *a, callback=CallbackList([callback, StopAt(300)]), **k
+            ),
+        )
+        cut = train(
+            tiny(sets, tmp_path / "cut", total_timesteps=600, eval_freq=0, checkpoint_freq=256)
+        )
     assert cut.interrupted and cut.timesteps == 256
-    res = train(tiny(sets, tmp_path / "cut", total_timesteps=600, eval_freq=0,
-                     checkpoint_freq=256), resume=tmp_path / "cut")
+    res = train(
+        tiny(sets, tmp_path / "cut", total_timesteps=600, eval_freq=0, checkpoint_freq=256),
+        resume=tmp_path / "cut",
+    )
     assert res.timesteps == whole.timesteps == 768
 
 

@@ -212,15 +212,17 @@ def test_violation_marks_are_exactly_the_violating_samples(scenario, high_path):
     np.testing.assert_array_equal(v.mask, mask)
     np.testing.assert_array_equal(v.per_constraint, per)
     assert not v.feasible and "C4 threats" in v.failed
-    assert v.failed == tuple(name for name, f in zip(render.CONSTRAINT_NAMES, detail.cost.raw[:4])
-                             if f > 0)
+    assert v.failed == tuple(
+        name for name, f in zip(render.CONSTRAINT_NAMES, detail.cost.raw[:4]) if f > 0
+    )
     assert v.summary == "infeasible: " + ", ".join(v.failed)
 
     # plan view: crosses at the (x, y) of exactly those cost samples
     ax = render.plot_scenario(scenario, high_path).axes[0]
     marks = _by_gid(ax, "violations")
-    np.testing.assert_allclose(np.asarray(marks.get_offsets()),
-                               np.asarray(detail.samples)[mask, :2])
+    np.testing.assert_allclose(
+        np.asarray(marks.get_offsets()), np.asarray(detail.samples)[mask, :2]
+    )
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
     assert f"{render.VIOLATION_LABEL}: {int(mask.sum())} of {mask.size}" in labels
     assert render.VIOLATION_LABEL == "violating sample (C1\u2013C4)"
@@ -251,9 +253,16 @@ def test_violation_marks_cover_collision_and_clearance(scenario, underground_pat
 
 def test_feasible_path_has_no_marks():
     flat = ue.Terrain(np.zeros((41, 41)), cell_size=1.0)
-    s = ue.Scenario(terrain=flat, source=(2.0, 2.0, 20.0), destination=(38.0, 38.0, 20.0),
-                    threats=[ue.Threat(centre=(5.0, 35.0, 0.0), radius=3.0, shape="cylinder")],
-                    d_min=5.0, d_max=40.0, n_samples=30, name="flat")
+    s = ue.Scenario(
+        terrain=flat,
+        source=(2.0, 2.0, 20.0),
+        destination=(38.0, 38.0, 20.0),
+        threats=[ue.Threat(centre=(5.0, 35.0, 0.0), radius=3.0, shape="cylinder")],
+        d_min=5.0,
+        d_max=40.0,
+        n_samples=30,
+        name="flat",
+    )
     p = np.column_stack([np.linspace(2.0, 38.0, 5), np.linspace(2.0, 38.0, 5), np.full(5, 20.0)])
     _, per = _expected_violations(s, p)
     assert not per.any()
@@ -267,8 +276,9 @@ def test_feasible_path_has_no_marks():
     assert len(_by_gid(prof, "violations").get_offsets()) == 0
     assert prof.get_title().endswith("\nfeasible")
     # without a path, or when asked not to, nothing is marked
-    assert not [a for a in render.plot_scenario(s).axes[0].get_children()
-                if a.get_gid() == "violations"]
+    assert not [
+        a for a in render.plot_scenario(s).axes[0].get_children() if a.get_gid() == "violations"
+    ]
     off = render.plot_scenario(s, p, mark_violations=False).axes[0]
     assert not [a for a in off.get_children() if a.get_gid() == "violations"]
 

@@ -13,15 +13,21 @@ from uavpath_env.env import UAVPathEnv
 
 
 def same(r1: RunResult, r2: RunResult) -> bool:
-    return (r1.agent == r2.agent and r1.scenario == r2.scenario and r1.seed == r2.seed
-            and r1.trace.tobytes() == r2.trace.tobytes()
-            and np.array_equal(r1.actions, r2.actions)
-            and r1.best_points.tobytes() == r2.best_points.tobytes()
-            and r1.steps == r2.steps and r1.evaluations == r2.evaluations)
+    return (
+        r1.agent == r2.agent
+        and r1.scenario == r2.scenario
+        and r1.seed == r2.seed
+        and r1.trace.tobytes() == r2.trace.tobytes()
+        and np.array_equal(r1.actions, r2.actions)
+        and r1.best_points.tobytes() == r2.best_points.tobytes()
+        and r1.steps == r2.steps
+        and r1.evaluations == r2.evaluations
+    )
 
 
-@pytest.mark.parametrize("name", ["SR-IE", "RD-OI", "RPD-AM", "GR-IE", "SCF-IE", "RCF-OI",
-                                  "OCF-IE", "FIXED-R1"])
+@pytest.mark.parametrize(
+    "name", ["SR-IE", "RD-OI", "RPD-AM", "GR-IE", "SCF-IE", "RCF-OI", "OCF-IE", "FIXED-R1"]
+)
 def test_same_seed_same_episode(name):
     r1 = run_agent(name, "A-smooth", 7, max_steps=60)
     r2 = run_agent(make_agent(name), "A-smooth", 7, max_steps=60)
@@ -104,13 +110,20 @@ def test_acceptance_wiring(monkeypatch, acceptance):
 
 
 def test_run_many_parallel_equals_serial():
-    jobs = [("SR-IE", "A-smooth", 0), ("GR-OI", "C-rough", 1), ("OCF-AM", "B-smooth", 2),
-            ("FIXED-K2", "D-rough", 3)]
+    jobs = [
+        ("SR-IE", "A-smooth", 0),
+        ("GR-OI", "C-rough", 1),
+        ("OCF-AM", "B-smooth", 2),
+        ("FIXED-K2", "D-rough", 3),
+    ]
     serial = run_many(jobs, n_jobs=1, progress=False, max_steps=40)
     parallel = run_many(jobs, n_jobs=2, progress=False, max_steps=40)
-    assert [(r.agent, r.scenario, r.seed) for r in parallel] == \
-        [("SR-IE", "A-smooth", 0), ("GR-OI", "C-rough", 1), ("OCF-AM", "B-smooth", 2),
-         ("FIXED-K2", "D-rough", 3)]
+    assert [(r.agent, r.scenario, r.seed) for r in parallel] == [
+        ("SR-IE", "A-smooth", 0),
+        ("GR-OI", "C-rough", 1),
+        ("OCF-AM", "B-smooth", 2),
+        ("FIXED-K2", "D-rough", 3),
+    ]
     assert all(same(a, b) for a, b in zip(serial, parallel))
 
 

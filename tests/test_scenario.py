@@ -373,9 +373,9 @@ scenarios:
     t = a[0].terrain
     fresh = compute_visibility(t, a[0].observer_point)
     np.testing.assert_array_equal(a[0].visibility, fresh)
-    np.testing.assert_allclose(a[1].visibility,
-                               ref.visibility(t.heights, t.cell_size, (10.0, 10.0, 30.0))[1],
-                               atol=1e-9)
+    np.testing.assert_allclose(
+        a[1].visibility, ref.visibility(t.heights, t.cell_size, (10.0, 10.0, 30.0))[1], atol=1e-9
+    )
 
 
 def test_visibility_behind_a_wall():

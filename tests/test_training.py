@@ -26,18 +26,30 @@ from uavpath_env.scenario import load_scenario_set
 @pytest.fixture(scope="module")
 def sets(tmp_path_factory) -> tuple[Path, Path]:
     d = tmp_path_factory.mktemp("sets")
-    ScenarioSet([random_scenario(np.random.default_rng(k), size=33, name=f"train-{k}")
-                 for k in range(2)], name="tiny-train").to_file(d / "train.yaml")
-    ScenarioSet([random_scenario(np.random.default_rng(9), size=33, name="val-9")],
-                name="tiny-val").to_file(d / "val.yaml")
+    ScenarioSet(
+        [random_scenario(np.random.default_rng(k), size=33, name=f"train-{k}") for k in range(2)],
+        name="tiny-train",
+    ).to_file(d / "train.yaml")
+    ScenarioSet(
+        [random_scenario(np.random.default_rng(9), size=33, name="val-9")], name="tiny-val"
+    ).to_file(d / "val.yaml")
     return d / "train.yaml", d / "val.yaml"
 
 
 def tiny(sets: tuple[Path, Path], run_dir: Path | str = "", **kw) -> TrainConfig:
-    base = dict(total_timesteps=256, n_envs=2, budget=64, eval_freq=128, eval_episodes=2,
-                checkpoint_freq=128, progress=False, scenarios=str(sets[0]),
-                validation=str(sets[1]), run_dir=str(run_dir),
-                ppo=PPOConfig(n_steps=128, batch_size=64, n_epochs=2, net_arch=[16]))
+    base = dict(
+        total_timesteps=256,
+        n_envs=2,
+        budget=64,
+        eval_freq=128,
+        eval_episodes=2,
+        checkpoint_freq=128,
+        progress=False,
+        scenarios=str(sets[0]),
+        validation=str(sets[1]),
+        run_dir=str(run_dir),
+        ppo=PPOConfig(n_steps=128, batch_size=64, n_epochs=2, net_arch=[16]),
+    )
     base.update(kw)
     return TrainConfig(**base)
 
@@ -53,9 +65,9 @@ class Capture:
 
         def learn(model, *args, callback=None, **kw):
             cap.models.append(model)
-            cap.start_params.append({k: v.clone() for k, v in
-                                     model.policy.state_dict().items()})
+            cap.start_params.append({k: v.clone() for k, v in model.policy.state_dict().items()})
             if interrupt_at is not None:
+
                 class Stop(BaseCallback):
                     def _on_step(self) -> bool:
                         if self.model.num_timesteps >= interrupt_at:
@@ -109,10 +121,18 @@ def test_run_dir_contents(trained):
     res, cfg, model = trained
     d = res.run_dir
     assert res.timesteps == 256 and not res.interrupted and res.model_path == d / "model.zip"
-    for name in ("model.zip", "vecnormalize.pkl", "config.yaml", "run.json",
-                 "checkpoints/model.zip", "checkpoints/vecnormalize.pkl",
-                 "checkpoints/state.json", "evaluations.csv", "best/model.zip",
-                 "best/vecnormalize.pkl"):
+    for name in (
+        "model.zip",
+        "vecnormalize.pkl",
+        "config.yaml",
+        "run.json",
+        "checkpoints/model.zip",
+        "checkpoints/vecnormalize.pkl",
+        "checkpoints/state.json",
+        "evaluations.csv",
+        "best/model.zip",
+        "best/vecnormalize.pkl",
+    ):
         assert (d / name).is_file(), name
     assert list((d / "tb").rglob("events.out.tfevents*"))
     assert not list(d.rglob(".*tmp*"))  # no temporary files left behind
@@ -123,8 +143,7 @@ def test_run_dir_contents(trained):
     assert [int(r["timesteps"]) for r in evals] == [128, 256, 256]
     assert [r["phase"] for r in evals] == ["periodic", "periodic", "final"]
     assert all(float(r["mean_best_cost"]) > 0 for r in evals)
-    assert state["best_validation"] == pytest.approx(min(float(r["mean_best_cost"])
-                                                         for r in evals))
+    assert state["best_validation"] == pytest.approx(min(float(r["mean_best_cost"]) for r in evals))
     assert PPO.load(d / "model.zip").num_timesteps == 256
 
 
@@ -153,13 +172,16 @@ def test_same_seed_same_model(trained, sets, tmp_path):
     res, _, _ = trained
     again = train(tiny(sets, tmp_path / "again"))
     assert same_params(params(res.model_path), params(again.model_path))
-    with open(res.run_dir / "vecnormalize.pkl", "rb") as f1, \
-            open(again.run_dir / "vecnormalize.pkl", "rb") as f2:
+    with (
+        open(res.run_dir / "vecnormalize.pkl", "rb") as f1,
+        open(again.run_dir / "vecnormalize.pkl", "rb") as f2,
+    ):
         n1, n2 = pickle.load(f1), pickle.load(f2)
     assert np.array_equal(n1.obs_rms.mean, n2.obs_rms.mean)
     assert np.array_equal(n1.obs_rms.var, n2.obs_rms.var)
-    assert (res.run_dir / "evaluations.csv").read_text() == \
-        (again.run_dir / "evaluations.csv").read_text()
+    assert (res.run_dir / "evaluations.csv").read_text() == (
+        again.run_dir / "evaluations.csv"
+    ).read_text()
     other = train(tiny(sets, tmp_path / "other", seed=1))
     assert not same_params(params(res.model_path), params(other.model_path))
 
@@ -206,8 +228,10 @@ def test_stochastic_actions_follow_rng(trained, sets):
     assert acts_a == acts_b == ref
     c = PPOSelector(res.model_path, rng=np.random.default_rng(6))
     acts_c = [c.predict(o)[0] for o in obs_list * 3]
-    acts_a2 = [PPOSelector(res.model_path, rng=np.random.default_rng(5)).predict(o)[0]
-               for o in obs_list * 3]
+    acts_a2 = [
+        PPOSelector(res.model_path, rng=np.random.default_rng(5)).predict(o)[0]
+        for o in obs_list * 3
+    ]
     assert acts_c != acts_a2
 
 
@@ -226,10 +250,12 @@ def test_numpy_fast_path_equals_torch(trained, sets):
     sel = PPOSelector(res.run_dir)
     assert sel._numpy_net is not None
     rng = np.random.default_rng(0)
-    for o in list(rng.normal(size=(8, sel.model.observation_space.shape[0])).astype(np.float32)) + \
-            [sel.normalize(x) for x in observations(sets[1], 4)]:
-        np.testing.assert_allclose(sel._probs(o, None), policy_probabilities(sel.model, o),
-                                   atol=1e-6)
+    for o in list(rng.normal(size=(8, sel.model.observation_space.shape[0])).astype(np.float32)) + [
+        sel.normalize(x) for x in observations(sets[1], 4)
+    ]:
+        np.testing.assert_allclose(
+            sel._probs(o, None), policy_probabilities(sel.model, o), atol=1e-6
+        )
         mask = np.arange(12) % 3 != 0
         p = sel._probs(o, mask)
         np.testing.assert_allclose(p, policy_probabilities(sel.model, o, mask), atol=1e-6)
@@ -253,8 +279,16 @@ def test_incompatible_model(tmp_path):
     import gymnasium as gym
 
     env = gym.make("CartPole-v1")
-    model = PPO("MlpPolicy", env, n_steps=32, batch_size=32, n_epochs=1,
-                policy_kwargs={"net_arch": [8]}, seed=0, device="cpu")
+    model = PPO(
+        "MlpPolicy",
+        env,
+        n_steps=32,
+        batch_size=32,
+        n_epochs=1,
+        policy_kwargs={"net_arch": [8]},
+        seed=0,
+        device="cpu",
+    )
     model.learn(32)
     (tmp_path / "cartpole").mkdir()
     model.save(tmp_path / "cartpole" / "model.zip")
@@ -277,8 +311,14 @@ def test_resume_continues_from_checkpoint(sets, tmp_path):
     assert same_params(cap.start_params[0], ck_params)
     assert PPO.load(run / "model.zip").num_timesteps == 512
     assert json.loads((run / "checkpoints" / "state.json").read_text())["timesteps"] == 512
-    assert [int(r["timesteps"]) for r in rows(run / "evaluations.csv")] == \
-        [128, 256, 256, 384, 512, 512]
+    assert [int(r["timesteps"]) for r in rows(run / "evaluations.csv")] == [
+        128,
+        256,
+        256,
+        384,
+        512,
+        512,
+    ]
     meta = json.loads((run / "run.json").read_text())
     assert meta["resumed"] is True and meta["timesteps"] == 512
     # the original command is kept; each resume is appended
@@ -363,15 +403,18 @@ def test_masks_trains_maskable_ppo(sets, tmp_path):
 
 
 # ------------------------------------------------------------------ invalid configs
-@pytest.mark.parametrize("kw, match", [
-    ({"total_timesteps": 0}, "total_timesteps"),
-    ({"n_envs": 0}, "n_envs"),
-    ({"budget": -1}, "budget"),
-    ({"eval_episodes": 0}, "eval_episodes"),
-    ({"checkpoint_freq": 0}, "checkpoint_freq"),
-    ({"eval_freq": -1}, "eval_freq"),
-    ({"ppo": PPOConfig(n_steps=16, batch_size=64)}, "batch_size"),
-])
+@pytest.mark.parametrize(
+    "kw, match",
+    [
+        ({"total_timesteps": 0}, "total_timesteps"),
+        ({"n_envs": 0}, "n_envs"),
+        ({"budget": -1}, "budget"),
+        ({"eval_episodes": 0}, "eval_episodes"),
+        ({"checkpoint_freq": 0}, "checkpoint_freq"),
+        ({"eval_freq": -1}, "eval_freq"),
+        ({"ppo": PPOConfig(n_steps=16, batch_size=64)}, "batch_size"),
+    ],
+)
 def test_invalid_train_config(kw, match):
     with pytest.raises(ValueError, match=match):
         TrainConfig(**({"n_envs": 2} | kw))

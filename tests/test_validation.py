@@ -18,11 +18,21 @@ from uavpath_env.validation import (
 )
 
 
-@pytest.mark.parametrize("value, expected", [
-    (3, True), (np.int64(3), True), (np.uint8(0), True), (-1, True),
-    (True, False), (np.bool_(True), False), (3.0, False), ("3", False), (None, False),
-    (np.array(3), False),
-])
+@pytest.mark.parametrize(
+    "value, expected",
+    [
+        (3, True),
+        (np.int64(3), True),
+        (np.uint8(0), True),
+        (-1, True),
+        (True, False),
+        (np.bool_(True), False),
+        (3.0, False),
+        ("3", False),
+        (None, False),
+        (np.array(3), False),
+    ],
+)
 def test_is_int(value, expected):
     assert is_int(value) is expected
 
@@ -39,14 +49,20 @@ def test_check_int_rejects_non_integers(value):
         check_int(value, "n")
 
 
-@pytest.mark.parametrize("kw, value, text", [
-    ({"low": 2}, 1, "n must be an integer >= 2, got 1"),
-    ({"high": 5}, 6, "n must be an integer <= 5, got 6"),
-    ({"low": 0, "high": 11}, 12, "n must be an integer in [0, 11], got 12"),
-    ({"low": 0, "high": 11}, -1, "n must be an integer in [0, 11], got -1"),
-    ({"low": 2, "expected": "an integer >= 2 or 'auto'"}, "x",
-     "n must be an integer >= 2 or 'auto', got 'x'"),
-])
+@pytest.mark.parametrize(
+    "kw, value, text",
+    [
+        ({"low": 2}, 1, "n must be an integer >= 2, got 1"),
+        ({"high": 5}, 6, "n must be an integer <= 5, got 6"),
+        ({"low": 0, "high": 11}, 12, "n must be an integer in [0, 11], got 12"),
+        ({"low": 0, "high": 11}, -1, "n must be an integer in [0, 11], got -1"),
+        (
+            {"low": 2, "expected": "an integer >= 2 or 'auto'"},
+            "x",
+            "n must be an integer >= 2 or 'auto', got 'x'",
+        ),
+    ],
+)
 def test_check_int_range_messages(kw, value, text):
     with pytest.raises(ValueError) as ei:
         check_int(value, "n", **kw)
@@ -90,15 +106,26 @@ def test_check_number_finite():
     assert check_number(math.inf, "x", finite=False) == math.inf
 
 
-@pytest.mark.parametrize("kw, good, bad, text", [
-    ({"low": 0.0}, 0.0, -0.5, "x must be a finite number >= 0, got -0.5"),
-    ({"low": 0.0, "strict": True}, 1e-9, 0.0, "x must be a finite number > 0, got 0.0"),
-    ({"high": 1.5}, 1.5, 2, "x must be a finite number <= 1.5, got 2"),
-    ({"low": 0, "high": 1, "strict": True}, 0.5, 1.0,
-     "x must be a finite number in (0, 1), got 1.0"),
-    ({"low": 0, "high": 180, "strict": True, "expected": "in (0, 180) degrees"}, 90, 180,
-     "x must be in (0, 180) degrees, got 180"),
-])
+@pytest.mark.parametrize(
+    "kw, good, bad, text",
+    [
+        ({"low": 0.0}, 0.0, -0.5, "x must be a finite number >= 0, got -0.5"),
+        ({"low": 0.0, "strict": True}, 1e-9, 0.0, "x must be a finite number > 0, got 0.0"),
+        ({"high": 1.5}, 1.5, 2, "x must be a finite number <= 1.5, got 2"),
+        (
+            {"low": 0, "high": 1, "strict": True},
+            0.5,
+            1.0,
+            "x must be a finite number in (0, 1), got 1.0",
+        ),
+        (
+            {"low": 0, "high": 180, "strict": True, "expected": "in (0, 180) degrees"},
+            90,
+            180,
+            "x must be in (0, 180) degrees, got 180",
+        ),
+    ],
+)
 def test_check_number_bounds(kw, good, bad, text):
     assert check_number(good, "x", **kw) == good
     with pytest.raises(ValueError) as ei:
@@ -157,19 +184,24 @@ def test_messages_of_the_callers():
         knot_vector(True)
     with pytest.raises(ValueError, match=r"n_hills must be a positive integer, got True"):
         ue.Terrain.hills(16, n_hills=True, seed=0)
-    with pytest.raises(ValueError, match=r"seed must be None, a non-negative integer or a "
-                                         r"numpy.random.Generator, got -1"):
+    with pytest.raises(
+        ValueError,
+        match=r"seed must be None, a non-negative integer or a "
+        r"numpy.random.Generator, got -1",
+    ):
         as_generator(-1)
     with pytest.raises(ValueError, match=r"seed must be None, a non-negative"):
         as_generator(True)
     t = ue.Terrain.hills(16, n_hills=3, max_height=5.0, seed=0)
     base = {"terrain": t, "source": (1.0, 1.0, 20.0), "destination": (14.0, 14.0, 20.0)}
-    for field, value, text in (("d_min", True, "d_min must be a finite number > 0"),
-                               ("d_max", 1.0, r"d_max must be a finite number > d_min \(5.0\)"),
-                               ("theta_min", 180, r"theta_min must be in \(0, 180\) degrees"),
-                               ("n_samples", True, "n_samples must be an integer >= 2"),
-                               ("n_max", 2, r"n_max must be an integer >= n_min \(3\)"),
-                               ("constraints", "soft", "constraints must be one of")):
+    for field, value, text in (
+        ("d_min", True, "d_min must be a finite number > 0"),
+        ("d_max", 1.0, r"d_max must be a finite number > d_min \(5.0\)"),
+        ("theta_min", 180, r"theta_min must be in \(0, 180\) degrees"),
+        ("n_samples", True, "n_samples must be an integer >= 2"),
+        ("n_max", 2, r"n_max must be an integer >= n_min \(3\)"),
+        ("constraints", "soft", "constraints must be one of"),
+    ):
         with pytest.raises(ValueError, match=text):
             ue.Scenario(**base, **{field: value})
     with pytest.raises(ValueError, match="threat radius must be a finite number > 0"):

@@ -36,9 +36,18 @@ def _by_name(fig):
 def test_trace_names(christmas, christmas_fig):
     s, _ = christmas
     names = [t.name for t in christmas_fig.data]
-    assert names == (["terrain"] + [f"threat {k} (cylinder)" for k in range(len(s.threats))]
-                     + ["initial: path", "initial: violations", "initial: control points",
-                        "source", "destination", "observer"])
+    assert names == (
+        ["terrain"]
+        + [f"threat {k} (cylinder)" for k in range(len(s.threats))]
+        + [
+            "initial: path",
+            "initial: violations",
+            "initial: control points",
+            "source",
+            "destination",
+            "observer",
+        ]
+    )
 
 
 def test_terrain_decimated_with_edges(christmas, christmas_fig):
@@ -82,8 +91,11 @@ def test_path_samples_and_violations(christmas, christmas_fig):
 def test_endpoints_and_observer(christmas, christmas_fig):
     s, _ = christmas
     tr = _by_name(christmas_fig)
-    for name, p in (("source", s.source), ("destination", s.destination),
-                    ("observer", s.observer_point)):
+    for name, p in (
+        ("source", s.source),
+        ("destination", s.destination),
+        ("observer", s.observer_point),
+    ):
         np.testing.assert_array_equal([tr[name].x[0], tr[name].y[0], tr[name].z[0]], p)
 
 
@@ -102,8 +114,11 @@ def test_sphere_surface():
     s = ue.Scenario.from_file(ue.data_path("scenarios", "benchmark.yaml"))
     th = s.threats[0]
     c = view3d.figure(s).data[1]
-    r = np.sqrt((np.asarray(c.x) - th.centre[0]) ** 2 + (np.asarray(c.y) - th.centre[1]) ** 2
-                + (np.asarray(c.z) - th.centre[2]) ** 2)
+    r = np.sqrt(
+        (np.asarray(c.x) - th.centre[0]) ** 2
+        + (np.asarray(c.y) - th.centre[1]) ** 2
+        + (np.asarray(c.z) - th.centre[2]) ** 2
+    )
     np.testing.assert_allclose(r, th.radius)
 
 
@@ -149,8 +164,7 @@ def test_view_html_directory_mode(tmp_path):
         assert len(html) < 500_000
     js = tmp_path / view3d.PLOTLY_JS_NAME
     assert js.stat().st_size > 1_000_000
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.html", "b.html",
-                                                          view3d.PLOTLY_JS_NAME]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.html", "b.html", view3d.PLOTLY_JS_NAME]
 
 
 def test_bad_input_names_field(christmas):

@@ -22,8 +22,9 @@ from uavpath_env.scenario import ScenarioSet
 from uavpath_env.scenario_io import read_mapping
 
 
-def generated(name: str, terrain: ue.Terrain, rng: np.random.Generator, n_threats: int,
-              shape: str = "sphere") -> ue.Scenario:
+def generated(
+    name: str, terrain: ue.Terrain, rng: np.random.Generator, n_threats: int, shape: str = "sphere"
+) -> ue.Scenario:
     t = terrain
     lo = rng.uniform(0.05, 0.15, 2) * [t.x_max, t.y_max]
     hi = np.array([t.x_max, t.y_max]) - rng.uniform(0.05, 0.15, 2) * [t.x_max, t.y_max]
@@ -32,8 +33,9 @@ def generated(name: str, terrain: ue.Terrain, rng: np.random.Generator, n_threat
     z = t.height(np.array([lo[0], hi[0]]), np.array([lo[1], hi[1]])) + rng.uniform(5, 40, 2)
     # raised where an endpoint would fail its own sample's 3 x 3 clearance test
     z = [lift_to_band(t, 5.0, 40.0, p[0], p[1], zi) for p, zi in ((lo, z[0]), (hi, z[1]))]
-    s = ue.Scenario(terrain=t, source=(lo[0], lo[1], z[0]), destination=(hi[0], hi[1], z[1]),
-                    name=name)
+    s = ue.Scenario(
+        terrain=t, source=(lo[0], lo[1], z[0]), destination=(hi[0], hi[1], z[1]), name=name
+    )
     return s.with_(threats=place_threats(s, n_threats, rng, shape=shape))
 
 
@@ -44,19 +46,21 @@ def main() -> None:
         for i in range(count):
             rng = np.random.default_rng(base + i)
             kind = "smooth" if i % 2 == 0 else "rough"
-            items.append(ue.random_scenario(rng, kind=kind, n_threats=1 + i % 2,
-                                            name=f"{split}-{i:02d}-{kind}"))
+            items.append(
+                ue.random_scenario(
+                    rng, kind=kind, n_threats=1 + i % 2, name=f"{split}-{i:02d}-{kind}"
+                )
+            )
         ScenarioSet(items, name=split).to_file(root / f"{split}.yaml")
     rng = np.random.default_rng(3000)
     test = [
-        generated("test-ds160-r0.7", ue.Terrain.diamond_square(160, 0.7, 60.0, seed=3001),
-                  rng, 1),
+        generated("test-ds160-r0.7", ue.Terrain.diamond_square(160, 0.7, 60.0, seed=3001), rng, 1),
         generated("test-ds96-r0.5", ue.Terrain.diamond_square(96, 0.5, 60.0, seed=3002), rng, 2),
         generated("test-hills100", ue.Terrain.hills(100, 80, 60.0, seed=3003), rng, 1),
-        generated("test-hills-cyl", ue.Terrain.hills(128, 30, 80.0, seed=3004), rng, 2,
-                  shape="cylinder"),
-        generated("test-ds128-3thr", ue.Terrain.diamond_square(128, 0.6, 60.0, seed=3005),
-                  rng, 3),
+        generated(
+            "test-hills-cyl", ue.Terrain.hills(128, 30, 80.0, seed=3004), rng, 2, shape="cylinder"
+        ),
+        generated("test-ds128-3thr", ue.Terrain.diamond_square(128, 0.6, 60.0, seed=3005), rng, 3),
     ]
     christmas = ue.Scenario.from_file(root / "christmas.yaml")
     ScenarioSet(test + [christmas], name="test").to_file(root / "test.yaml")

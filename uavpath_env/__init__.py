@@ -33,8 +33,11 @@ import gymnasium as _gym  # noqa: E402
 if "UAVPath-v0" not in _gym.registry:
     from uavpath_env.env import MAX_EPISODE_STEPS
 
-    _gym.register(id="UAVPath-v0", entry_point="uavpath_env.env:UAVPathEnv",
-                  max_episode_steps=MAX_EPISODE_STEPS)
+    _gym.register(
+        id="UAVPath-v0",
+        entry_point="uavpath_env.env:UAVPathEnv",
+        max_episode_steps=MAX_EPISODE_STEPS,
+    )
 
 __all__ = [
     "DATA_DIR",

@@ -69,8 +69,12 @@ def _bilinear1(H, cell, x, y):
         j0 = ny - 2
     tx = fx - i0
     ty = fy - j0
-    return ((1.0 - tx) * (1.0 - ty) * H[j0, i0] + tx * (1.0 - ty) * H[j0, i0 + 1]
-            + (1.0 - tx) * ty * H[j0 + 1, i0] + tx * ty * H[j0 + 1, i0 + 1])
+    return (
+        (1.0 - tx) * (1.0 - ty) * H[j0, i0]
+        + tx * (1.0 - ty) * H[j0, i0 + 1]
+        + (1.0 - tx) * ty * H[j0 + 1, i0]
+        + tx * ty * H[j0 + 1, i0 + 1]
+    )
 
 
 @_jit
@@ -183,8 +187,23 @@ def point_terms(pts, H, cell, d_min, d_max, threats, out):
 
 # C901: a hot compiled loop, kept whole (splitting it risks the bit-for-bit results).
 @_jit
-def _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0, mode,  # noqa: C901
-           terms, samp, res):
+def _terms(  # noqa: C901
+    S,
+    H,
+    cell,
+    d_min,
+    d_max,
+    theta_min,
+    weights,
+    threats,
+    V,
+    use_los,
+    L0,
+    mode,
+    terms,
+    samp,
+    res,
+):
     """Cost terms of one sampled curve ``S`` (m, 3); see the module docstring.
 
     ``samp`` (m, 2) receives each sample's clearance ``z - h`` (column 0) and
@@ -283,8 +302,13 @@ def _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0
     w0, w1, w2, w3, w5 = weights[0], weights[1], weights[2], weights[3], weights[5]
     if mode == MODE_WEIGHTED:
         for i in range(m):
-            samp[i, 1] = (w0 * terms[i, 0] + w1 * terms[i, 1] + w2 * terms[i, 2]
-                          + w3 * terms[i, 3] + w5 * terms[i, 5])
+            samp[i, 1] = (
+                w0 * terms[i, 0]
+                + w1 * terms[i, 1]
+                + w2 * terms[i, 2]
+                + w3 * terms[i, 3]
+                + w5 * terms[i, 5]
+            )
     elif feasible:
         for i in range(m):
             samp[i, 1] = w5 * terms[i, 5]
@@ -325,8 +349,25 @@ def _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0
 
 
 @_jit
-def evaluate_one(P, B, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0,
-                 mode, S, terms, samp, res):
+def evaluate_one(
+    P,
+    B,
+    H,
+    cell,
+    d_min,
+    d_max,
+    theta_min,
+    weights,
+    threats,
+    V,
+    use_los,
+    L0,
+    mode,
+    S,
+    terms,
+    samp,
+    res,
+):
     """Evaluate the path with control points ``P`` (n, 3), writing into the scratch arrays.
 
     Samples the B-spline with design matrix ``B`` (m, n) and writes its cost into
@@ -334,13 +375,29 @@ def evaluate_one(P, B, H, cell, d_min, d_max, theta_min, weights, threats, V, us
     weighted penalties into ``samp`` (m, 2) and samples into ``S`` (m, 3).
     """
     _samples(P, B, S)
-    _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0, mode,
-           terms, samp, res)
+    _terms(
+        S,
+        H,
+        cell,
+        d_min,
+        d_max,
+        theta_min,
+        weights,
+        threats,
+        V,
+        use_los,
+        L0,
+        mode,
+        terms,
+        samp,
+        res,
+    )
 
 
 @_jit
-def evaluate_many(Ps, B, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0,
-                  mode, out):
+def evaluate_many(
+    Ps, B, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0, mode, out
+):
     """Cost of each path ``Ps[k]`` (N, n, 3) into ``out[k]`` (N, RES_LEN)."""
     m = B.shape[0]
     S = np.empty((m, 3))
@@ -348,8 +405,23 @@ def evaluate_many(Ps, B, H, cell, d_min, d_max, theta_min, weights, threats, V, 
     samp = np.empty((m, 2))
     for k in range(Ps.shape[0]):
         _samples(Ps[k], B, S)
-        _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0, mode,
-               terms, samp, out[k])
+        _terms(
+            S,
+            H,
+            cell,
+            d_min,
+            d_max,
+            theta_min,
+            weights,
+            threats,
+            V,
+            use_los,
+            L0,
+            mode,
+            terms,
+            samp,
+            out[k],
+        )
 
 
 #: Layout of the ``prm`` argument of :func:`propose` and :func:`propose_evaluate`.
@@ -459,8 +531,7 @@ def feasible_point(H, cell, threats, x_max, y_max, d_min, d_max, x, y, uz):
 def feasible_points(H, cell, threats, x_max, y_max, d_min, d_max, xs, ys, uzs, out):
     """:func:`feasible_point` for many points: ``out`` (k, 3) from ``xs, ys, uzs`` (k,)."""
     for k in range(xs.shape[0]):
-        x, y, z = feasible_point(H, cell, threats, x_max, y_max, d_min, d_max, xs[k], ys[k],
-                                 uzs[k])
+        x, y, z = feasible_point(H, cell, threats, x_max, y_max, d_min, d_max, xs[k], ys[k], uzs[k])
         out[k, 0] = x
         out[k, 1] = y
         out[k, 2] = z
@@ -508,7 +579,7 @@ def propose(P, pen, seg, op, knowledge, pos, u, H, threats, prm):  # noqa: C901
     if op == OP_DELETE:
         out = np.empty((n - 1, 3))
         out[:at] = P[:at]
-        out[at:] = P[at + 1:]
+        out[at:] = P[at + 1 :]
         return out, at
     if knowledge:
         a = at - 1
@@ -538,7 +609,7 @@ def propose(P, pen, seg, op, knowledge, pos, u, H, threats, prm):  # noqa: C901
     if op == OP_INSERT:
         out = np.empty((n + 1, 3))
         out[:at] = P[:at]
-        out[at + 1:] = P[at:]
+        out[at + 1 :] = P[at:]
     else:
         out = P.copy()
     out[at, 0] = x
@@ -548,8 +619,9 @@ def propose(P, pen, seg, op, knowledge, pos, u, H, threats, prm):  # noqa: C901
 
 
 @_jit
-def propose_evaluate(P, pen, seg, op, knowledge, pos, u, B, H, V, weights, threats, prm, S, terms,
-                     samp, res):
+def propose_evaluate(
+    P, pen, seg, op, knowledge, pos, u, B, H, V, weights, threats, prm, S, terms, samp, res
+):
     """:func:`propose` then :func:`evaluate_one` of the new points in one call.
 
     ``B`` is the design matrix for the new number of points; ``prm``
@@ -560,8 +632,23 @@ def propose_evaluate(P, pen, seg, op, knowledge, pos, u, B, H, V, weights, threa
     cell, d_min, d_max, theta_min, L0 = prm[3], prm[4], prm[5], prm[6], prm[7]
     out, _ = propose(P, pen, seg, op, knowledge, pos, u, H, threats, prm)
     _samples(out, B, S)
-    _terms(S, H, cell, d_min, d_max, theta_min, weights, threats, V, prm[8] != 0.0, L0,
-           int(prm[9]), terms, samp, res)
+    _terms(
+        S,
+        H,
+        cell,
+        d_min,
+        d_max,
+        theta_min,
+        weights,
+        threats,
+        V,
+        prm[8] != 0.0,
+        L0,
+        int(prm[9]),
+        terms,
+        samp,
+        res,
+    )
     return out, samp[:, 1].copy()
 
 

@@ -11,8 +11,14 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import BinaryIO
 
-__all__ = ["atomic_save", "atomic_write", "atomic_write_bytes", "atomic_write_text",
-           "check_output_dir", "prepare_output_dir"]
+__all__ = [
+    "atomic_save",
+    "atomic_write",
+    "atomic_write_bytes",
+    "atomic_write_text",
+    "check_output_dir",
+    "prepare_output_dir",
+]
 
 
 def atomic_save(path: str | os.PathLike[str], save: Callable[[str], None]) -> Path:

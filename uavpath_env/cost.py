@@ -35,8 +35,17 @@ from uavpath_env import _kernels
 from uavpath_env.paths import as_control_points, design_matrix, sample_segments
 from uavpath_env.scenario import Scenario
 
-__all__ = ["BatchCost", "Cost", "CostDetail", "CostModel", "KernelArgs", "Scratch", "TERM_NAMES",
-           "population_normalized", "population_totals"]
+__all__ = [
+    "BatchCost",
+    "Cost",
+    "CostDetail",
+    "CostModel",
+    "KernelArgs",
+    "Scratch",
+    "TERM_NAMES",
+    "population_normalized",
+    "population_totals",
+]
 
 #: Short names of the six cost terms, in order.
 TERM_NAMES = ("collision", "clearance", "curvature", "threat", "length", "line_of_sight")
@@ -48,25 +57,25 @@ class KernelArgs(NamedTuple):
     ``_kernels.evaluate_one(P, B, *kernel_args, S, terms, samp, res)``.
     """
 
-    heights: np.ndarray       #: (ny, nx) ground heights, metres
-    cell: float               #: metres per cell
-    d_min: float              #: metres
-    d_max: float              #: metres
-    theta_min: float          #: degrees
-    weights: np.ndarray       #: (6,) w1..w6
-    threats: np.ndarray       #: (T, 5) rows (cx, cy, cz, R, is_cylinder)
-    visibility: np.ndarray    #: (ny, nx) minimum visible height, metres
-    use_los: bool             #: count f6
-    straight_length: float    #: L0, metres
-    mode: int                 #: _kernels.MODE_WEIGHTED or MODE_FEASIBILITY_FIRST
+    heights: np.ndarray  #: (ny, nx) ground heights, metres
+    cell: float  #: metres per cell
+    d_min: float  #: metres
+    d_max: float  #: metres
+    theta_min: float  #: degrees
+    weights: np.ndarray  #: (6,) w1..w6
+    threats: np.ndarray  #: (T, 5) rows (cx, cy, cz, R, is_cylinder)
+    visibility: np.ndarray  #: (ny, nx) minimum visible height, metres
+    use_los: bool  #: count f6
+    straight_length: float  #: L0, metres
+    mode: int  #: _kernels.MODE_WEIGHTED or MODE_FEASIBILITY_FIRST
 
 
 class Scratch(NamedTuple):
     """Work arrays of one evaluation, reused between calls (one set per cost model)."""
 
-    samples: np.ndarray       #: (m, 3) curve samples
-    terms: np.ndarray         #: (m, 6) per-sample shares of the normalized terms
-    per_sample: np.ndarray    #: (m, 2) clearance and weighted §5 penalty
+    samples: np.ndarray  #: (m, 3) curve samples
+    terms: np.ndarray  #: (m, 6) per-sample shares of the normalized terms
+    per_sample: np.ndarray  #: (m, 2) clearance and weighted §5 penalty
 
 
 @dataclass(frozen=True, slots=True)
@@ -100,13 +109,25 @@ class Cost:
 
     @classmethod
     def _from_row(cls, res: np.ndarray) -> Cost:
-        return cls(res[0:6], res[6:12], float(res[12]), bool(res[13] != 0.0), float(res[14]),
-                   float(res[15]))
+        return cls(
+            res[0:6],
+            res[6:12],
+            float(res[12]),
+            bool(res[13] != 0.0),
+            float(res[14]),
+            float(res[15]),
+        )
 
     def copy(self) -> Cost:
         """A copy that owns its arrays."""
-        return Cost(self.raw.copy(), self.normalized.copy(), self.total, self.feasible,
-                    self.violation, self.objective)
+        return Cost(
+            self.raw.copy(),
+            self.normalized.copy(),
+            self.total,
+            self.feasible,
+            self.violation,
+            self.objective,
+        )
 
     def as_dict(self) -> dict[str, float | bool]:
         """The fields as one flat mapping.
@@ -114,8 +135,12 @@ class Cost:
         Keys: ``total``, ``violation``, ``objective``, ``feasible``, ``f1``..``f6``
         (raw terms) and ``n1``..``n6`` (normalized terms).
         """
-        d: dict[str, float | bool] = {"total": self.total, "violation": self.violation,
-                                      "objective": self.objective, "feasible": self.feasible}
+        d: dict[str, float | bool] = {
+            "total": self.total,
+            "violation": self.violation,
+            "objective": self.objective,
+            "feasible": self.feasible,
+        }
         for q in range(6):
             d[f"f{q + 1}"] = float(self.raw[q])
         for q in range(6):
@@ -182,18 +207,26 @@ class BatchCost:
         return int(self.total.shape[0])
 
     def __getitem__(self, i: int) -> Cost:
-        return Cost(self.raw[i], self.normalized[i], float(self.total[i]),
-                    bool(self.feasible[i]), float(self.violation[i]), float(self.objective[i]))
+        return Cost(
+            self.raw[i],
+            self.normalized[i],
+            float(self.total[i]),
+            bool(self.feasible[i]),
+            float(self.violation[i]),
+            float(self.objective[i]),
+        )
 
     @classmethod
     def stack(cls, costs: Sequence[Cost]) -> BatchCost:
         """The costs of single evaluations as one batch."""
-        return cls(np.array([c.raw for c in costs], dtype=np.float64).reshape(-1, 6),
-                   np.array([c.normalized for c in costs], dtype=np.float64).reshape(-1, 6),
-                   np.array([c.total for c in costs], dtype=np.float64),
-                   np.array([c.feasible for c in costs], dtype=bool),
-                   np.array([c.violation for c in costs], dtype=np.float64),
-                   np.array([c.objective for c in costs], dtype=np.float64))
+        return cls(
+            np.array([c.raw for c in costs], dtype=np.float64).reshape(-1, 6),
+            np.array([c.normalized for c in costs], dtype=np.float64).reshape(-1, 6),
+            np.array([c.total for c in costs], dtype=np.float64),
+            np.array([c.feasible for c in costs], dtype=bool),
+            np.array([c.violation for c in costs], dtype=np.float64),
+            np.array([c.objective for c in costs], dtype=np.float64),
+        )
 
 
 def population_normalized(raw: ArrayLike) -> np.ndarray:
@@ -220,8 +253,9 @@ def population_normalized(raw: ArrayLike) -> np.ndarray:
     return out
 
 
-def population_totals(raw: ArrayLike, feasible: ArrayLike, weights: ArrayLike,
-                      constraints: str = "weighted") -> np.ndarray:
+def population_totals(
+    raw: ArrayLike, feasible: ArrayLike, weights: ArrayLike, constraints: str = "weighted"
+) -> np.ndarray:
     """Totals of a population under Eq. 10 normalization (SPEC §4, the GAs' option).
 
     ``"weighted"``: ``population_normalized(raw) @ weights`` (the paper).
@@ -245,8 +279,9 @@ def population_totals(raw: ArrayLike, feasible: ArrayLike, weights: ArrayLike,
     if constraints == "weighted":
         return pn @ w
     if constraints != "feasibility_first":
-        raise ValueError(f"constraints must be 'feasibility_first' or 'weighted', "
-                         f"got {constraints!r}")
+        raise ValueError(
+            f"constraints must be 'feasibility_first' or 'weighted', got {constraints!r}"
+        )
     V = pn[:, :4] @ w[:4]
     J = pn[:, 4:] @ w[4:]
     return np.where(np.asarray(feasible, dtype=bool), J, w[4] + w[5] + 1.0 + V)
@@ -291,11 +326,24 @@ class CostModel:
         self._use_los = True
         V = s.visibility
         m = s.n_samples
-        self.mode = (_kernels.MODE_WEIGHTED if s.constraints == "weighted"
-                     else _kernels.MODE_FEASIBILITY_FIRST)
-        self.kernel_args = KernelArgs(t.heights, t.cell_size, s.d_min, s.d_max, s.theta_min,
-                                      np.ascontiguousarray(s.weights), s.threat_array, V,
-                                      self._use_los, s.straight_length, self.mode)
+        self.mode = (
+            _kernels.MODE_WEIGHTED
+            if s.constraints == "weighted"
+            else _kernels.MODE_FEASIBILITY_FIRST
+        )
+        self.kernel_args = KernelArgs(
+            t.heights,
+            t.cell_size,
+            s.d_min,
+            s.d_max,
+            s.theta_min,
+            np.ascontiguousarray(s.weights),
+            s.threat_array,
+            V,
+            self._use_los,
+            s.straight_length,
+            self.mode,
+        )
         self._args = self.kernel_args
         self.scratch = Scratch(np.empty((m, 3)), np.empty((m, 6)), np.empty((m, 2)))
         self._S, self._terms, self._samp = self.scratch
@@ -324,16 +372,18 @@ class CostModel:
     def _evaluate(self, P: np.ndarray) -> Cost:
         """Fast path for callers holding a valid C-contiguous float64 ``(n, 3)``."""
         res = np.empty(_kernels.RES_LEN)
-        _kernels.evaluate_one(P, self._design(P.shape[0]), *self._args, self._S, self._terms,
-                              self._samp, res)
+        _kernels.evaluate_one(
+            P, self._design(P.shape[0]), *self._args, self._S, self._terms, self._samp, res
+        )
         self.n_evaluations += 1
         return Cost._from_row(res)
 
     def _evaluate_penalty(self, P: np.ndarray) -> tuple[Cost, np.ndarray]:
         """Fast path: the cost and each sample's weighted §5 penalty ``(m,)`` (a new array)."""
         res = np.empty(_kernels.RES_LEN)
-        _kernels.evaluate_one(P, self._design(P.shape[0]), *self._args, self._S, self._terms,
-                              self._samp, res)
+        _kernels.evaluate_one(
+            P, self._design(P.shape[0]), *self._args, self._S, self._terms, self._samp, res
+        )
         self.n_evaluations += 1
         return Cost._from_row(res), self._samp[:, 1].copy()
 
@@ -401,5 +451,11 @@ class CostModel:
 
 
 def _batch_from(out: np.ndarray) -> BatchCost:
-    return BatchCost(out[:, 0:6], out[:, 6:12], out[:, 12].copy(), out[:, 13] != 0.0,
-                     out[:, 14].copy(), out[:, 15].copy())
+    return BatchCost(
+        out[:, 0:6],
+        out[:, 6:12],
+        out[:, 12].copy(),
+        out[:, 13] != 0.0,
+        out[:, 14].copy(),
+        out[:, 15].copy(),
+    )

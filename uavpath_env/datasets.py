@@ -7,8 +7,7 @@ from pathlib import Path
 
 from uavpath_env.scenario import Scenario, ScenarioSet, load_scenario_set
 
-__all__ = ["DATA_DIR", "benchmark_scenarios", "data_path", "default_scenario",
-           "resolve_scenario"]
+__all__ = ["DATA_DIR", "benchmark_scenarios", "data_path", "default_scenario", "resolve_scenario"]
 
 #: Folder of the shipped data: ``scenarios/`` (scenario-set files) and
 #: ``terrains/`` (elevation models with their licences).
@@ -56,7 +55,11 @@ def resolve_scenario(scenario: Scenario | str | os.PathLike[str] | None) -> Scen
             return bench.get(scenario)
         if os.path.exists(scenario):
             return Scenario.from_file(scenario)
-        raise ValueError(f"scenario {scenario!r} is neither a benchmark scenario "
-                         f"{bench.names} nor an existing scenario file")
-    raise ValueError(f"scenario must be a Scenario, a benchmark name, a file path or None, "
-                     f"got {type(scenario).__name__}")
+        raise ValueError(
+            f"scenario {scenario!r} is neither a benchmark scenario "
+            f"{bench.names} nor an existing scenario file"
+        )
+    raise ValueError(
+        f"scenario must be a Scenario, a benchmark name, a file path or None, "
+        f"got {type(scenario).__name__}"
+    )

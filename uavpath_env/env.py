@@ -25,8 +25,16 @@ from uavpath_env.rules import ACCEPTANCE, hyper_heuristic_control_points
 from uavpath_env.scenario import Scenario, ScenarioSet, load_scenario_set, random_scenario
 from uavpath_env.validation import check_bool, check_int, check_positive_int, check_seed, is_int
 
-__all__ = ["ACCEPTANCE", "MAX_EPISODE_STEPS", "OBS_HIGH", "OBS_LOW", "OBS_NAMES", "REWARDS",
-           "StepInfo", "UAVPathEnv"]
+__all__ = [
+    "ACCEPTANCE",
+    "MAX_EPISODE_STEPS",
+    "OBS_HIGH",
+    "OBS_LOW",
+    "OBS_NAMES",
+    "REWARDS",
+    "StepInfo",
+    "UAVPathEnv",
+]
 
 #: Reward definitions selectable by name.
 REWARDS = ("best_improvement", "current_improvement", "log_best")
@@ -35,9 +43,7 @@ SELECTION = ("random", "round_robin")
 MAX_EPISODE_STEPS = 1000
 _INT_TYPES = frozenset({int, np.int64, np.int32, np.intp})  # actions checked on a fast path
 
-_EMA = 0.1            # weight of the newest step in the per-heuristic statistics
-
-
+_EMA = 0.1  # weight of the newest step in the per-heuristic statistics
 
 
 def _solution(pts: np.ndarray, res: np.ndarray, pen: np.ndarray) -> Solution:
@@ -68,15 +74,25 @@ def _scenario_set(scenario: Any) -> ScenarioSet | None:
             resolve_scenario(scenario)  # raises, naming the benchmarks and the file
         return load_scenario_set(scenario)
     if isinstance(scenario, Sequence):
-        items = [s if isinstance(s, Scenario) else resolve_scenario(s)
-                 if isinstance(s, (str, os.PathLike)) else s for s in scenario]
+        items = [
+            s
+            if isinstance(s, Scenario)
+            else resolve_scenario(s)
+            if isinstance(s, (str, os.PathLike))
+            else s
+            for s in scenario
+        ]
         bad = [type(s).__name__ for s in items if not isinstance(s, Scenario)]
         if bad:
-            raise ValueError(f"scenario: a list must hold Scenario objects, benchmark names "
-                             f"or scenario files, got {bad[0]}")
+            raise ValueError(
+                f"scenario: a list must hold Scenario objects, benchmark names "
+                f"or scenario files, got {bad[0]}"
+            )
         return ScenarioSet(items)
-    raise ValueError(f"scenario must be a Scenario, ScenarioSet, benchmark name, file "
-                     f"path, 'random' or None, got {type(scenario).__name__}")
+    raise ValueError(
+        f"scenario must be a Scenario, ScenarioSet, benchmark name, file "
+        f"path, 'random' or None, got {type(scenario).__name__}"
+    )
 
 
 class StepInfo(dict):
@@ -229,12 +245,20 @@ class UAVPathEnv(gym.Env):
 
     metadata = {"render_modes": ["rgb_array", "html"], "render_fps": 4}
 
-    def __init__(self, scenario: Scenario | ScenarioSet | str | os.PathLike[str] | None = None,
-                 *, acceptance: str = "IE", n_control_points: int | str = "auto",
-                 budget: int | None = None, reward: str = "best_improvement",
-                 scenario_selection: str = "random", render_mode: str | None = None,
-                 max_steps: int = MAX_EPISODE_STEPS, feasible_moves: bool = True,
-                 feasible_start: bool = True) -> None:
+    def __init__(
+        self,
+        scenario: Scenario | ScenarioSet | str | os.PathLike[str] | None = None,
+        *,
+        acceptance: str = "IE",
+        n_control_points: int | str = "auto",
+        budget: int | None = None,
+        reward: str = "best_improvement",
+        scenario_selection: str = "random",
+        render_mode: str | None = None,
+        max_steps: int = MAX_EPISODE_STEPS,
+        feasible_moves: bool = True,
+        feasible_start: bool = True,
+    ) -> None:
         super().__init__()
         self._set: ScenarioSet | None = _scenario_set(scenario)
         self._random = self._set is None
@@ -243,18 +267,22 @@ class UAVPathEnv(gym.Env):
         if reward not in REWARDS:
             raise ValueError(f"reward must be one of {REWARDS}, got {reward!r}")
         if scenario_selection not in SELECTION:
-            raise ValueError(f"scenario_selection must be one of {SELECTION}, "
-                             f"got {scenario_selection!r}")
+            raise ValueError(
+                f"scenario_selection must be one of {SELECTION}, got {scenario_selection!r}"
+            )
         if budget is not None:
-            budget = check_positive_int(budget, "budget",
-                                        expected="a positive number of evaluations")
+            budget = check_positive_int(
+                budget, "budget", expected="a positive number of evaluations"
+            )
         check_positive_int(max_steps, "max_steps", expected="a positive number of steps")
         if n_control_points != "auto":
-            check_int(n_control_points, "n_control_points", low=2,
-                      expected="an integer >= 2 or 'auto'")
+            check_int(
+                n_control_points, "n_control_points", low=2, expected="an integer >= 2 or 'auto'"
+            )
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be None, 'rgb_array' or 'html', got "
-                             f"{render_mode!r}")
+            raise ValueError(
+                f"render_mode must be None, 'rgb_array' or 'html', got {render_mode!r}"
+            )
         self.feasible_moves = check_bool(feasible_moves, "feasible_moves")
         self.feasible_start = check_bool(feasible_start, "feasible_start")
         self.acceptance = acceptance
@@ -320,8 +348,10 @@ class UAVPathEnv(gym.Env):
         if sid is not None:
             if is_int(sid):
                 if not 0 <= sid < len(self._set):
-                    raise ValueError(f"unknown scenario_id {sid}; valid: 0..{len(self._set) - 1} "
-                                     f"or {self._set.names}")
+                    raise ValueError(
+                        f"unknown scenario_id {sid}; valid: 0..{len(self._set) - 1} "
+                        f"or {self._set.names}"
+                    )
                 return self._set[int(sid)]
             return self._set.get(sid)
         if len(self._set) == 1:
@@ -337,12 +367,14 @@ class UAVPathEnv(gym.Env):
         if ctx is None or ctx.scenario is not s:
             if len(self._contexts) > 64:
                 self._contexts.clear()
-            ctx = self._contexts[id(s)] = HeuristicContext(s, CostModel(s),
-                                                           feasible_moves=self.feasible_moves)
+            ctx = self._contexts[id(s)] = HeuristicContext(
+                s, CostModel(s), feasible_moves=self.feasible_moves
+            )
         return ctx
 
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
-              ) -> tuple[np.ndarray, dict[str, Any]]:
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         """Start an episode: choose the scenario, draw the initial path and evaluate it.
 
         :param seed: reseeds the env's generator; a seeded reset also restarts
@@ -365,8 +397,9 @@ class UAVPathEnv(gym.Env):
         if options is not None and options.get("control_points") is not None:
             pts = np.array(as_control_points(options["control_points"]))
         else:
-            pts = initial_path(s, int(n), self.np_random,
-                               repair=None if self.feasible_start else False)
+            pts = initial_path(
+                s, int(n), self.np_random, repair=None if self.feasible_start else False
+            )
         self.evaluations = 0
         self.steps = 0
         self._lookahead: dict[int, tuple[str, Solution | None]] = {}  # action -> (op, candidate)
@@ -524,34 +557,74 @@ class UAVPathEnv(gym.Env):
         left = self._budget_left()
         truncated = left is not None and left <= 0
         info = self._info()
-        info.update(action=a, acted=acted, op=op, accepted=accepted, improved=improved,
-                    delta=delta, step_evaluations=step_evals)
+        info.update(
+            action=a,
+            acted=acted,
+            op=op,
+            accepted=accepted,
+            improved=improved,
+            delta=delta,
+            step_evaluations=step_evals,
+        )
         return self._obs.copy(), float(reward), False, truncated, info
 
-    def _observe(self, a: int, acted: bool, improved: bool, delta: float, accepted: bool,
-                 improved_best: bool) -> None:
+    def _observe(
+        self, a: int, acted: bool, improved: bool, delta: float, accepted: bool, improved_best: bool
+    ) -> None:
         """Update the per-heuristic EMAs (when ``a`` acted) and write the observation."""
         cur, best = self._current.cost, self._best.cost  # type: ignore[union-attr]
         # Without a budget, steps / max_steps (the unwrapped env cannot see a TimeLimit:
         # gymnasium gives it no max_episode_steps).
-        used = (self.evaluations / self.budget if self.budget is not None
-                else self.steps / self.max_steps)
-        write_observation(self._obs, cur.normalized, best.normalized, cur.total, best.total,
-                         cur.feasible, self._scale, delta, accepted, improved_best, self._stall,
-                         used, self._current.n / self._ctx.n_cap,  # type: ignore[union-attr]
-                         a, acted, improved, _EMA, self._succ, self._gain, self._gain_obs,
-                         cur.violation, best.violation, best.feasible, self._viol_scale)
+        used = (
+            self.evaluations / self.budget
+            if self.budget is not None
+            else self.steps / self.max_steps
+        )
+        write_observation(
+            self._obs,
+            cur.normalized,
+            best.normalized,
+            cur.total,
+            best.total,
+            cur.feasible,
+            self._scale,
+            delta,
+            accepted,
+            improved_best,
+            self._stall,
+            used,
+            self._current.n / self._ctx.n_cap,  # type: ignore[union-attr]
+            a,
+            acted,
+            improved,
+            _EMA,
+            self._succ,
+            self._gain,
+            self._gain_obs,
+            cur.violation,
+            best.violation,
+            best.feasible,
+            self._viol_scale,
+        )
 
     def _info(self) -> StepInfo:
         c = self._current.cost  # type: ignore[union-attr]
         b = self._best.cost
-        return StepInfo({
-            "cost": c.total, "best_cost": b.total, "violation": c.violation,
-            "objective": c.objective, "feasible": c.feasible, "best_feasible": b.feasible,
-            "evals_to_feasible": self.evals_to_feasible, "evaluations": self.evaluations,
-            "raw": c.raw.copy(), "normalized": c.normalized.copy(),
-            "n_control_points": self._current.n,  # type: ignore[union-attr]
-        })
+        return StepInfo(
+            {
+                "cost": c.total,
+                "best_cost": b.total,
+                "violation": c.violation,
+                "objective": c.objective,
+                "feasible": c.feasible,
+                "best_feasible": b.feasible,
+                "evals_to_feasible": self.evals_to_feasible,
+                "evaluations": self.evaluations,
+                "raw": c.raw.copy(),
+                "normalized": c.normalized.copy(),
+                "n_control_points": self._current.n,  # type: ignore[union-attr]
+            }
+        )
 
     def _info_reset(self) -> dict[str, Any]:
         info = self._info()
@@ -575,8 +648,11 @@ class UAVPathEnv(gym.Env):
         if self.render_mode == "html":
             from uavpath_env.view3d import view_html
 
-            return view_html(s, {"current": self._current.points, "best": self._best.points},
-                             title=f"{s.name}: step {self.steps}")
+            return view_html(
+                s,
+                {"current": self._current.points, "best": self._best.points},
+                title=f"{s.name}: step {self.steps}",
+            )
         from uavpath_env.render import render_rgb
 
         return render_rgb(s, self._current.points)

@@ -45,25 +45,44 @@ from uavpath_env.cost import CostDetail, CostModel
 from uavpath_env.paths import as_control_points
 from uavpath_env.scenario import Scenario
 
-__all__ = ["ALTITUDE_MODES", "CONSTRAINTS", "FORMAT", "PlanFiles", "describe_violations",
-           "geojson_dict", "kml_text", "path_record", "qgc_plan_dict", "read_path_json",
-           "waypoints_csv", "write_geojson", "write_kml", "write_path_json", "write_plan",
-           "write_qgc_plan", "write_waypoints_csv"]
+__all__ = [
+    "ALTITUDE_MODES",
+    "CONSTRAINTS",
+    "FORMAT",
+    "PlanFiles",
+    "describe_violations",
+    "geojson_dict",
+    "kml_text",
+    "path_record",
+    "qgc_plan_dict",
+    "read_path_json",
+    "waypoints_csv",
+    "write_geojson",
+    "write_kml",
+    "write_path_json",
+    "write_plan",
+    "write_qgc_plan",
+    "write_waypoints_csv",
+]
 
 #: ``format`` field of ``path.json``.
 FORMAT = "uavpath-path"
 FORMAT_VERSION = 1
 
 #: Constraint labels of terms 1-4 (SPEC §4), as reports name them.
-CONSTRAINTS = (("C1", "collision"), ("C2", "clearance"), ("C3", "curvature"),
-               ("C4", "threat"))
+CONSTRAINTS = (("C1", "collision"), ("C2", "clearance"), ("C3", "curvature"), ("C4", "threat"))
 
 #: Altitude references of the WGS84 outputs.
 ALTITUDE_MODES = ("terrain", "amsl")
 
 #: File names :func:`write_plan` uses.
-FILE_NAMES = {"json": "path.json", "csv": "waypoints.csv", "geojson": "path.geojson",
-              "kml": "mission.kml", "qgc": "mission.plan"}
+FILE_NAMES = {
+    "json": "path.json",
+    "csv": "waypoints.csv",
+    "geojson": "path.geojson",
+    "kml": "mission.kml",
+    "qgc": "mission.plan",
+}
 
 
 @dataclass
@@ -172,11 +191,25 @@ def describe_violations(detail: CostDetail) -> list[dict[str, Any]]:
             continue
         rng = _ranges(idx)
         where = ", ".join(
-            (f"sample {a} (x {S[a, 0]:.0f}, y {S[a, 1]:.0f} m)" if a == b else
-             f"samples {a}-{b} (x {S[a, 0]:.0f}..{S[b, 0]:.0f}, y {S[a, 1]:.0f}..{S[b, 1]:.0f} m)")
-            for a, b in rng)
-        out.append({"constraint": label, "name": name, "samples": idx.tolist(), "ranges": rng,
-                    "text": f"{label} {name}: {where}"})
+            (
+                f"sample {a} (x {S[a, 0]:.0f}, y {S[a, 1]:.0f} m)"
+                if a == b
+                else (
+                    f"samples {a}-{b} (x {S[a, 0]:.0f}..{S[b, 0]:.0f}, "
+                    f"y {S[a, 1]:.0f}..{S[b, 1]:.0f} m)"
+                )
+            )
+            for a, b in rng
+        )
+        out.append(
+            {
+                "constraint": label,
+                "name": name,
+                "samples": idx.tolist(),
+                "ranges": rng,
+                "text": f"{label} {name}: {where}",
+            }
+        )
     return out
 
 
@@ -184,8 +217,10 @@ def _scenario_dict(scenario: Scenario, out_dir: Path) -> tuple[dict[str, Any] | 
     try:
         return scenario.to_dict(base_dir=out_dir), ""
     except ValueError as exc:
-        return None, (f"the scenario cannot be described ({exc}); read_path_json needs "
-                      "scenario= to evaluate this path")
+        return None, (
+            f"the scenario cannot be described ({exc}); read_path_json needs "
+            "scenario= to evaluate this path"
+        )
 
 
 def _ground(scenario: Scenario, xyz: np.ndarray) -> np.ndarray:
@@ -207,10 +242,18 @@ def _check_meta(agent: Any, seed: Any, budget: Any, extra: Any) -> None:
         raise ValueError(f"extra must be a mapping, got {type(extra).__name__}")
 
 
-def path_record(scenario: Scenario, points: ArrayLike, *, out_dir: str | os.PathLike[str] = ".",
-                cost: Any = None, agent: str | None = None, seed: int | None = None,
-                budget: int | None = None, extra: Mapping[str, Any] | None = None,
-                detail: CostDetail | None = None) -> dict[str, Any]:
+def path_record(
+    scenario: Scenario,
+    points: ArrayLike,
+    *,
+    out_dir: str | os.PathLike[str] = ".",
+    cost: Any = None,
+    agent: str | None = None,
+    seed: int | None = None,
+    budget: int | None = None,
+    extra: Mapping[str, Any] | None = None,
+    detail: CostDetail | None = None,
+) -> dict[str, Any]:
     """The mapping that ``path.json`` holds (see :func:`write_path_json`)."""
     s = _check_scenario(scenario)
     P = as_control_points(points, "points")
@@ -233,8 +276,9 @@ def path_record(scenario: Scenario, points: ArrayLike, *, out_dir: str | os.Path
         "samples": samples.tolist(),
         "clearance": d.clearance.tolist(),
         "ground": _ground(s, samples).tolist(),
-        "sample_violations": {label: mask[:, q].tolist()
-                              for q, (label, _n) in enumerate(CONSTRAINTS)},
+        "sample_violations": {
+            label: mask[:, q].tolist() for q, (label, _n) in enumerate(CONSTRAINTS)
+        },
         "scenario": scen,
         "scenario_base_dir": str(Path(out_dir).resolve()),
         "georef": None if s.terrain.georef is None else s.terrain.georef.to_dict(),
@@ -246,23 +290,27 @@ def path_record(scenario: Scenario, points: ArrayLike, *, out_dir: str | os.Path
         given = cost.as_dict() if hasattr(cost, "as_dict") else dict(cost)
         if given.get("total") != rec["cost"]["total"]:
             rec["planner_cost"] = given
-            rec["planner_cost_note"] = ("the planner reported another cost (for example a "
-                                        "population-normalized one); 'cost' is CostModel's")
+            rec["planner_cost_note"] = (
+                "the planner reported another cost (for example a "
+                "population-normalized one); 'cost' is CostModel's"
+            )
     if extra:
         rec["extra"] = dict(extra)
     return _jsonable(rec, "path.json")
 
 
-def write_path_json(path: str | os.PathLike[str], scenario: Scenario, points: ArrayLike,
-                    **kw: Any) -> Path:
+def write_path_json(
+    path: str | os.PathLike[str], scenario: Scenario, points: ArrayLike, **kw: Any
+) -> Path:
     """Write ``path.json`` (atomically); keywords as :func:`path_record`."""
     p = Path(path)
     rec = path_record(scenario, points, out_dir=p.parent, **kw)
     return atomic_write_text(p, json.dumps(rec, indent=1, allow_nan=False) + "\n")
 
 
-def read_path_json(path: str | os.PathLike[str], *, scenario: Scenario | None = None
-                   ) -> tuple[Scenario | None, np.ndarray, dict[str, Any]]:
+def read_path_json(
+    path: str | os.PathLike[str], *, scenario: Scenario | None = None
+) -> tuple[Scenario | None, np.ndarray, dict[str, Any]]:
     """Read ``path.json``: ``(scenario or None, control points (n, 3), stored cost)``.
 
     The scenario is rebuilt from the file (its terrain file relative to the
@@ -309,8 +357,9 @@ def read_path_json(path: str | os.PathLike[str], *, scenario: Scenario | None = 
 
 
 # ------------------------------------------------------------------------------ CSV
-def waypoints_csv(scenario: Scenario, points: ArrayLike, *,
-                  detail: CostDetail | None = None) -> str:
+def waypoints_csv(
+    scenario: Scenario, points: ArrayLike, *, detail: CostDetail | None = None
+) -> str:
     """The text of ``waypoints.csv``: one row per curve sample.
 
     Columns ``index, distance`` (along the curve, m), ``x, y, z`` (world,
@@ -335,14 +384,22 @@ def waypoints_csv(scenario: Scenario, points: ArrayLike, *,
         row = [i, repr(float(dist[i])), *(repr(float(v)) for v in S[i])]
         if en is not None:
             row += [repr(float(en[i, 0])), repr(float(en[i, 1]))]
-        row += [repr(float(ground[i])), repr(float(S[i, 2] - ground[i])),
-                ";".join(lab for q, (lab, _n) in enumerate(CONSTRAINTS) if mask[i, q])]
+        row += [
+            repr(float(ground[i])),
+            repr(float(S[i, 2] - ground[i])),
+            ";".join(lab for q, (lab, _n) in enumerate(CONSTRAINTS) if mask[i, q]),
+        ]
         w.writerow(row)
     return buf.getvalue()
 
 
-def write_waypoints_csv(path: str | os.PathLike[str], scenario: Scenario, points: ArrayLike,
-                        *, detail: CostDetail | None = None) -> Path:
+def write_waypoints_csv(
+    path: str | os.PathLike[str],
+    scenario: Scenario,
+    points: ArrayLike,
+    *,
+    detail: CostDetail | None = None,
+) -> Path:
     """Write :func:`waypoints_csv` to ``path`` atomically."""
     return atomic_write_text(path, waypoints_csv(scenario, points, detail=detail))
 
@@ -363,8 +420,9 @@ def _circle(s: Scenario, cx: float, cy: float, r: float, k: int = 64) -> np.ndar
     return ll if area > 0 else ll[::-1]
 
 
-def geojson_dict(scenario: Scenario, points: ArrayLike, *,
-                 detail: CostDetail | None = None) -> dict[str, Any]:
+def geojson_dict(
+    scenario: Scenario, points: ArrayLike, *, detail: CostDetail | None = None
+) -> dict[str, Any]:
     """An RFC 7946 FeatureCollection of the path, its endpoints and the threats.
 
     The path is a LineString with Z (WGS84 longitude, latitude, altitude in the
@@ -381,40 +439,72 @@ def geojson_dict(scenario: Scenario, points: ArrayLike, *,
     c = d.cost
     georef = s.terrain.georef
     assert georef is not None  # a terrain without one made _wgs84_samples raise
-    props = {"name": s.name, "total": c.total, "feasible": c.feasible,
-             "length_m": float(c.raw[4]), "crs_of_dem": georef.crs,
-             "altitude": "metres in the DEM's vertical datum (not converted to ellipsoidal "
-                         "height)"}
+    props = {
+        "name": s.name,
+        "total": c.total,
+        "feasible": c.feasible,
+        "length_m": float(c.raw[4]),
+        "crs_of_dem": georef.crs,
+        "altitude": "metres in the DEM's vertical datum (not converted to ellipsoidal height)",
+    }
     feats: list[dict[str, Any]] = [
-        {"type": "Feature", "properties": props,
-         "geometry": {"type": "LineString", "coordinates": ll.tolist()}},
-        {"type": "Feature", "properties": {"name": "source"},
-         "geometry": {"type": "Point", "coordinates": ends[0].tolist()}},
-        {"type": "Feature", "properties": {"name": "destination"},
-         "geometry": {"type": "Point", "coordinates": ends[1].tolist()}},
+        {
+            "type": "Feature",
+            "properties": props,
+            "geometry": {"type": "LineString", "coordinates": ll.tolist()},
+        },
+        {
+            "type": "Feature",
+            "properties": {"name": "source"},
+            "geometry": {"type": "Point", "coordinates": ends[0].tolist()},
+        },
+        {
+            "type": "Feature",
+            "properties": {"name": "destination"},
+            "geometry": {"type": "Point", "coordinates": ends[1].tolist()},
+        },
     ]
     for k, th in enumerate(s.threats):
         ring = _circle(s, th.centre[0], th.centre[1], th.radius)
-        feats.append({"type": "Feature",
-                      "properties": {"name": f"threat {k}", "shape": th.shape,
-                                     "radius_m": th.radius, "centre_z": th.centre[2]},
-                      "geometry": {"type": "Polygon", "coordinates": [ring.tolist()]}})
+        feats.append(
+            {
+                "type": "Feature",
+                "properties": {
+                    "name": f"threat {k}",
+                    "shape": th.shape,
+                    "radius_m": th.radius,
+                    "centre_z": th.centre[2],
+                },
+                "geometry": {"type": "Polygon", "coordinates": [ring.tolist()]},
+            }
+        )
     return _jsonable({"type": "FeatureCollection", "features": feats}, "geojson")
 
 
-def write_geojson(path: str | os.PathLike[str], scenario: Scenario, points: ArrayLike, *,
-                  detail: CostDetail | None = None) -> Path:
+def write_geojson(
+    path: str | os.PathLike[str],
+    scenario: Scenario,
+    points: ArrayLike,
+    *,
+    detail: CostDetail | None = None,
+) -> Path:
     """Write :func:`geojson_dict` to ``path`` atomically."""
-    return atomic_write_text(path, json.dumps(geojson_dict(scenario, points, detail=detail),
-                                              allow_nan=False) + "\n")
+    return atomic_write_text(
+        path, json.dumps(geojson_dict(scenario, points, detail=detail), allow_nan=False) + "\n"
+    )
 
 
 def _altitudes(s: Scenario, S: np.ndarray, altitude: str) -> np.ndarray:
     return S[:, 2] - _ground(s, S) if altitude == "terrain" else S[:, 2].copy()
 
 
-def kml_text(scenario: Scenario, points: ArrayLike, *, altitude: str = "terrain",
-             detail: CostDetail | None = None) -> str:
+def kml_text(
+    scenario: Scenario,
+    points: ArrayLike,
+    *,
+    altitude: str = "terrain",
+    detail: CostDetail | None = None,
+) -> str:
     """A KML document: the path (LineString) and the source and destination.
 
     ``altitude="terrain"``: heights above the DEM's ground
@@ -431,30 +521,42 @@ def kml_text(scenario: Scenario, points: ArrayLike, *, altitude: str = "terrain"
     ealt = _altitudes(s, ends, altitude)
 
     def coords(lonlat: np.ndarray, a: np.ndarray) -> str:
-        return " ".join(f"{float(lo)!r},{float(la)!r},{float(z)!r}"
-                        for (lo, la), z in zip(lonlat[:, :2], a))
+        return " ".join(
+            f"{float(lo)!r},{float(la)!r},{float(z)!r}" for (lo, la), z in zip(lonlat[:, :2], a)
+        )
 
     c = d.cost
-    desc = (f"total {c.total!r}, {'feasible' if c.feasible else 'infeasible'}, length "
-            f"{float(c.raw[4]):.1f} m; altitudes {mode}")
+    desc = (
+        f"total {c.total!r}, {'feasible' if c.feasible else 'infeasible'}, length "
+        f"{float(c.raw[4]):.1f} m; altitudes {mode}"
+    )
     marks = "".join(
         f"<Placemark><name>{n}</name><Point><altitudeMode>{mode}</altitudeMode>"
-        f"<coordinates>{coords(ell[k:k + 1], ealt[k:k + 1])}</coordinates></Point></Placemark>"
-        for k, n in enumerate(("source", "destination")))
-    return ('<?xml version="1.0" encoding="UTF-8"?>\n'
-            '<kml xmlns="http://www.opengis.net/kml/2.2"><Document>'
-            f"<name>{escape(s.name)}</name>"
-            '<Style id="path"><LineStyle><color>ff0000ff</color><width>3</width></LineStyle>'
-            "</Style>"
-            f"<Placemark><name>{escape(s.name)} path</name>"
-            f"<description>{escape(desc)}</description><styleUrl>#path</styleUrl>"
-            f"<LineString><altitudeMode>{mode}</altitudeMode>"
-            f"<coordinates>{coords(ll, alt)}</coordinates></LineString></Placemark>"
-            f"{marks}</Document></kml>\n")
+        f"<coordinates>{coords(ell[k : k + 1], ealt[k : k + 1])}</coordinates></Point></Placemark>"
+        for k, n in enumerate(("source", "destination"))
+    )
+    return (
+        '<?xml version="1.0" encoding="UTF-8"?>\n'
+        '<kml xmlns="http://www.opengis.net/kml/2.2"><Document>'
+        f"<name>{escape(s.name)}</name>"
+        '<Style id="path"><LineStyle><color>ff0000ff</color><width>3</width></LineStyle>'
+        "</Style>"
+        f"<Placemark><name>{escape(s.name)} path</name>"
+        f"<description>{escape(desc)}</description><styleUrl>#path</styleUrl>"
+        f"<LineString><altitudeMode>{mode}</altitudeMode>"
+        f"<coordinates>{coords(ll, alt)}</coordinates></LineString></Placemark>"
+        f"{marks}</Document></kml>\n"
+    )
 
 
-def write_kml(path: str | os.PathLike[str], scenario: Scenario, points: ArrayLike, *,
-              altitude: str = "terrain", detail: CostDetail | None = None) -> Path:
+def write_kml(
+    path: str | os.PathLike[str],
+    scenario: Scenario,
+    points: ArrayLike,
+    *,
+    altitude: str = "terrain",
+    detail: CostDetail | None = None,
+) -> Path:
     """Write :func:`kml_text` to ``path`` atomically."""
     return atomic_write_text(path, kml_text(scenario, points, altitude=altitude, detail=detail))
 
@@ -465,10 +567,18 @@ _MAV_FRAME_GLOBAL, _MAV_FRAME_GLOBAL_RELATIVE_ALT = 0, 3
 _MAV_CMD_NAV_WAYPOINT, _MAV_CMD_NAV_TAKEOFF = 16, 22
 
 
-def qgc_plan_dict(scenario: Scenario, points: ArrayLike, *, altitude: str = "terrain",
-                  takeoff: bool = True, cruise_speed: float = 15.0, hover_speed: float = 5.0,
-                  firmware_type: int = 12, vehicle_type: int = 2,
-                  detail: CostDetail | None = None) -> dict[str, Any]:
+def qgc_plan_dict(
+    scenario: Scenario,
+    points: ArrayLike,
+    *,
+    altitude: str = "terrain",
+    takeoff: bool = True,
+    cruise_speed: float = 15.0,
+    hover_speed: float = 5.0,
+    firmware_type: int = 12,
+    vehicle_type: int = 2,
+    detail: CostDetail | None = None,
+) -> dict[str, Any]:
     """A QGroundControl ``.plan`` mission.
 
     An optional takeoff at the source, then one waypoint per curve sample.
@@ -492,25 +602,66 @@ def qgc_plan_dict(scenario: Scenario, points: ArrayLike, *, altitude: str = "ter
     home_ground = float(s.terrain.height(s.source[0], s.source[1]))
     items: list[dict[str, Any]] = []
 
-    def item(cmd: int, frame: int, mode: int, alt: float, amsl: float | None, lat: float,
-             lon: float, p7: float) -> None:
-        items.append({"AMSLAltAboveTerrain": amsl, "Altitude": alt, "AltitudeMode": mode,
-                      "autoContinue": True, "command": cmd, "doJumpId": len(items) + 1,
-                      "frame": frame, "params": [0, 0, 0, None, lat, lon, p7],
-                      "type": "SimpleItem"})
+    def item(
+        cmd: int,
+        frame: int,
+        mode: int,
+        alt: float,
+        amsl: float | None,
+        lat: float,
+        lon: float,
+        p7: float,
+    ) -> None:
+        items.append(
+            {
+                "AMSLAltAboveTerrain": amsl,
+                "Altitude": alt,
+                "AltitudeMode": mode,
+                "autoContinue": True,
+                "command": cmd,
+                "doJumpId": len(items) + 1,
+                "frame": frame,
+                "params": [0, 0, 0, None, lat, lon, p7],
+                "type": "SimpleItem",
+            }
+        )
 
     if takeoff:
         h = float(s.source[2]) - home_ground
-        item(_MAV_CMD_NAV_TAKEOFF, _MAV_FRAME_GLOBAL_RELATIVE_ALT, _QGC_ALT_RELATIVE, h, None,
-             float(ll[0, 1]), float(ll[0, 0]), h)
+        item(
+            _MAV_CMD_NAV_TAKEOFF,
+            _MAV_FRAME_GLOBAL_RELATIVE_ALT,
+            _QGC_ALT_RELATIVE,
+            h,
+            None,
+            float(ll[0, 1]),
+            float(ll[0, 0]),
+            h,
+        )
     for i in range(S.shape[0]):
         z = float(S[i, 2])
         if altitude == "amsl":
-            item(_MAV_CMD_NAV_WAYPOINT, _MAV_FRAME_GLOBAL, _QGC_ALT_ABSOLUTE, z, None,
-                 float(ll[i, 1]), float(ll[i, 0]), z)
+            item(
+                _MAV_CMD_NAV_WAYPOINT,
+                _MAV_FRAME_GLOBAL,
+                _QGC_ALT_ABSOLUTE,
+                z,
+                None,
+                float(ll[i, 1]),
+                float(ll[i, 0]),
+                z,
+            )
         else:
-            item(_MAV_CMD_NAV_WAYPOINT, _MAV_FRAME_GLOBAL, _QGC_ALT_CALC_ABOVE_TERRAIN,
-                 float(agl[i]), z, float(ll[i, 1]), float(ll[i, 0]), z)
+            item(
+                _MAV_CMD_NAV_WAYPOINT,
+                _MAV_FRAME_GLOBAL,
+                _QGC_ALT_CALC_ABOVE_TERRAIN,
+                float(agl[i]),
+                z,
+                float(ll[i, 1]),
+                float(ll[i, 0]),
+                z,
+            )
     home = geo.to_wgs84(s.terrain, [[s.source[0], s.source[1], home_ground]])[0]
     plan = {
         "fileType": "Plan",
@@ -519,8 +670,9 @@ def qgc_plan_dict(scenario: Scenario, points: ArrayLike, *, altitude: str = "ter
         "mission": {
             "cruiseSpeed": float(cruise_speed),
             "firmwareType": int(firmware_type),
-            "globalPlanAltitudeMode": (_QGC_ALT_ABSOLUTE if altitude == "amsl"
-                                       else _QGC_ALT_CALC_ABOVE_TERRAIN),
+            "globalPlanAltitudeMode": (
+                _QGC_ALT_ABSOLUTE if altitude == "amsl" else _QGC_ALT_CALC_ABOVE_TERRAIN
+            ),
             "hoverSpeed": float(hover_speed),
             "items": items,
             "plannedHomePosition": [float(home[1]), float(home[0]), float(home[2])],
@@ -533,21 +685,34 @@ def qgc_plan_dict(scenario: Scenario, points: ArrayLike, *, altitude: str = "ter
     return _jsonable(plan, "mission.plan")
 
 
-def write_qgc_plan(path: str | os.PathLike[str], scenario: Scenario, points: ArrayLike, *,
-                   altitude: str = "terrain", detail: CostDetail | None = None,
-                   **kw: Any) -> Path:
+def write_qgc_plan(
+    path: str | os.PathLike[str],
+    scenario: Scenario,
+    points: ArrayLike,
+    *,
+    altitude: str = "terrain",
+    detail: CostDetail | None = None,
+    **kw: Any,
+) -> Path:
     """Write :func:`qgc_plan_dict` to ``path`` atomically."""
     plan = qgc_plan_dict(scenario, points, altitude=altitude, detail=detail, **kw)
     return atomic_write_text(path, json.dumps(plan, indent=1, allow_nan=False) + "\n")
 
 
 # ------------------------------------------------------------------------------ all at once
-def write_plan(out_dir: str | os.PathLike[str], scenario: Scenario, points: ArrayLike, *,
-               cost: Any = None, agent: str | None = None, seed: int | None = None,
-               budget: int | None = None, extra: Mapping[str, Any] | None = None,
-               altitude: str = "terrain",
-               formats: tuple[str, ...] = ("json", "csv", "geojson", "kml", "qgc")
-               ) -> PlanFiles:
+def write_plan(
+    out_dir: str | os.PathLike[str],
+    scenario: Scenario,
+    points: ArrayLike,
+    *,
+    cost: Any = None,
+    agent: str | None = None,
+    seed: int | None = None,
+    budget: int | None = None,
+    extra: Mapping[str, Any] | None = None,
+    altitude: str = "terrain",
+    formats: tuple[str, ...] = ("json", "csv", "geojson", "kml", "qgc"),
+) -> PlanFiles:
     """Write a plan's files into ``out_dir`` (created).
 
     ``path.json`` and ``waypoints.csv``, and for a georeferenced terrain with
@@ -567,21 +732,24 @@ def write_plan(out_dir: str | os.PathLike[str], scenario: Scenario, points: Arra
     _check_meta(agent, seed, budget, extra)
     out = prepare_output_dir(out_dir, "out")
     d = _detail(s, P)
-    rec = path_record(s, P, out_dir=out, cost=cost, agent=agent, seed=seed, budget=budget,
-                      extra=extra, detail=d)
+    rec = path_record(
+        s, P, out_dir=out, cost=cost, agent=agent, seed=seed, budget=budget, extra=extra, detail=d
+    )
     res = PlanFiles(detail=d)
     if "json" in formats:
-        res.written["json"] = atomic_write_text(out / FILE_NAMES["json"],
-                                                json.dumps(rec, indent=1, allow_nan=False)
-                                                + "\n")
+        res.written["json"] = atomic_write_text(
+            out / FILE_NAMES["json"], json.dumps(rec, indent=1, allow_nan=False) + "\n"
+        )
     if "csv" in formats:
         res.written["csv"] = write_waypoints_csv(out / FILE_NAMES["csv"], s, P, detail=d)
     wgs = [f for f in ("geojson", "kml", "qgc") if f in formats]
     reason = ""
     g = s.terrain.georef
     if g is None:
-        reason = ("the terrain is in a local frame (no GeoTIFF georeferencing or .npz "
-                  "origin), so there are no WGS84 coordinates")
+        reason = (
+            "the terrain is in a local frame (no GeoTIFF georeferencing or .npz "
+            "origin), so there are no WGS84 coordinates"
+        )
     elif g.crs is None:
         reason = f"the terrain's CRS is unknown ({g.note}), so there are no WGS84 coordinates"
     elif not geo.pyproj_available():

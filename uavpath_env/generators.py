@@ -18,8 +18,7 @@ from uavpath_env.scenario import Scenario, Threat
 from uavpath_env.terrain import SeedLike, Terrain, as_generator
 from uavpath_env.validation import check_choice
 
-__all__ = ["band_floor", "lift_to_band", "place_threats", "random_endpoints",
-           "random_scenario"]
+__all__ = ["band_floor", "lift_to_band", "place_threats", "random_endpoints", "random_scenario"]
 
 
 def band_floor(terrain: Terrain, d_min: float, x: float, y: float) -> float:
@@ -43,12 +42,14 @@ def band_floor(terrain: Terrain, d_min: float, x: float, y: float) -> float:
     float
         The altitude, metres.
     """
-    return float(_kernels.band_floor(terrain.heights, terrain.cell_size, float(d_min),
-                                     float(x), float(y)))
+    return float(
+        _kernels.band_floor(terrain.heights, terrain.cell_size, float(d_min), float(x), float(y))
+    )
 
 
-def lift_to_band(terrain: Terrain, d_min: float, d_max: float, x: float, y: float,
-                 z: float) -> float:
+def lift_to_band(
+    terrain: Terrain, d_min: float, d_max: float, x: float, y: float, z: float
+) -> float:
     """``z`` raised to :func:`band_floor` where it fails the 3 x 3 clearance test.
 
     Never above ``h(x, y) + d_max`` (on slopes steeper than the band allows).
@@ -73,8 +74,9 @@ def lift_to_band(terrain: Terrain, d_min: float, d_max: float, x: float, y: floa
     return min(max(float(z), lo), hi)
 
 
-def place_threats(scenario: Scenario, count: int, rng: np.random.Generator,
-                  shape: str = "sphere") -> list[Threat]:
+def place_threats(
+    scenario: Scenario, count: int, rng: np.random.Generator, shape: str = "sphere"
+) -> list[Threat]:
     """Place ``count`` threats where they matter: across the straight route.
 
     Each centre lies near the segment source–destination at a fraction drawn
@@ -118,19 +120,22 @@ def place_threats(scenario: Scenario, count: int, rng: np.random.Generator,
         cz = float(a[2] + f * (b[2] - a[2])) if shape == "sphere" else 0.0
         c = np.array([cxy[0], cxy[1], cz])
         for e in (a, b):
-            dist = float(np.hypot(*(e[:2] - c[:2]))) if shape == "cylinder" else \
-                float(np.linalg.norm(e - c))
+            dist = (
+                float(np.hypot(*(e[:2] - c[:2])))
+                if shape == "cylinder"
+                else float(np.linalg.norm(e - c))
+            )
             if dist < 1.1 * r:
                 r = dist / 1.1
         if r <= 0.0:
             continue
-        out.append(Threat(centre=(float(cxy[0]), float(cxy[1]), cz), radius=float(r),
-                          shape=shape))
+        out.append(Threat(centre=(float(cxy[0]), float(cxy[1]), cz), radius=float(r), shape=shape))
     return out
 
 
-def random_endpoints(terrain: Terrain, rng: np.random.Generator, d_min: float = 5.0,
-                     d_max: float = 40.0) -> tuple[np.ndarray, np.ndarray]:
+def random_endpoints(
+    terrain: Terrain, rng: np.random.Generator, d_min: float = 5.0, d_max: float = 40.0
+) -> tuple[np.ndarray, np.ndarray]:
     """Source and destination near opposite corners, at a feasible height.
 
     A random diagonal and direction, each point 5–15 % in from the edges,
@@ -160,15 +165,23 @@ def random_endpoints(terrain: Terrain, rng: np.random.Generator, d_min: float = 
     if rng.random() < 0.5:  # the other direction
         lo, hi = hi, lo
     c = rng.uniform(d_min, d_max, 2)
-    z = [lift_to_band(terrain, d_min, d_max, p[0], p[1], float(terrain.height(p[0], p[1])) + ci)
-         for p, ci in ((lo, c[0]), (hi, c[1]))]
+    z = [
+        lift_to_band(terrain, d_min, d_max, p[0], p[1], float(terrain.height(p[0], p[1])) + ci)
+        for p, ci in ((lo, c[0]), (hi, c[1]))
+    ]
     return np.array([lo[0], lo[1], z[0]]), np.array([hi[0], hi[1], z[1]])
 
 
-def random_scenario(rng: SeedLike = None, size: int = 128, kind: str = "smooth",
-                    n_threats: int = 1, threat_shape: str = "sphere",
-                    max_height: float = 60.0, name: str | None = None,
-                    **overrides: Any) -> Scenario:
+def random_scenario(
+    rng: SeedLike = None,
+    size: int = 128,
+    kind: str = "smooth",
+    n_threats: int = 1,
+    threat_shape: str = "sphere",
+    max_height: float = 60.0,
+    name: str | None = None,
+    **overrides: Any,
+) -> Scenario:
     """Draw a seeded random scenario.
 
     The terrain is ``hills`` (``kind="smooth"``) or ``diamond_square``
@@ -208,8 +221,14 @@ def random_scenario(rng: SeedLike = None, size: int = 128, kind: str = "smooth",
         terrain = Terrain.hills(size, n_hills=40, max_height=max_height, seed=tseed)
     else:
         terrain = Terrain.diamond_square(size, roughness=0.6, max_height=max_height, seed=tseed)
-    src, dst = random_endpoints(terrain, rng, float(overrides.get("d_min", 5.0)),
-                                float(overrides.get("d_max", 40.0)))
-    base = Scenario(terrain=terrain, source=src, destination=dst,
-                    name=name or f"random-{kind}-{tseed}", **overrides)
+    src, dst = random_endpoints(
+        terrain, rng, float(overrides.get("d_min", 5.0)), float(overrides.get("d_max", 40.0))
+    )
+    base = Scenario(
+        terrain=terrain,
+        source=src,
+        destination=dst,
+        name=name or f"random-{kind}-{tseed}",
+        **overrides,
+    )
     return base.with_(threats=place_threats(base, n_threats, rng, shape=threat_shape))

@@ -31,9 +31,20 @@ from numpy.typing import ArrayLike
 if TYPE_CHECKING:  # pragma: no cover
     from uavpath_env.terrain import Terrain
 
-__all__ = ["GEO_INSTALL_HINT", "GeoRef", "crs_bounds", "crs_from_geokeys", "from_crs",
-           "georef_from_geotiff", "georef_from_npz", "parse_geokeys", "pyproj_available",
-           "require_georef", "to_crs", "to_wgs84"]
+__all__ = [
+    "GEO_INSTALL_HINT",
+    "GeoRef",
+    "crs_bounds",
+    "crs_from_geokeys",
+    "from_crs",
+    "georef_from_geotiff",
+    "georef_from_npz",
+    "parse_geokeys",
+    "pyproj_available",
+    "require_georef",
+    "to_crs",
+    "to_wgs84",
+]
 
 #: What to install for WGS84 output (GeoJSON, KML, QGroundControl plans).
 GEO_INSTALL_HINT = "pip install 'uavpath[geo]'"
@@ -55,16 +66,15 @@ _CT_TRANSVERSE_MERCATOR = 1
 #: zones have EPSG codes: name, ellipsoid for a PROJ string, and a function
 #: (zone, south) -> EPSG code or None.
 _UTM_FAMILIES: dict[str, tuple[tuple[int, ...], str, Any]] = {
-    "WGS 84": ((6326, 4326), "WGS84",
-               lambda z, s: (32700 if s else 32600) + z if 1 <= z <= 60 else None),
-    "GDA94": ((6283, 4283), "GRS80",
-              lambda z, s: 28300 + z if s and 48 <= z <= 58 else None),
-    "GDA2020": ((1168, 7844), "GRS80",
-                lambda z, s: 7800 + z if s and 46 <= z <= 59 else None),
-    "NAD83": ((6269, 4269), "GRS80",
-              lambda z, s: 26900 + z if not s and 1 <= z <= 23 else None),
-    "ETRS89": ((6258, 4258), "GRS80",
-               lambda z, s: 25800 + z if not s and 28 <= z <= 38 else None),
+    "WGS 84": (
+        (6326, 4326),
+        "WGS84",
+        lambda z, s: (32700 if s else 32600) + z if 1 <= z <= 60 else None,
+    ),
+    "GDA94": ((6283, 4283), "GRS80", lambda z, s: 28300 + z if s and 48 <= z <= 58 else None),
+    "GDA2020": ((1168, 7844), "GRS80", lambda z, s: 7800 + z if s and 46 <= z <= 59 else None),
+    "NAD83": ((6269, 4269), "GRS80", lambda z, s: 26900 + z if not s and 1 <= z <= 23 else None),
+    "ETRS89": ((6258, 4258), "GRS80", lambda z, s: 25800 + z if not s and 28 <= z <= 38 else None),
 }
 
 
@@ -103,8 +113,9 @@ class GeoRef:
             try:
                 v = float(getattr(self, f))
             except (TypeError, ValueError) as exc:
-                raise ValueError(f"georef {f} must be a finite number, got "
-                                 f"{getattr(self, f)!r}") from exc
+                raise ValueError(
+                    f"georef {f} must be a finite number, got {getattr(self, f)!r}"
+                ) from exc
             if not math.isfinite(v):
                 raise ValueError(f"georef {f} must be a finite number, got {v!r}")
             object.__setattr__(self, f, v)
@@ -121,13 +132,21 @@ class GeoRef:
 
     def to_dict(self) -> dict[str, Any]:
         """A plain mapping (for ``path.json``)."""
-        return {"crs": self.crs, "crs_name": self.crs_name, "origin": [self.origin_x,
-                self.origin_y], "pixel_size": [self.pixel_x, self.pixel_y], "note": self.note}
+        return {
+            "crs": self.crs,
+            "crs_name": self.crs_name,
+            "origin": [self.origin_x, self.origin_y],
+            "pixel_size": [self.pixel_x, self.pixel_y],
+            "note": self.note,
+        }
 
 
 # ------------------------------------------------------------------------------ GeoTIFF keys
-def parse_geokeys(directory: Sequence[int], doubles: Sequence[float] | None = None,
-                  ascii_params: str | bytes | None = None) -> dict[int, Any]:
+def parse_geokeys(
+    directory: Sequence[int],
+    doubles: Sequence[float] | None = None,
+    ascii_params: str | bytes | None = None,
+) -> dict[int, Any]:
     """Decode a ``GeoKeyDirectoryTag`` into ``{key id: value}``.
 
     Values stored in the tag itself are ints, those in ``GeoDoubleParamsTag``
@@ -146,15 +165,15 @@ def parse_geokeys(directory: Sequence[int], doubles: Sequence[float] | None = No
     asc = ascii_params or ""
     keys: dict[int, Any] = {}
     for k in range(n):
-        key, loc, count, off = d[4 + 4 * k: 8 + 4 * k]
+        key, loc, count, off = d[4 + 4 * k : 8 + 4 * k]
         if loc == 0:
             keys[key] = off
         elif loc == 34736:
-            vals = dbl[off: off + count]
+            vals = dbl[off : off + count]
             if len(vals) == count:
                 keys[key] = vals[0] if count == 1 else tuple(vals)
         elif loc == 34737:
-            keys[key] = asc[off: off + count].rstrip("|").rstrip("\x00")
+            keys[key] = asc[off : off + count].rstrip("|").rstrip("\x00")
     return keys
 
 
@@ -186,9 +205,14 @@ def _utm_zone(keys: Mapping[int, Any]) -> tuple[int, bool] | None:
         if k0 is None or fe is None or not isinstance(lon0, float):
             return None
         zone = (lon0 + 183.0) / 6.0
-        if (abs(zone - round(zone)) < 1e-9 and 1 <= round(zone) <= 60 and abs(lat0) < 1e-12
-                and abs(k0 - 0.9996) < 1e-12 and abs(fe - 500000.0) < 1e-6
-                and (abs(fn) < 1e-6 or abs(fn - 10000000.0) < 1e-6)):
+        if (
+            abs(zone - round(zone)) < 1e-9
+            and 1 <= round(zone) <= 60
+            and abs(lat0) < 1e-12
+            and abs(k0 - 0.9996) < 1e-12
+            and abs(fe - 500000.0) < 1e-6
+            and (abs(fn) < 1e-6 or abs(fn - 10000000.0) < 1e-6)
+        ):
             return int(round(zone)), fn > 1.0
     return None
 
@@ -214,8 +238,7 @@ def crs_from_geokeys(keys: Mapping[int, Any]) -> tuple[str | None, str, str]:
     (``note`` says why).
     """
     model = keys.get(_GT_MODEL_TYPE)
-    name = str(keys.get(_GT_CITATION) or keys.get(_PCS_CITATION) or keys.get(_GEOG_CITATION)
-               or "")
+    name = str(keys.get(_GT_CITATION) or keys.get(_PCS_CITATION) or keys.get(_GEOG_CITATION) or "")
     units = keys.get(_PROJ_LINEAR_UNITS, _LINEAR_METRE)
     if model == 2:  # geographic
         code = keys.get(_GEOGRAPHIC_TYPE)
@@ -226,8 +249,15 @@ def crs_from_geokeys(keys: Mapping[int, Any]) -> tuple[str | None, str, str]:
             return "EPSG:4326", name, "user-defined geographic CRS on the WGS 84 datum"
         return None, name, "user-defined geographic CRS that is not recognised"
     if model != 1:
-        return None, name, (f"GTModelTypeGeoKey {model!r} is not a projected or geographic "
-                            "CRS" if model is not None else "no GTModelTypeGeoKey")
+        return (
+            None,
+            name,
+            (
+                f"GTModelTypeGeoKey {model!r} is not a projected or geographic CRS"
+                if model is not None
+                else "no GTModelTypeGeoKey"
+            ),
+        )
     code = keys.get(_PROJECTED_CS_TYPE)
     if isinstance(code, int) and 0 < code < _USER_DEFINED:
         return f"EPSG:{code}", name, f"ProjectedCSTypeGeoKey {code}"
@@ -238,15 +268,21 @@ def crs_from_geokeys(keys: Mapping[int, Any]) -> tuple[str | None, str, str]:
         if family is not None:
             epsg = _UTM_FAMILIES[family][2](z, south)
             if epsg is not None:
-                return (f"EPSG:{epsg}", name or f"{family} / UTM zone {z}{'S' if south else 'N'}",
-                        f"user-defined projected CRS: {family} datum with the UTM zone {z} "
-                        f"{'south' if south else 'north'} projection, the same as EPSG:{epsg}")
+                return (
+                    f"EPSG:{epsg}",
+                    name or f"{family} / UTM zone {z}{'S' if south else 'N'}",
+                    f"user-defined projected CRS: {family} datum with the UTM zone {z} "
+                    f"{'south' if south else 'north'} projection, the same as EPSG:{epsg}",
+                )
         ellps = _ellipsoid_proj(keys, family)
         if ellps is not None:
             towgs = " +towgs84=0,0,0" if family is not None else ""
-            return (f"+proj=utm +zone={z}{' +south' if south else ''} {ellps}{towgs} +units=m "
-                    "+no_defs", name, f"user-defined projected CRS: UTM zone {z} "
-                    f"{'south' if south else 'north'} as a PROJ string")
+            return (
+                f"+proj=utm +zone={z}{' +south' if south else ''} {ellps}{towgs} +units=m +no_defs",
+                name,
+                f"user-defined projected CRS: UTM zone {z} "
+                f"{'south' if south else 'north'} as a PROJ string",
+            )
     if keys.get(_PROJ_COORD_TRANS) == _CT_TRANSVERSE_MERCATOR and units == _LINEAR_METRE:
         lon0 = keys.get(_PROJ_NAT_ORIGIN_LONG, keys.get(_PROJ_CENTER_LONG))
         lat0 = keys.get(_PROJ_NAT_ORIGIN_LAT, 0.0)
@@ -256,11 +292,20 @@ def crs_from_geokeys(keys: Mapping[int, Any]) -> tuple[str | None, str, str]:
         ellps = _ellipsoid_proj(keys, family)
         if isinstance(lon0, float) and ellps is not None:
             towgs = " +towgs84=0,0,0" if family is not None else ""
-            return (f"+proj=tmerc +lat_0={lat0!r} +lon_0={lon0!r} +k={k0!r} +x_0={fe!r} "
-                    f"+y_0={fn!r} {ellps}{towgs} +units=m +no_defs", name,
-                    "user-defined transverse Mercator as a PROJ string")
-    return None, name, ("user-defined projected CRS that is not recognised (only UTM zones "
-                        "and transverse Mercator in metres are built from the keys)")
+            return (
+                f"+proj=tmerc +lat_0={lat0!r} +lon_0={lon0!r} +k={k0!r} +x_0={fe!r} "
+                f"+y_0={fn!r} {ellps}{towgs} +units=m +no_defs",
+                name,
+                "user-defined transverse Mercator as a PROJ string",
+            )
+    return (
+        None,
+        name,
+        (
+            "user-defined projected CRS that is not recognised (only UTM zones "
+            "and transverse Mercator in metres are built from the keys)"
+        ),
+    )
 
 
 def georef_from_geotiff(tags: Mapping[str, Any]) -> GeoRef | None:
@@ -274,8 +319,11 @@ def georef_from_geotiff(tags: Mapping[str, Any]) -> GeoRef | None:
     """
     keys: dict[int, Any] = {}
     if tags.get("GeoKeyDirectoryTag") is not None:
-        keys = parse_geokeys(tags["GeoKeyDirectoryTag"], tags.get("GeoDoubleParamsTag"),
-                             tags.get("GeoAsciiParamsTag"))
+        keys = parse_geokeys(
+            tags["GeoKeyDirectoryTag"],
+            tags.get("GeoDoubleParamsTag"),
+            tags.get("GeoAsciiParamsTag"),
+        )
     area = keys.get(_GT_RASTER_TYPE, 1) != 2
     half = 0.5 if area else 0.0
     tie, scale = tags.get("ModelTiepointTag"), tags.get("ModelPixelScaleTag")
@@ -298,12 +346,14 @@ def georef_from_geotiff(tags: Mapping[str, Any]) -> GeoRef | None:
     crs, name, note = crs_from_geokeys(keys) if keys else (None, "", "no GeoKeyDirectoryTag")
     if crs is None:
         note = f"CRS unknown: {note}"
-    return GeoRef(crs=crs, origin_x=ox, origin_y=oy, pixel_x=px, pixel_y=py,
-                  crs_name=name, note=note)
+    return GeoRef(
+        crs=crs, origin_x=ox, origin_y=oy, pixel_x=px, pixel_y=py, crs_name=name, note=note
+    )
 
 
-def georef_from_npz(origin: ArrayLike, crs: Any, cell_size: float,
-                    pixel_size: ArrayLike | None = None) -> GeoRef:
+def georef_from_npz(
+    origin: ArrayLike, crs: Any, cell_size: float, pixel_size: ArrayLike | None = None
+) -> GeoRef:
     """A :class:`GeoRef` from an ``.npz`` terrain's stored fields.
 
     ``origin`` holds the CRS coordinates of node (0, 0) (2 floats), ``crs`` is a
@@ -312,21 +362,31 @@ def georef_from_npz(origin: ArrayLike, crs: Any, cell_size: float,
     """
     o = np.asarray(origin, dtype=np.float64).reshape(-1)
     if o.shape != (2,) or not np.isfinite(o).all():
-        raise ValueError(f"origin must be 2 finite numbers (x, y of node (0, 0)), got "
-                         f"{np.asarray(origin).tolist()!r}")
+        raise ValueError(
+            f"origin must be 2 finite numbers (x, y of node (0, 0)), got "
+            f"{np.asarray(origin).tolist()!r}"
+        )
     if pixel_size is None:
         p = np.array([cell_size, cell_size], dtype=np.float64)
     else:
         p = np.asarray(pixel_size, dtype=np.float64).reshape(-1)
         if p.shape != (2,) or not np.isfinite(p).all() or (p == 0).any():
-            raise ValueError(f"pixel_size must be 2 finite non-zero numbers, got "
-                             f"{np.asarray(pixel_size).tolist()!r}")
+            raise ValueError(
+                f"pixel_size must be 2 finite non-zero numbers, got "
+                f"{np.asarray(pixel_size).tolist()!r}"
+            )
     c = None
     if crs is not None:
         c = str(np.asarray(crs).item() if isinstance(crs, np.ndarray) else crs).strip() or None
-    return GeoRef(crs=c, origin_x=float(o[0]), origin_y=float(o[1]), pixel_x=float(p[0]),
-                  pixel_y=float(p[1]), crs_name=c or "",
-                  note="from the .npz file" if c else "CRS unknown: the .npz file has no crs")
+    return GeoRef(
+        crs=c,
+        origin_x=float(o[0]),
+        origin_y=float(o[1]),
+        pixel_x=float(p[0]),
+        pixel_y=float(p[1]),
+        crs_name=c or "",
+        note="from the .npz file" if c else "CRS unknown: the .npz file has no crs",
+    )
 
 
 # ------------------------------------------------------------------------------ transforms
@@ -334,8 +394,10 @@ def require_georef(terrain: Terrain, what: str = "this") -> GeoRef:
     """``terrain.georef``, or a ``ValueError`` saying that ``what`` needs one."""
     g = getattr(terrain, "georef", None)
     if g is None:
-        raise ValueError(f"{what} needs a georeferenced terrain: the terrain is in a local "
-                         "frame (no GeoTIFF tie point or .npz origin)")
+        raise ValueError(
+            f"{what} needs a georeferenced terrain: the terrain is in a local "
+            "frame (no GeoTIFF tie point or .npz origin)"
+        )
     return g
 
 

@@ -82,10 +82,18 @@ __all__ = [
 
 HEURISTIC_NAMES = ("K1", "K2", "K3", "K4", "K5", "K6", "R1", "R2", "R3", "R4", "R5", "R6")
 HEURISTIC_LABELS = (
-    "knowledge-based update", "knowledge-based insert", "knowledge-based delete",
-    "knowledge-based insert-delete", "knowledge-based insert-delete-update",
-    "knowledge-based threshold", "random update", "random insert", "random delete",
-    "random insert-delete", "random insert-delete-update", "random threshold",
+    "knowledge-based update",
+    "knowledge-based insert",
+    "knowledge-based delete",
+    "knowledge-based insert-delete",
+    "knowledge-based insert-delete-update",
+    "knowledge-based threshold",
+    "random update",
+    "random insert",
+    "random delete",
+    "random insert-delete",
+    "random insert-delete-update",
+    "random threshold",
 )
 N_HEURISTICS = 12
 
@@ -144,8 +152,9 @@ class Solution:
         """(n - 1,) §5 cost of each segment (length excluded)."""
         if self._segment_cost is None:
             n, m = self.n, self.penalty.shape[0]
-            self._segment_cost = np.bincount(sample_segments(n, m), weights=self.penalty,
-                                             minlength=n - 1)
+            self._segment_cost = np.bincount(
+                sample_segments(n, m), weights=self.penalty, minlength=n - 1
+            )
         return self._segment_cost
 
     @property
@@ -174,8 +183,9 @@ class HeuristicContext:
         ablation switch); ``"weighted"`` scenarios always keep it.
     """
 
-    def __init__(self, scenario: Scenario, model: CostModel | None = None, *,
-                 feasible_moves: bool = True) -> None:
+    def __init__(
+        self, scenario: Scenario, model: CostModel | None = None, *, feasible_moves: bool = True
+    ) -> None:
         self.scenario = scenario
         self.model = model if model is not None else CostModel(scenario)
         t = scenario.terrain
@@ -189,14 +199,32 @@ class HeuristicContext:
         self._h = t.heights
         k = self.model.kernel_args
         H, cell, d_min, d_max, theta_min = k.heights, k.cell, k.d_min, k.d_max, k.theta_min
-        weights, threats, V, use_los, L0, mode = (k.weights, k.threats, k.visibility, k.use_los,
-                                                  k.straight_length, k.mode)
+        weights, threats, V, use_los, L0, mode = (
+            k.weights,
+            k.threats,
+            k.visibility,
+            k.use_los,
+            k.straight_length,
+            k.mode,
+        )
         self._karrays = (H, V, weights, threats)
         self.feasibility_first = mode == _kernels.MODE_FEASIBILITY_FIRST
         self.feasible_moves = bool(feasible_moves) and self.feasibility_first
-        self._prm = np.array([self.x_max, self.y_max, self.ceiling, cell, d_min, d_max,
-                              theta_min, L0, 1.0 if use_los else 0.0, float(mode),
-                              1.0 if self.feasible_moves else 0.0])
+        self._prm = np.array(
+            [
+                self.x_max,
+                self.y_max,
+                self.ceiling,
+                cell,
+                d_min,
+                d_max,
+                theta_min,
+                L0,
+                1.0 if use_los else 0.0,
+                float(mode),
+                1.0 if self.feasible_moves else 0.0,
+            ]
+        )
         self._ops: dict[tuple[int, int], tuple[str, ...]] = {}
         self._masks: dict[int, np.ndarray] = {}
         self._seg: dict[int, np.ndarray] = {}
@@ -251,8 +279,12 @@ def _threshold_ops(n: int, ctx: HeuristicContext) -> tuple[str, ...]:
 
 
 _OP_SETS: dict[int, tuple[str, ...] | None] = {
-    0: (UPDATE,), 1: (INSERT,), 2: (DELETE,), 3: (INSERT, DELETE),
-    4: (INSERT, DELETE, UPDATE), 5: None,
+    0: (UPDATE,),
+    1: (INSERT,),
+    2: (DELETE,),
+    3: (INSERT, DELETE),
+    4: (INSERT, DELETE, UPDATE),
+    5: None,
 }
 
 
@@ -275,13 +307,11 @@ def can_act(action: int, n: int, ctx: HeuristicContext) -> bool:
     return bool(available_ops(action, n, ctx))
 
 
-_OP_CODE = {UPDATE: _kernels.OP_UPDATE, INSERT: _kernels.OP_INSERT,
-            DELETE: _kernels.OP_DELETE}
+_OP_CODE = {UPDATE: _kernels.OP_UPDATE, INSERT: _kernels.OP_INSERT, DELETE: _kernels.OP_DELETE}
 _NO_DRAWS = np.empty(0)
 
 
-def _choose_op(action: int, n: int, ctx: HeuristicContext, rng: np.random.Generator
-               ) -> str | None:
+def _choose_op(action: int, n: int, ctx: HeuristicContext, rng: np.random.Generator) -> str | None:
     """The elementary operator of ``action`` on ``n`` points, or ``None`` when none can act.
 
     Uniform among the operators that can act; ``rng`` is drawn from only when
@@ -300,14 +330,17 @@ def _penalty(sol: Solution, ctx: HeuristicContext) -> np.ndarray:
     """
     pen = sol.penalty
     if pen is None or pen.shape != (ctx.scenario.n_samples,):
-        raise ValueError(f"solution.penalty must have shape ({ctx.scenario.n_samples},) for "
-                         f"this scenario's n_samples, got "
-                         f"{None if pen is None else pen.shape}: a solution of another scenario?")
+        raise ValueError(
+            f"solution.penalty must have shape ({ctx.scenario.n_samples},) for "
+            f"this scenario's n_samples, got "
+            f"{None if pen is None else pen.shape}: a solution of another scenario?"
+        )
     return pen
 
 
-def _draws(op: str, knowledge: bool, n: int, rng: np.random.Generator,
-           pen: np.ndarray | None = None) -> tuple[int, np.ndarray]:
+def _draws(
+    op: str, knowledge: bool, n: int, rng: np.random.Generator, pen: np.ndarray | None = None
+) -> tuple[int, np.ndarray]:
     """The random numbers of one move, drawn in the documented order.
 
     A random operator first draws its position (``integers``), and so does a
@@ -325,19 +358,21 @@ def _draws(op: str, knowledge: bool, n: int, rng: np.random.Generator,
     return pos, u
 
 
-def _apply_op(op: str, knowledge: bool, sol: Solution, ctx: HeuristicContext,
-              rng: np.random.Generator) -> tuple[np.ndarray, int]:
+def _apply_op(
+    op: str, knowledge: bool, sol: Solution, ctx: HeuristicContext, rng: np.random.Generator
+) -> tuple[np.ndarray, int]:
     P = sol.points
     n = P.shape[0]
     pen = _penalty(sol, ctx) if knowledge else _NO_DRAWS  # random moves read only the points
     pos, u = _draws(op, knowledge, n, rng, pen if knowledge and ctx.feasibility_first else None)
-    return _kernels.propose(P, pen, ctx._segments(n), _OP_CODE[op], knowledge, pos, u, ctx._h,
-                            ctx._karrays[3], ctx._prm)
+    return _kernels.propose(
+        P, pen, ctx._segments(n), _OP_CODE[op], knowledge, pos, u, ctx._h, ctx._karrays[3], ctx._prm
+    )
 
 
-def propose_evaluate(action: int, sol: Solution, ctx: HeuristicContext,
-                     rng: np.random.Generator
-                     ) -> tuple[str, np.ndarray | None, np.ndarray | None, np.ndarray | None]:
+def propose_evaluate(
+    action: int, sol: Solution, ctx: HeuristicContext, rng: np.random.Generator
+) -> tuple[str, np.ndarray | None, np.ndarray | None, np.ndarray | None]:
     """:func:`apply_heuristic` and the evaluation of its result in one compiled call.
 
     The same random draws, points and cost as ``apply_heuristic`` followed by
@@ -358,15 +393,29 @@ def propose_evaluate(action: int, sol: Solution, ctx: HeuristicContext,
     res = np.empty(_kernels.RES_LEN)
     H, V, weights, threats = ctx._karrays
     pts, pen = _kernels.propose_evaluate(
-        P, pen0, ctx._segments(n), _OP_CODE[op], knowledge, pos, u,
+        P,
+        pen0,
+        ctx._segments(n),
+        _OP_CODE[op],
+        knowledge,
+        pos,
+        u,
         model.design(n + 1 if op == INSERT else n - 1 if op == DELETE else n),
-        H, V, weights, threats, ctx._prm, *model.scratch, res)
+        H,
+        V,
+        weights,
+        threats,
+        ctx._prm,
+        *model.scratch,
+        res,
+    )
     model.n_evaluations += 1
     return op, pts, res, pen
 
 
-def apply_heuristic(action: int, solution: Solution, ctx: HeuristicContext,
-                    rng: np.random.Generator) -> tuple[np.ndarray, Move]:
+def apply_heuristic(
+    action: int, solution: Solution, ctx: HeuristicContext, rng: np.random.Generator
+) -> tuple[np.ndarray, Move]:
     """Apply heuristic ``action`` (0..11) to ``solution``.
 
     Returns
@@ -382,10 +431,12 @@ def apply_heuristic(action: int, solution: Solution, ctx: HeuristicContext,
     return pts, Move(action, op, idx)
 
 
-def _make(action: int) -> Callable[[Solution, HeuristicContext, np.random.Generator],
-                                   tuple[np.ndarray, Move]]:
-    def h(solution: Solution, ctx: HeuristicContext, rng: np.random.Generator
-          ) -> tuple[np.ndarray, Move]:
+def _make(
+    action: int,
+) -> Callable[[Solution, HeuristicContext, np.random.Generator], tuple[np.ndarray, Move]]:
+    def h(
+        solution: Solution, ctx: HeuristicContext, rng: np.random.Generator
+    ) -> tuple[np.ndarray, Move]:
         return apply_heuristic(action, solution, ctx, rng)
 
     h.__name__ = HEURISTIC_NAMES[action]

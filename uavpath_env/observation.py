@@ -19,8 +19,8 @@ __all__ = ["OBS_HIGH", "OBS_LOW", "OBS_NAMES", "OBS_SIZE", "write_observation"]
 
 
 # Named indices (compile-time constants of write_observation).
-CURRENT_N = 0         # 6 entries
-BEST_N = 6            # 6 entries
+CURRENT_N = 0  # 6 entries
+BEST_N = 6  # 6 entries
 CURRENT_REL = 12
 BEST_REL = 13
 LAST_DELTA = 14
@@ -33,7 +33,7 @@ FEASIBLE = 20
 CURRENT_VIOLATION = 21
 BEST_VIOLATION = 22
 BEST_FEASIBLE = 23
-LAST_ACTION = 24      # 12 entries each from here on
+LAST_ACTION = 24  # 12 entries each from here on
 SUCCESS = LAST_ACTION + N_HEURISTICS
 GAIN = SUCCESS + N_HEURISTICS
 OBS_SIZE = GAIN + N_HEURISTICS
@@ -44,14 +44,20 @@ def _layout() -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
     for q in range(6):
         rows.append((CURRENT_N + q, f"current_n{q + 1}", 0.0, 1.0))
         rows.append((BEST_N + q, f"best_n{q + 1}", 0.0, 1.0))
-    rows += [(CURRENT_REL, "current_rel", 0.0, 2.0), (BEST_REL, "best_rel", 0.0, 1.0),
-             (LAST_DELTA, "last_delta", -1.0, 1.0), (ACCEPTED, "accepted", 0.0, 1.0),
-             (IMPROVED_BEST, "improved_best", 0.0, 1.0), (STALL, "stall", 0.0, 1.0),
-             (BUDGET_USED, "budget_used", 0.0, 1.0), (N_POINTS, "n_points", 0.0, 1.0),
-             (FEASIBLE, "feasible", 0.0, 1.0),
-             (CURRENT_VIOLATION, "current_violation", 0.0, 1.0),
-             (BEST_VIOLATION, "best_violation", 0.0, 1.0),
-             (BEST_FEASIBLE, "best_feasible", 0.0, 1.0)]
+    rows += [
+        (CURRENT_REL, "current_rel", 0.0, 2.0),
+        (BEST_REL, "best_rel", 0.0, 1.0),
+        (LAST_DELTA, "last_delta", -1.0, 1.0),
+        (ACCEPTED, "accepted", 0.0, 1.0),
+        (IMPROVED_BEST, "improved_best", 0.0, 1.0),
+        (STALL, "stall", 0.0, 1.0),
+        (BUDGET_USED, "budget_used", 0.0, 1.0),
+        (N_POINTS, "n_points", 0.0, 1.0),
+        (FEASIBLE, "feasible", 0.0, 1.0),
+        (CURRENT_VIOLATION, "current_violation", 0.0, 1.0),
+        (BEST_VIOLATION, "best_violation", 0.0, 1.0),
+        (BEST_FEASIBLE, "best_feasible", 0.0, 1.0),
+    ]
     for h, name in enumerate(HEURISTIC_NAMES):
         rows.append((LAST_ACTION + h, f"last_{name}", 0.0, 1.0))
         rows.append((SUCCESS + h, f"success_{name}", 0.0, 1.0))
@@ -71,9 +77,32 @@ OBS_NAMES, OBS_LOW, OBS_HIGH = _layout()
 
 
 @nb.njit(cache=True, nogil=True)
-def write_observation(obs, cur_n, best_n, cur_total, best_total, cur_feasible, scale, delta,
-                      accepted, improved_best, stall, used, n_frac, a, acted, improved, ema,
-                      succ, gain, gain_obs, cur_viol, best_viol, best_feasible, viol_scale):
+def write_observation(
+    obs,
+    cur_n,
+    best_n,
+    cur_total,
+    best_total,
+    cur_feasible,
+    scale,
+    delta,
+    accepted,
+    improved_best,
+    stall,
+    used,
+    n_frac,
+    a,
+    acted,
+    improved,
+    ema,
+    succ,
+    gain,
+    gain_obs,
+    cur_viol,
+    best_viol,
+    best_feasible,
+    viol_scale,
+):
     """Update the per-heuristic statistics and write the observation ``obs`` (OBS_SIZE,).
 
     ``a`` is the last action (-1 at reset: no one-hot); when it ``acted``,

@@ -83,7 +83,7 @@ def greville(n: int) -> np.ndarray:
     n = _check_n(n)
     k = degree(n)
     t = knot_vector(n)
-    xi = np.array([t[j + 1:j + k + 1].sum() / k for j in range(n)])
+    xi = np.array([t[j + 1 : j + k + 1].sum() / k for j in range(n)])
     xi.setflags(write=False)
     return xi
 
@@ -132,8 +132,9 @@ def curve(control_points: ArrayLike, m: int) -> np.ndarray:
     return design_matrix(P.shape[0], m) @ P
 
 
-def initial_path(scenario: Scenario, n_points: int, rng: np.random.Generator, *,
-                 repair: bool | None = None) -> np.ndarray:
+def initial_path(
+    scenario: Scenario, n_points: int, rng: np.random.Generator, *, repair: bool | None = None
+) -> np.ndarray:
     """The paper's initial solution (§5.1.1).
 
     ``n_points - 2`` interior control points with ``x, y`` uniform over the
@@ -172,10 +173,21 @@ def initial_path(scenario: Scenario, n_points: int, rng: np.random.Generator, *,
         return P
     uz = rng.random(k)
     d = scenario.destination[:2] - scenario.source[:2]
-    order = np.argsort((x - scenario.source[0]) * d[0] + (y - scenario.source[1]) * d[1],
-                       kind="stable")
-    _kernels.feasible_points(t.heights, t.cell_size, scenario.threat_array, t.x_max, t.y_max,
-                             scenario.d_min, scenario.d_max, x[order], y[order], uz[order],
-                             P[1:-1])
+    order = np.argsort(
+        (x - scenario.source[0]) * d[0] + (y - scenario.source[1]) * d[1], kind="stable"
+    )
+    _kernels.feasible_points(
+        t.heights,
+        t.cell_size,
+        scenario.threat_array,
+        t.x_max,
+        t.y_max,
+        scenario.d_min,
+        scenario.d_max,
+        x[order],
+        y[order],
+        uz[order],
+        P[1:-1],
+    )
     np.minimum(P[1:-1, 2], scenario.ceiling, out=P[1:-1, 2])
     return P

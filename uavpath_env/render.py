@@ -80,8 +80,7 @@ CLEARANCE_CLASSES: tuple[tuple[str, str], ...] = (
 )
 _THREAT_COLOUR = "#8e24aa"
 #: The hard constraints of SPEC §4 (terms 1–4), as pictures and reports name them.
-CONSTRAINT_NAMES: tuple[str, ...] = ("C1 collision", "C2 clearance", "C3 curvature",
-                                     "C4 threats")
+CONSTRAINT_NAMES: tuple[str, ...] = ("C1 collision", "C2 clearance", "C3 curvature", "C4 threats")
 #: Legend label (before its count) of the marks on samples that violate C1–C4.
 VIOLATION_LABEL = "violating sample (C1\u2013C4)"
 _VIOLATION_COLOUR = "#e41a1c"
@@ -154,8 +153,9 @@ def _violations_of(detail: CostDetail) -> Violations:
     raw = np.asarray(detail.cost.raw, dtype=np.float64)[:4]
     failed = tuple(name for name, f in zip(CONSTRAINT_NAMES, raw) if f > 0.0)
     mask = np.asarray(per.any(axis=1))  # an array: per is 2-D
-    return Violations(detail=detail, per_constraint=per, mask=mask, failed=failed,
-                      feasible=not failed)
+    return Violations(
+        detail=detail, per_constraint=per, mask=mask, failed=failed, feasible=not failed
+    )
 
 
 # --------------------------------------------------------------------------- helpers
@@ -732,8 +732,9 @@ def save_figure(fig: Figure, path: str | os.PathLike, *, dpi: float | None = Non
         ``path``.
     """
     fmt = Path(path).suffix[1:].lower() or "png"
-    return atomic_write(path, lambda fh: fig.savefig(
-        fh, format=fmt, dpi=dpi if dpi is not None else "figure"))
+    return atomic_write(
+        path, lambda fh: fig.savefig(fh, format=fmt, dpi=dpi if dpi is not None else "figure")
+    )
 
 
 def render_rgb(

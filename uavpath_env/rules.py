@@ -18,8 +18,14 @@ if TYPE_CHECKING:
     from uavpath_env.scenario import Scenario
     from uavpath_env.terrain import Terrain
 
-__all__ = ["ACCEPTANCE", "ROUGH_THRESHOLD", "control_point_cap", "ga_control_points",
-           "hyper_heuristic_control_points", "is_rough"]
+__all__ = [
+    "ACCEPTANCE",
+    "ROUGH_THRESHOLD",
+    "control_point_cap",
+    "ga_control_points",
+    "hyper_heuristic_control_points",
+    "is_rough",
+]
 
 #: Acceptance criteria: all moves, only improving, improving or equal.
 ACCEPTANCE = ("AM", "OI", "IE")

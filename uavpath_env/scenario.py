@@ -64,10 +64,14 @@ __all__ = [
 #: Names defined in the modules split off from this one, by module: importable
 #: from here as before, loaded on first use (those modules import this one).
 _MOVED = {
-    "uavpath_env.scenario_io": ("load_scenario_set", "read_mapping", "write_mapping",
-                                "GENERATORS"),
-    "uavpath_env.generators": ("band_floor", "lift_to_band", "place_threats",
-                               "random_endpoints", "random_scenario"),
+    "uavpath_env.scenario_io": ("load_scenario_set", "read_mapping", "write_mapping", "GENERATORS"),
+    "uavpath_env.generators": (
+        "band_floor",
+        "lift_to_band",
+        "place_threats",
+        "random_endpoints",
+        "random_scenario",
+    ),
 }
 _MOVED_PRIVATE = {"_endpoint": ("uavpath_env.scenario_io", "endpoint_from_spec")}
 
@@ -228,8 +232,10 @@ class Scenario:
             raise ValueError(f"name must be a non-empty string, got {self.name!r}")
         check_choice(self.constraints, "constraints", CONSTRAINTS)
         if np.array_equal(self.source, self.destination):
-            raise ValueError(f"source and destination must differ (the length term divides by "
-                             f"|destination - source|), both are {self.source.tolist()}")
+            raise ValueError(
+                f"source and destination must differ (the length term divides by "
+                f"|destination - source|), both are {self.source.tolist()}"
+            )
         self._check_endpoints()
         if self.constraints == "feasibility_first":
             _warn_weights(self.weights)
@@ -239,8 +245,10 @@ class Scenario:
         for fname in ("source", "destination"):
             p = _point(getattr(self, fname), fname)
             if not bool(t.contains(p[0], p[1])):
-                raise ValueError(f"{fname} {tuple(p)} is outside the terrain extent "
-                                 f"[0, {t.x_max}] x [0, {t.y_max}]")
+                raise ValueError(
+                    f"{fname} {tuple(p)} is outside the terrain extent "
+                    f"[0, {t.x_max}] x [0, {t.y_max}]"
+                )
             object.__setattr__(self, fname, p)
         if self.observer is not None:
             object.__setattr__(self, "observer", _point(self.observer, "observer"))
@@ -263,18 +271,36 @@ class Scenario:
         d_min = check_number(self.d_min, "d_min", low=0.0, strict=True)
         values = {
             "d_min": d_min,
-            "d_max": check_number(self.d_max, "d_max", low=d_min, strict=True,
-                                  expected=f"a finite number > d_min ({d_min})"),
-            "theta_min": check_number(self.theta_min, "theta_min", low=0.0, high=180.0,
-                                      strict=True, expected="in (0, 180) degrees"),
+            "d_max": check_number(
+                self.d_max,
+                "d_max",
+                low=d_min,
+                strict=True,
+                expected=f"a finite number > d_min ({d_min})",
+            ),
+            "theta_min": check_number(
+                self.theta_min,
+                "theta_min",
+                low=0.0,
+                high=180.0,
+                strict=True,
+                expected="in (0, 180) degrees",
+            ),
             "n_samples": check_int(self.n_samples, "n_samples", low=2, integral_float=True),
         }
         if values["n_samples"] > MAX_SAMPLES:
-            raise ValueError(f"n_samples must be <= {MAX_SAMPLES:,} (each evaluation samples "
-                             f"the curve that often), got {self.n_samples!r}")
+            raise ValueError(
+                f"n_samples must be <= {MAX_SAMPLES:,} (each evaluation samples "
+                f"the curve that often), got {self.n_samples!r}"
+            )
         n_min = values["n_min"] = check_int(self.n_min, "n_min", low=2, integral_float=True)
-        values["n_max"] = check_int(self.n_max, "n_max", low=n_min, integral_float=True,
-                                    expected=f"an integer >= n_min ({n_min})")
+        values["n_max"] = check_int(
+            self.n_max,
+            "n_max",
+            low=n_min,
+            integral_float=True,
+            expected=f"an integer >= n_min ({n_min})",
+        )
         for fname, v in values.items():
             object.__setattr__(self, fname, v)
 
@@ -295,13 +321,19 @@ class Scenario:
             p = getattr(self, fname)
             h = float(t.height(p[0], p[1]))
             if p[2] < h:
-                raise ValueError(f"{fname} is below the ground: z = {p[2]:g} m under the "
-                                 f"terrain height {h:g} m at ({p[0]:g}, {p[1]:g})")
+                raise ValueError(
+                    f"{fname} is below the ground: z = {p[2]:g} m under the "
+                    f"terrain height {h:g} m at ({p[0]:g}, {p[1]:g})"
+                )
         for fname, failed in self.endpoint_tests().items():
             if failed:
-                warnings.warn(f"scenario {self.name!r}: the {fname} fails its own sample's "
-                              f"test{'s' if len(failed) > 1 else ''} {', '.join(failed)}, so no "
-                              "path can be feasible", UserWarning, stacklevel=4)
+                warnings.warn(
+                    f"scenario {self.name!r}: the {fname} fails its own sample's "
+                    f"test{'s' if len(failed) > 1 else ''} {', '.join(failed)}, so no "
+                    "path can be feasible",
+                    UserWarning,
+                    stacklevel=4,
+                )
 
     # -------------------------------------------------------------- derived
     @property
@@ -315,8 +347,7 @@ class Scenario:
 
         ``max(max ground height + d_max, source z, destination z)``.
         """
-        return float(max(self.terrain.max_height + self.d_max, self.source[2],
-                         self.destination[2]))
+        return float(max(self.terrain.max_height + self.d_max, self.source[2], self.destination[2]))
 
     @property
     def objective_bound(self) -> float:
@@ -377,9 +408,11 @@ class Scenario:
 
     def __repr__(self) -> str:
         """Name, terrain, endpoints and number of threats."""
-        return (f"Scenario(name={self.name!r}, terrain={self.terrain!r}, "
-                f"source={self.source.tolist()}, destination={self.destination.tolist()}, "
-                f"threats={len(self.threats)})")
+        return (
+            f"Scenario(name={self.name!r}, terrain={self.terrain!r}, "
+            f"source={self.source.tolist()}, destination={self.destination.tolist()}, "
+            f"threats={len(self.threats)})"
+        )
 
     # ---------------------------------------------------------------- files
     def to_dict(self, base_dir: str | os.PathLike[str] | None = None) -> dict[str, Any]:
@@ -407,8 +440,9 @@ class Scenario:
         scenario_to_file(self, path)
 
     @classmethod
-    def from_dict(cls, d: Mapping[str, Any], base_dir: str | os.PathLike[str] = ".",
-                  where: str = "scenario") -> Scenario:
+    def from_dict(
+        cls, d: Mapping[str, Any], base_dir: str | os.PathLike[str] = ".", where: str = "scenario"
+    ) -> Scenario:
         """Build a scenario from a scenario-file mapping (SPEC §10).
 
         ``base_dir`` resolves relative terrain paths.  ``where`` prefixes error
@@ -430,22 +464,41 @@ class Scenario:
         return sset.get(name)
 
 
-_FIELDS = ("terrain", "source", "destination", "threats", "observer", "d_min", "d_max",
-           "theta_min", "n_samples", "weights", "n_min", "n_max", "name", "constraints")
+_FIELDS = (
+    "terrain",
+    "source",
+    "destination",
+    "threats",
+    "observer",
+    "d_min",
+    "d_max",
+    "theta_min",
+    "n_samples",
+    "weights",
+    "n_min",
+    "n_max",
+    "name",
+    "constraints",
+)
 
 
-_TEST_NAMES = ("collision", "clearance (3 x 3 within d_min)", "clearance (above d_max)",
-               "threat")
+_TEST_NAMES = ("collision", "clearance (3 x 3 within d_min)", "clearance (above d_max)", "threat")
 
 
 def _point_tests(s: Scenario, pts: np.ndarray) -> list[list[str]]:
     """For each point ``(k, 3)``, the names of the sample tests of SPEC §4 it fails."""
     t = s.terrain
     out = np.empty((pts.shape[0], 4))
-    _kernels.point_terms(np.ascontiguousarray(pts, dtype=np.float64), t.heights, t.cell_size,
-                         s.d_min, s.d_max, s.threat_array, out)
-    fails = np.column_stack([out[:, 0] <= 0.0, out[:, 1] > 0.0, out[:, 2] > 0.0,
-                             out[:, 3] > 0.0])
+    _kernels.point_terms(
+        np.ascontiguousarray(pts, dtype=np.float64),
+        t.heights,
+        t.cell_size,
+        s.d_min,
+        s.d_max,
+        s.threat_array,
+        out,
+    )
+    fails = np.column_stack([out[:, 0] <= 0.0, out[:, 1] > 0.0, out[:, 2] > 0.0, out[:, 3] > 0.0])
     return [[_TEST_NAMES[q] for q in range(4) if row[q]] for row in fails]
 
 
@@ -456,20 +509,30 @@ def _warn_weights(w: np.ndarray) -> None:
     ``w1..w4``); the warning names them.
     """
     if w[4] == 0.0 and w[5] == 0.0:
-        warnings.warn(f"weights {w.tolist()}: w5 = w6 = 0 leaves no objective under "
-                      "constraints='feasibility_first' (every feasible path costs 0)",
-                      UserWarning, stacklevel=5)
+        warnings.warn(
+            f"weights {w.tolist()}: w5 = w6 = 0 leaves no objective under "
+            "constraints='feasibility_first' (every feasible path costs 0)",
+            UserWarning,
+            stacklevel=5,
+        )
     zero = [f"w{q + 1}" for q in range(4) if w[q] == 0.0]
     if len(zero) == 4:
-        warnings.warn(f"weights {w.tolist()}: every constraint weight (w1..w4) is 0, so under "
-                      "constraints='feasibility_first' all infeasible paths cost the same "
-                      "and the search gets no pull towards feasibility; give the "
-                      "constraints weights or use constraints='weighted'",
-                      UserWarning, stacklevel=5)
+        warnings.warn(
+            f"weights {w.tolist()}: every constraint weight (w1..w4) is 0, so under "
+            "constraints='feasibility_first' all infeasible paths cost the same "
+            "and the search gets no pull towards feasibility; give the "
+            "constraints weights or use constraints='weighted'",
+            UserWarning,
+            stacklevel=5,
+        )
     elif zero:
-        warnings.warn(f"weights {w.tolist()}: {', '.join(zero)} = 0, so that constraint gives "
-                      "no gradient under constraints='feasibility_first' (it still decides "
-                      "feasibility)", UserWarning, stacklevel=5)
+        warnings.warn(
+            f"weights {w.tolist()}: {', '.join(zero)} = 0, so that constraint gives "
+            "no gradient under constraints='feasibility_first' (it still decides "
+            "feasibility)",
+            UserWarning,
+            stacklevel=5,
+        )
 
 
 def _weights(w: Any) -> np.ndarray:
@@ -538,8 +601,9 @@ class ScenarioSet(Sequence[Scenario]):
                 return s
         raise ValueError(f"unknown scenario_id {name!r}; valid: {self.names}")
 
-    def split(self, test_fraction: float = 0.25, seed: SeedLike = 0
-              ) -> tuple[ScenarioSet, ScenarioSet]:
+    def split(
+        self, test_fraction: float = 0.25, seed: SeedLike = 0
+    ) -> tuple[ScenarioSet, ScenarioSet]:
         """Split the set into seeded train and test sets.
 
         ``round(test_fraction * len)`` scenarios (at least one, and at least
@@ -556,8 +620,10 @@ class ScenarioSet(Sequence[Scenario]):
         test_idx = set(as_generator(seed).choice(n, size=k, replace=False).tolist())
         train = [s for i, s in enumerate(self._items) if i not in test_idx]
         test = [s for i, s in enumerate(self._items) if i in test_idx]
-        return (ScenarioSet(train, name=f"{self.name}-train"),
-                ScenarioSet(test, name=f"{self.name}-test"))
+        return (
+            ScenarioSet(train, name=f"{self.name}-train"),
+            ScenarioSet(test, name=f"{self.name}-test"),
+        )
 
     def to_file(self, path: str | os.PathLike[str]) -> None:
         """Write the set as one YAML or JSON file (``{name, scenarios: [...]}``)."""

@@ -53,11 +53,34 @@ __all__ = [
 #: Terrain generators a scenario file may name.
 GENERATORS = ("diamond_square", "hills")
 
-_SCENARIO_KEYS = {"name", "terrain", "source", "destination", "threats", "observer", "d_min",
-                  "d_max", "theta_min", "n_samples", "weights", "n_min", "n_max", "seed",
-                  "constraints"}
-_PLAIN_KEYS = ("d_min", "d_max", "theta_min", "n_samples", "weights", "n_min", "n_max", "name",
-               "constraints")
+_SCENARIO_KEYS = {
+    "name",
+    "terrain",
+    "source",
+    "destination",
+    "threats",
+    "observer",
+    "d_min",
+    "d_max",
+    "theta_min",
+    "n_samples",
+    "weights",
+    "n_min",
+    "n_max",
+    "seed",
+    "constraints",
+}
+_PLAIN_KEYS = (
+    "d_min",
+    "d_max",
+    "theta_min",
+    "n_samples",
+    "weights",
+    "n_min",
+    "n_max",
+    "name",
+    "constraints",
+)
 _TERRAIN_KEYS = {
     "diamond_square": {"generator", "size", "roughness", "max_height", "seed", "cell_size"},
     "hills": {"generator", "size", "n_hills", "max_height", "seed", "radius_range", "cell_size"},
@@ -157,8 +180,7 @@ def terrain_spec(t: Terrain, base_dir: PathLike | None) -> dict[str, Any]:
         return spec
     spec = dict(o)
     if spec.get("seed") is None:
-        raise ValueError("terrain was generated from a Generator, not a seed; use "
-                         "Scenario.to_file")
+        raise ValueError("terrain was generated from a Generator, not a seed; use Scenario.to_file")
     if t.cell_size != 1.0:
         spec["cell_size"] = t.cell_size
     return spec
@@ -172,14 +194,17 @@ def _terrain_kind(spec: Any, where: str) -> str:
     elif "generator" in spec:
         kind = spec["generator"]
         if kind not in GENERATORS:
-            raise ValueError(f"{where}: terrain generator must be one of {GENERATORS}, "
-                             f"got {kind!r}")
+            raise ValueError(
+                f"{where}: terrain generator must be one of {GENERATORS}, got {kind!r}"
+            )
     else:
         raise ValueError(f"{where}: terrain needs 'generator' or 'file'")
     unknown = set(spec) - _TERRAIN_KEYS[kind]
     if unknown:
-        raise ValueError(f"{where}: unknown terrain keys {sorted(unknown)} "
-                         f"(allowed: {sorted(_TERRAIN_KEYS[kind])})")
+        raise ValueError(
+            f"{where}: unknown terrain keys {sorted(unknown)} "
+            f"(allowed: {sorted(_TERRAIN_KEYS[kind])})"
+        )
     return kind
 
 
@@ -212,8 +237,9 @@ def terrain_from_spec(spec: Any, base: Path, where: str) -> Terrain:
         if not fp.is_absolute():
             fp = base / fp
         try:
-            return Terrain.load(fp, cell_size=None if cell is None
-                                else check_number(cell, "cell_size"))
+            return Terrain.load(
+                fp, cell_size=None if cell is None else check_number(cell, "cell_size")
+            )
         except ValueError as exc:
             raise ValueError(f"{where}: terrain: {exc}") from exc
     kw = {k: v for k, v in spec.items() if k not in ("generator", "cell_size")}
@@ -231,8 +257,9 @@ def terrain_from_spec(spec: Any, base: Path, where: str) -> Terrain:
 
 
 # ------------------------------------------------------------------ endpoints, threats
-def endpoint_from_spec(v: Any, terrain: Terrain, field: str, where: str,
-                       d_min: float | None = None) -> np.ndarray:
+def endpoint_from_spec(
+    v: Any, terrain: Terrain, field: str, where: str, d_min: float | None = None
+) -> np.ndarray:
     """Read an endpoint given as ``[x, y, z]`` or ``{xy: [x, y], clearance: c}``.
 
     With a mapping, ``z = h(x, y) + c``, raised where needed to the lowest
@@ -289,12 +316,15 @@ def _threat_from_spec(t: Any, where: str) -> Threat:
 def _random_threats_spec(spec: Mapping[str, Any], scenario: Scenario, where: str) -> list[Threat]:
     unknown = set(spec) - {"seed", "count", "shape"}
     if unknown or "seed" not in spec:
-        raise ValueError(f"{where}: random threats need 'seed' (and optional 'count', "
-                         f"'shape'); unknown keys {sorted(unknown)}")
+        raise ValueError(
+            f"{where}: random threats need 'seed' (and optional 'count', "
+            f"'shape'); unknown keys {sorted(unknown)}"
+        )
     count = check_int(spec.get("count", 1), f"{where}: threats count", integral_float=True)
     shape = check_choice(spec.get("shape", "sphere"), f"{where}: threat shape", THREAT_SHAPES)
-    return place_threats(scenario, count, as_generator(spec["seed"], f"{where}: threats seed"),
-                         shape=shape)
+    return place_threats(
+        scenario, count, as_generator(spec["seed"], f"{where}: threats seed"), shape=shape
+    )
 
 
 def _threats(spec: Any, probe: Scenario, where: str) -> list[Threat]:
@@ -316,8 +346,11 @@ def _endpoints(d: Mapping[str, Any], terrain: Terrain, where: str) -> dict[str, 
         try:
             rng = as_generator(d["seed"], f"{where}: seed")
             kw["source"], kw["destination"] = random_endpoints(
-                terrain, rng, check_number(d.get("d_min", 5.0), "d_min"),
-                check_number(d.get("d_max", 40.0), "d_max"))
+                terrain,
+                rng,
+                check_number(d.get("d_min", 5.0), "d_min"),
+                check_number(d.get("d_max", 40.0), "d_max"),
+            )
         except ValueError as exc:
             raise ValueError(f"{where}: {exc}") from exc
     dmin = check_number(d.get("d_min", 5.0), f"{where}: d_min")
@@ -329,17 +362,22 @@ def _endpoints(d: Mapping[str, Any], terrain: Terrain, where: str) -> dict[str, 
     return kw
 
 
-def _scenario_from_mapping(d: Any, base: Path, where: str,
-                           terrain_cache: dict[str, Terrain],
-                           defaults: Mapping[str, Any] | None = None) -> Scenario:
+def _scenario_from_mapping(
+    d: Any,
+    base: Path,
+    where: str,
+    terrain_cache: dict[str, Terrain],
+    defaults: Mapping[str, Any] | None = None,
+) -> Scenario:
     if not isinstance(d, Mapping):
         raise ValueError(f"{where}: a scenario must be a mapping, got {type(d).__name__}")
     if defaults:
         d = {**defaults, **d}
     unknown = set(d) - _SCENARIO_KEYS
     if unknown:
-        raise ValueError(f"{where}: unknown keys {sorted(unknown)} (allowed: "
-                         f"{sorted(_SCENARIO_KEYS)})")
+        raise ValueError(
+            f"{where}: unknown keys {sorted(unknown)} (allowed: {sorted(_SCENARIO_KEYS)})"
+        )
     if "terrain" not in d:
         raise ValueError(f"{where}: missing terrain")
     key = json.dumps(d["terrain"], sort_keys=True, default=str)
@@ -357,8 +395,9 @@ def _scenario_from_mapping(d: Any, base: Path, where: str,
     return probe.with_(threats=_threats(d.get("threats", []), probe, where))
 
 
-def scenario_from_dict(d: Mapping[str, Any], base_dir: PathLike = ".",
-                       where: str = "scenario") -> Scenario:
+def scenario_from_dict(
+    d: Mapping[str, Any], base_dir: PathLike = ".", where: str = "scenario"
+) -> Scenario:
     """Build a scenario from a scenario-file mapping (SPEC §10).
 
     Parameters
@@ -426,11 +465,13 @@ def scenario_to_file(s: Scenario, path: PathLike) -> None:
     p = Path(path)
     base = p.parent
     terrain = s.terrain
-    if terrain.origin is None or (terrain.origin.get("generator")
-                                  and terrain.origin.get("seed") is None):
+    if terrain.origin is None or (
+        terrain.origin.get("generator") and terrain.origin.get("seed") is None
+    ):
         npz = p.with_name(p.stem + ".terrain.npz")
-        atomic_write(npz, lambda f: np.savez(f, heights=terrain.heights,
-                                             cell_size=terrain.cell_size))
+        atomic_write(
+            npz, lambda f: np.savez(f, heights=terrain.heights, cell_size=terrain.cell_size)
+        )
         terrain = Terrain(terrain.heights, terrain.cell_size, origin={"file": str(npz)})
         d = scenario_to_dict(s.with_(terrain=terrain), base)
     else:
@@ -450,16 +491,16 @@ def scenario_set_to_file(sset: ScenarioSet, path: PathLike) -> None:
         The file.
     """
     base = Path(path).parent
-    write_mapping(path, {"name": sset.name,
-                         "scenarios": [scenario_to_dict(s, base) for s in sset]})
+    write_mapping(path, {"name": sset.name, "scenarios": [scenario_to_dict(s, base) for s in sset]})
 
 
 def _set_items(data: Mapping[str, Any], fname: str) -> tuple[Sequence[Any], Mapping[str, Any]]:
     """Check a set mapping; return its ``scenarios`` list and its ``defaults``."""
     unknown = set(data) - {"name", "scenarios", "defaults"}
     if unknown:
-        raise ValueError(f"{fname}: unknown keys {sorted(unknown)} "
-                         "(allowed: name, scenarios, defaults)")
+        raise ValueError(
+            f"{fname}: unknown keys {sorted(unknown)} (allowed: name, scenarios, defaults)"
+        )
     items = data["scenarios"]
     if not isinstance(items, Sequence) or isinstance(items, str):
         raise ValueError(f"{fname}: 'scenarios' must be a list")

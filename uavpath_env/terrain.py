@@ -44,9 +44,11 @@ def _check_cells(ny: int, nx: int, field: str, what: str = "") -> None:
     """``ValueError`` naming ``field`` if ``ny * nx`` exceeds the cell limit (before allocating)."""
     limit = max_terrain_cells()
     if int(ny) * int(nx) > limit:
-        raise ValueError(f"{field}: {int(ny)} x {int(nx)} = {int(ny) * int(nx):,} cells{what} "
-                         f"exceed the terrain limit of {limit:,} cells (set "
-                         "UAVPATH_MAX_TERRAIN_CELLS to raise it)")
+        raise ValueError(
+            f"{field}: {int(ny)} x {int(nx)} = {int(ny) * int(nx):,} cells{what} "
+            f"exceed the terrain limit of {limit:,} cells (set "
+            "UAVPATH_MAX_TERRAIN_CELLS to raise it)"
+        )
 
 
 def as_generator(seed: SeedLike, field: str = "seed") -> np.random.Generator:
@@ -57,9 +59,14 @@ def as_generator(seed: SeedLike, field: str = "seed") -> np.random.Generator:
     """
     if isinstance(seed, np.random.Generator):
         return seed
-    return np.random.default_rng(check_seed(
-        seed, field, allow_none=True,
-        expected="None, a non-negative integer or a numpy.random.Generator"))
+    return np.random.default_rng(
+        check_seed(
+            seed,
+            field,
+            allow_none=True,
+            expected="None, a non-negative integer or a numpy.random.Generator",
+        )
+    )
 
 
 def _grid_shape(size: int | tuple[int, int], field: str = "size") -> tuple[int, int]:
@@ -115,8 +122,14 @@ class Terrain:
 
     __slots__ = ("heights", "cell_size", "origin", "georef", "_cache")
 
-    def __init__(self, heights: ArrayLike, cell_size: float = 1.0, *,
-                 origin: dict[str, Any] | None = None, georef: GeoRef | None = None) -> None:
+    def __init__(
+        self,
+        heights: ArrayLike,
+        cell_size: float = 1.0,
+        *,
+        origin: dict[str, Any] | None = None,
+        georef: GeoRef | None = None,
+    ) -> None:
         shape = np.shape(heights) if isinstance(heights, np.ndarray) else None
         if shape is not None and len(shape) == 2:
             _check_cells(shape[0], shape[1], "heights")  # before the copy
@@ -187,14 +200,19 @@ class Terrain:
         return self._cache["max"]
 
     def __repr__(self) -> str:
-        return (f"Terrain(shape={self.shape}, cell_size={self.cell_size}, "
-                f"heights=[{self.min_height:.3g}, {self.max_height:.3g}])")
+        return (
+            f"Terrain(shape={self.shape}, cell_size={self.cell_size}, "
+            f"heights=[{self.min_height:.3g}, {self.max_height:.3g}])"
+        )
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Terrain):
             return NotImplemented
-        return (self.cell_size == other.cell_size and self.shape == other.shape
-                and bool(np.array_equal(self.heights, other.heights)))
+        return (
+            self.cell_size == other.cell_size
+            and self.shape == other.shape
+            and bool(np.array_equal(self.heights, other.heights))
+        )
 
     __hash__ = None  # type: ignore[assignment]
 
@@ -212,11 +230,17 @@ class Terrain:
         ndarray of float64
             Heights in metres, with the broadcast shape of ``x`` and ``y``.
         """
-        xb, yb = np.broadcast_arrays(np.asarray(x, dtype=np.float64),
-                                     np.asarray(y, dtype=np.float64))
+        xb, yb = np.broadcast_arrays(
+            np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+        )
         out = np.empty(xb.shape, dtype=np.float64)
-        bilinear(self.heights, self.cell_size, np.ascontiguousarray(xb).ravel(),
-                 np.ascontiguousarray(yb).ravel(), out.reshape(-1))
+        bilinear(
+            self.heights,
+            self.cell_size,
+            np.ascontiguousarray(xb).ravel(),
+            np.ascontiguousarray(yb).ravel(),
+            out.reshape(-1),
+        )
         return out
 
     def contains(self, x: ArrayLike, y: ArrayLike) -> np.ndarray:
@@ -241,16 +265,20 @@ class Terrain:
             if h.shape[0] < 3 or h.shape[1] < 3 or grad == 0.0:
                 self._cache["roughness"] = 0.0
             else:
-                lap = (h[1:-1, :-2] + h[1:-1, 2:] + h[:-2, 1:-1] + h[2:, 1:-1]
-                       - 4.0 * h[1:-1, 1:-1])
+                lap = h[1:-1, :-2] + h[1:-1, 2:] + h[:-2, 1:-1] + h[2:, 1:-1] - 4.0 * h[1:-1, 1:-1]
                 self._cache["roughness"] = float(np.mean(np.abs(lap)) / grad)
         return self._cache["roughness"]
 
     # ------------------------------------------------------------- generators
     @classmethod
-    def diamond_square(cls, size: int | tuple[int, int] = 128, roughness: float = 0.5,
-                       max_height: float = 50.0, seed: SeedLike = 0,
-                       cell_size: float = 1.0) -> Terrain:
+    def diamond_square(
+        cls,
+        size: int | tuple[int, int] = 128,
+        roughness: float = 0.5,
+        max_height: float = 50.0,
+        seed: SeedLike = 0,
+        cell_size: float = 1.0,
+    ) -> Terrain:
         """Diamond–square (midpoint displacement) terrain, paper §4.1.
 
         The square grid of side ``2**k + 1`` just large enough is generated
@@ -289,14 +317,19 @@ class Terrain:
         while step > 1:
             half = step // 2
             # diamond step: centres of squares
-            c = (z[0:n:step, 0:n:step] + z[0:n:step, step::step]
-                 + z[step::step, 0:n:step] + z[step::step, step::step]) / 4.0
+            c = (
+                z[0:n:step, 0:n:step]
+                + z[0:n:step, step::step]
+                + z[step::step, 0:n:step]
+                + z[step::step, step::step]
+            ) / 4.0
             z[half::step, half::step] = c + amp * rng.uniform(-1.0, 1.0, c.shape)
             # square step: edge midpoints (average of the 2-4 neighbours on the grid)
             for j0 in (0, half):
                 i0 = half if j0 == 0 else 0
-                jj, ii = np.meshgrid(np.arange(j0, side, step), np.arange(i0, side, step),
-                                     indexing="ij")
+                jj, ii = np.meshgrid(
+                    np.arange(j0, side, step), np.arange(i0, side, step), indexing="ij"
+                )
                 acc = np.zeros(jj.shape)
                 cnt = np.zeros(jj.shape)
                 for dj, di in ((-half, 0), (half, 0), (0, -half), (0, half)):
@@ -308,15 +341,25 @@ class Terrain:
             step = half
             amp *= r
         heights = _scale(z[:ny, :nx], mh)
-        origin = {"generator": "diamond_square", "size": [ny, nx], "roughness": r,
-                  "max_height": mh, "seed": _seed_value(seed)}
+        origin = {
+            "generator": "diamond_square",
+            "size": [ny, nx],
+            "roughness": r,
+            "max_height": mh,
+            "seed": _seed_value(seed),
+        }
         return cls(heights, cell_size, origin=origin)
 
     @classmethod
-    def hills(cls, size: int | tuple[int, int] = 128, n_hills: int = 40,
-              max_height: float = 50.0, seed: SeedLike = 0,
-              radius_range: tuple[float, float] | None = None,
-              cell_size: float = 1.0) -> Terrain:
+    def hills(
+        cls,
+        size: int | tuple[int, int] = 128,
+        n_hills: int = 40,
+        max_height: float = 50.0,
+        seed: SeedLike = 0,
+        radius_range: tuple[float, float] | None = None,
+        cell_size: float = 1.0,
+    ) -> Terrain:
         """Hill-algorithm terrain, paper §4.1, Eq. 13.
 
         Starting flat, ``n_hills`` times a random centre ``(cx, cy)`` on the
@@ -345,8 +388,9 @@ class Terrain:
             try:
                 r_lo, r_hi = (float(v) for v in radius_range)
             except (TypeError, ValueError) as exc:
-                raise ValueError(f"radius_range must be a (min, max) pair, got "
-                                 f"{radius_range!r}") from exc
+                raise ValueError(
+                    f"radius_range must be a (min, max) pair, got {radius_range!r}"
+                ) from exc
             if not (0.0 < r_lo <= r_hi and np.isfinite(r_hi)):
                 raise ValueError(f"radius_range must satisfy 0 < min <= max, got {radius_range!r}")
         rng = as_generator(seed)
@@ -357,8 +401,13 @@ class Terrain:
             r = rng.uniform(r_lo, r_hi)
             z += np.maximum(0.0, r * r - ((ii - cx) ** 2 + (jj - cy) ** 2))
         heights = _scale(z, mh)
-        origin = {"generator": "hills", "size": [ny, nx], "n_hills": int(n_hills),
-                  "max_height": mh, "seed": _seed_value(seed)}
+        origin = {
+            "generator": "hills",
+            "size": [ny, nx],
+            "n_hills": int(n_hills),
+            "max_height": mh,
+            "seed": _seed_value(seed),
+        }
         if radius_range is not None:
             origin["radius_range"] = [r_lo, r_hi]
         return cls(heights, cell_size, origin=origin)
@@ -400,11 +449,16 @@ class Terrain:
                 heights = np.array(heights)
             elif suffix == ".npz":
                 with np.load(p, allow_pickle=False) as data:
-                    key = "heights" if "heights" in data.files else (
-                        "elevation" if "elevation" in data.files else None)
+                    key = (
+                        "heights"
+                        if "heights" in data.files
+                        else ("elevation" if "elevation" in data.files else None)
+                    )
                     if key is None:
-                        raise ValueError(f"terrain file {p} has no array named 'heights' "
-                                         f"or 'elevation' (found {data.files})")
+                        raise ValueError(
+                            f"terrain file {p} has no array named 'heights' "
+                            f"or 'elevation' (found {data.files})"
+                        )
                     shape = _npz_shape(p, key)
                     if shape is not None and len(shape) == 2:
                         _check_cells(shape[0], shape[1], f"terrain file {p}")
@@ -413,14 +467,18 @@ class Terrain:
                         file_cell = float(data["cell_size"])
                     if "origin" in data.files:
                         georef = georef_from_npz(
-                            data["origin"], data["crs"] if "crs" in data.files else None,
+                            data["origin"],
+                            data["crs"] if "crs" in data.files else None,
                             file_cell if file_cell is not None else 1.0,
-                            data["pixel_size"] if "pixel_size" in data.files else None)
+                            data["pixel_size"] if "pixel_size" in data.files else None,
+                        )
             elif suffix in (".tif", ".tiff"):
                 heights, file_cell, georef = _read_geotiff(p)
             else:
-                raise ValueError(f"terrain file {p}: unknown suffix {suffix!r} "
-                                 "(expected .npy, .npz, .tif or .tiff)")
+                raise ValueError(
+                    f"terrain file {p}: unknown suffix {suffix!r} "
+                    "(expected .npy, .npz, .tif or .tiff)"
+                )
         except ValueError as exc:
             if str(p) in str(exc):
                 raise
@@ -464,9 +522,15 @@ def _check_max_height(max_height: float) -> float:
     return mh
 
 
-_GEOTIFF_TAGS = ("ModelPixelScaleTag", "GDAL_NODATA", "ModelTiepointTag",
-                 "ModelTransformationTag", "GeoKeyDirectoryTag", "GeoDoubleParamsTag",
-                 "GeoAsciiParamsTag")
+_GEOTIFF_TAGS = (
+    "ModelPixelScaleTag",
+    "GDAL_NODATA",
+    "ModelTiepointTag",
+    "ModelTransformationTag",
+    "GeoKeyDirectoryTag",
+    "GeoDoubleParamsTag",
+    "GeoAsciiParamsTag",
+)
 
 
 def _read_geotiff(path: Path) -> tuple[np.ndarray, float | None, GeoRef | None]:

@@ -70,8 +70,15 @@ def _in_range(v: float, low: float | None, high: float | None, strict: bool) -> 
     return (low is None or v >= low) and (high is None or v <= high)
 
 
-def check_int(value: Any, field: str, *, low: int | None = None, high: int | None = None,
-              integral_float: bool = False, expected: str | None = None) -> int:
+def check_int(
+    value: Any,
+    field: str,
+    *,
+    low: int | None = None,
+    high: int | None = None,
+    integral_float: bool = False,
+    expected: str | None = None,
+) -> int:
     """Check an integer in ``[low, high]`` (either bound optional).
 
     Parameters
@@ -136,9 +143,16 @@ def check_positive_int(value: Any, field: str, *, expected: str | None = None) -
     return check_int(value, field, low=1, expected=expected or "a positive integer")
 
 
-def check_number(value: Any, field: str, *, finite: bool = True, low: float | None = None,
-                 high: float | None = None, strict: bool = False,
-                 expected: str | None = None) -> float:
+def check_number(
+    value: Any,
+    field: str,
+    *,
+    finite: bool = True,
+    low: float | None = None,
+    high: float | None = None,
+    strict: bool = False,
+    expected: str | None = None,
+) -> float:
     """Check a real number, optionally finite and within bounds.
 
     Parameters
@@ -230,14 +244,18 @@ def check_choice(value: Any, field: str, choices: Sequence[Any]) -> Any:
         Listing the choices.
     """
     bool_meant = any(isinstance(c, (bool, np.bool_)) for c in choices)
-    if not isinstance(value, Hashable) or value not in choices \
-            or (isinstance(value, (bool, np.bool_)) and not bool_meant):
+    if (
+        not isinstance(value, Hashable)
+        or value not in choices
+        or (isinstance(value, (bool, np.bool_)) and not bool_meant)
+    ):
         raise _fail(field, f"one of {tuple(choices)}", value)
     return value
 
 
-def check_seed(value: Any, field: str = "seed", *, allow_none: bool = False,
-               expected: str | None = None) -> int | None:
+def check_seed(
+    value: Any, field: str = "seed", *, allow_none: bool = False, expected: str | None = None
+) -> int | None:
     """Check a seed: a non-negative integer (or ``None`` with ``allow_none``).
 
     Parameters

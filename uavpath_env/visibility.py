@@ -22,8 +22,7 @@ from uavpath_env import _kernels
 from uavpath_env.atomic import atomic_write
 from uavpath_env.terrain import Terrain
 
-__all__ = ["DISK_MIN_NODES", "MEMO_BYTES", "cache_dir", "compute_visibility",
-           "visibility_raster"]
+__all__ = ["DISK_MIN_NODES", "MEMO_BYTES", "cache_dir", "compute_visibility", "visibility_raster"]
 
 #: Bytes of rasters the in-process memo holds at most.
 MEMO_BYTES = 256 * 2**20
@@ -62,8 +61,9 @@ def compute_visibility(terrain: Terrain, observer: np.ndarray) -> np.ndarray:
     """
     o = observer
     V = np.empty(terrain.shape)
-    _kernels.visibility_raster(terrain.heights, terrain.cell_size, float(o[0]), float(o[1]),
-                               float(o[2]), V)
+    _kernels.visibility_raster(
+        terrain.heights, terrain.cell_size, float(o[0]), float(o[1]), float(o[2]), V
+    )
     V.setflags(write=False)
     return V
 
