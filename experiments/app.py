@@ -33,19 +33,35 @@ DEFAULT_BUDGET = 20_000
 
 
 def _plan_parser() -> argparse.ArgumentParser:
-    ap = OneLineParser(prog="uavpath plan", description="Plan a flight on a scenario file and "
-                       "write its path, waypoints, exports, a picture and a 3-D view.")
+    ap = OneLineParser(
+        prog="uavpath plan",
+        description="Plan a flight on a scenario file and "
+        "write its path, waypoints, exports, a picture and a 3-D view.",
+    )
     ap.add_argument("scenario_file", help="a scenario or scenario-set file (YAML or JSON)")
-    ap.add_argument("--scenario", default=None, help="the scenario's name in a set (default: "
-                    "the first)")
-    ap.add_argument("--agent", default=DEFAULT_AGENT, help=f"planning agent (default "
-                    f"{DEFAULT_AGENT}, the best non-learned selector of the headline; any "
-                    "eval.py agent name: SCF-IE, GA, REF-GA, PPO, ...)")
-    ap.add_argument("--budget", type=int, default=DEFAULT_BUDGET,
-                    help=f"cost evaluations (default {DEFAULT_BUDGET:,})")
+    ap.add_argument(
+        "--scenario", default=None, help="the scenario's name in a set (default: the first)"
+    )
+    ap.add_argument(
+        "--agent",
+        default=DEFAULT_AGENT,
+        help=f"planning agent (default "
+        f"{DEFAULT_AGENT}, the best non-learned selector of the headline; any "
+        "eval.py agent name: SCF-IE, GA, REF-GA, PPO, ...)",
+    )
+    ap.add_argument(
+        "--budget",
+        type=int,
+        default=DEFAULT_BUDGET,
+        help=f"cost evaluations (default {DEFAULT_BUDGET:,})",
+    )
     ap.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    ap.add_argument("--altitude", choices=["terrain", "amsl"], default="terrain",
-                    help="KML / QGroundControl altitudes above the terrain or mean sea level")
+    ap.add_argument(
+        "--altitude",
+        choices=["terrain", "amsl"],
+        default="terrain",
+        help="KML / QGroundControl altitudes above the terrain or mean sea level",
+    )
     ap.add_argument("--out", required=True, help="output folder (created)")
     ap.add_argument("--no-progress", action="store_true", help="no progress bar")
     return ap
@@ -68,14 +84,28 @@ def _solve(agent: Any, scenario: Any, seed: int, budget: int, progress: bool) ->
     from agents.base import Selector
     from agents.runner import run_agent
 
-    with tqdm(total=budget, unit="eval", desc=f"plan {agent.name}", disable=not progress,
-              dynamic_ncols=True, file=sys.stderr) as bar:
+    with tqdm(
+        total=budget,
+        unit="eval",
+        desc=f"plan {agent.name}",
+        disable=not progress,
+        dynamic_ncols=True,
+        file=sys.stderr,
+    ) as bar:
         if isinstance(agent, Selector):
+
             def step(info: dict[str, Any]) -> None:
                 bar.update(int(info["evaluations"]) - bar.n)
 
-            return run_agent(agent, scenario, seed, budget=budget, max_steps=20 * budget,
-                             record_actions=False, on_step=step)
+            return run_agent(
+                agent,
+                scenario,
+                seed,
+                budget=budget,
+                max_steps=20 * budget,
+                record_actions=False,
+                on_step=step,
+            )
         r = agent.solve(scenario, seed, budget=budget)
         bar.update(budget - bar.n)
         return r
@@ -86,20 +116,27 @@ def summary(result: Any, detail: Any, wall: float, files: Any) -> list[str]:
     from uavpath_env.export import describe_violations
 
     c = detail.cost
-    lines = [f"{result.agent} on {result.scenario}, seed {result.seed}: "
-             f"{'FEASIBLE' if c.feasible else 'INFEASIBLE'} after {result.evaluations:,} "
-             f"evaluations ({wall:.2f} s)"]
+    lines = [
+        f"{result.agent} on {result.scenario}, seed {result.seed}: "
+        f"{'FEASIBLE' if c.feasible else 'INFEASIBLE'} after {result.evaluations:,} "
+        f"evaluations ({wall:.2f} s)"
+    ]
     if c.feasible and result.evals_to_feasible is not None:
         lines.append(f"  first feasible after {result.evals_to_feasible:,} evaluations")
     for v in describe_violations(detail):
         lines.append(f"  fails {v['text']}")
-    lines.append(f"  total {c.total:.6g}  (objective J {c.objective:.6g}, violation V "
-                 f"{c.violation:.6g});  length {c.raw[4]:.1f} m, {int(c.raw[5])} of "
-                 f"{len(detail.samples)} samples hidden from the observer")
+    lines.append(
+        f"  total {c.total:.6g}  (objective J {c.objective:.6g}, violation V "
+        f"{c.violation:.6g});  length {c.raw[4]:.1f} m, {int(c.raw[5])} of "
+        f"{len(detail.samples)} samples hidden from the observer"
+    )
     for key, why in files.skipped.items():
         lines.append(f"  no {key}: {why}")
-    lines.append("  wrote " + ", ".join(sorted(p.name for p in files.written.values()))
-                 + ", plan.png, view.html")
+    lines.append(
+        "  wrote "
+        + ", ".join(sorted(p.name for p in files.written.values()))
+        + ", plan.png, view.html"
+    )
     return lines
 
 
@@ -121,14 +158,29 @@ def plan_main(argv: list[str]) -> int:
     t0 = time.perf_counter()
     r = _solve(agent, scen, args.seed, args.budget, not args.no_progress)
     wall = time.perf_counter() - t0
-    files = write_plan(args.out, scen, r.best_points, agent=r.agent, seed=args.seed,
-                       budget=args.budget, altitude=args.altitude,
-                       extra={"wall_seconds": wall, "evals_to_feasible": r.evals_to_feasible,
-                              "command": ["uavpath", "plan", *argv]})
+    files = write_plan(
+        args.out,
+        scen,
+        r.best_points,
+        agent=r.agent,
+        seed=args.seed,
+        budget=args.budget,
+        altitude=args.altitude,
+        extra={
+            "wall_seconds": wall,
+            "evals_to_feasible": r.evals_to_feasible,
+            "command": ["uavpath", "plan", *argv],
+        },
+    )
     out = Path(args.out)
     scenario_overview(scen, r.best_points, out / "plan.png")
-    view_html(scen, {r.agent: r.best_points}, path=out / "view.html",
-              details={r.agent: files.detail}, title=f"{scen.name}: {r.agent}, seed {args.seed}")
+    view_html(
+        scen,
+        {r.agent: r.best_points},
+        path=out / "view.html",
+        details={r.agent: files.detail},
+        title=f"{scen.name}: {r.agent}, seed {args.seed}",
+    )
     print("\n".join(summary(r, files.detail, wall, files)))
     return 0
 
@@ -140,11 +192,13 @@ def view_main(argv: list[str]) -> int:
     from uavpath_env.render import scenario_overview
     from uavpath_env.view3d import view_html
 
-    ap = OneLineParser(prog="uavpath view", description="Rebuild a plan's 3-D view and picture "
-                       "from its path.json.")
+    ap = OneLineParser(
+        prog="uavpath view", description="Rebuild a plan's 3-D view and picture from its path.json."
+    )
     ap.add_argument("path_json", help="a path.json written by uavpath plan")
-    ap.add_argument("--out", default=None, help="folder for view.html and plan.png "
-                    "(default: beside path.json)")
+    ap.add_argument(
+        "--out", default=None, help="folder for view.html and plan.png (default: beside path.json)"
+    )
     args = ap.parse_args(argv)
     scen, P, cost = read_path_json(args.path_json)
     if scen is None:
@@ -154,8 +208,10 @@ def view_main(argv: list[str]) -> int:
     view = view_html(scen, {"path": P}, path=out / "view.html", title=scen.name)
     scenario_overview(scen, P, out / "plan.png")
     state = "feasible" if cost.get("feasible") else "infeasible"
-    print(f"{scen.name}: {state}, total {cost.get('total')}; wrote {out / 'view.html'} "
-          f"({len(view) / 1e6:.1f} MB) and {out / 'plan.png'}")
+    print(
+        f"{scen.name}: {state}, total {cost.get('total')}; wrote {out / 'view.html'} "
+        f"({len(view) / 1e6:.1f} MB) and {out / 'plan.png'}"
+    )
     return 0
 
 

@@ -20,8 +20,21 @@ BENCH = ue.data_path("scenarios", "benchmark.yaml")
 
 def test_plan_writes_every_file_and_the_summary(tmp_path, capsys):
     out = tmp_path / "plan"
-    rc = app.main(["plan", str(BENCH), "--scenario", "C-rough", "--budget", "1500", "--seed",
-                   "3", "--out", str(out), "--no-progress"])
+    rc = app.main(
+        [
+            "plan",
+            str(BENCH),
+            "--scenario",
+            "C-rough",
+            "--budget",
+            "1500",
+            "--seed",
+            "3",
+            "--out",
+            str(out),
+            "--no-progress",
+        ]
+    )
     assert rc == 0
     text = capsys.readouterr().out
     for name in ("path.json", "waypoints.csv", "plan.png", "view.html"):
@@ -45,14 +58,15 @@ def test_plan_writes_every_file_and_the_summary(tmp_path, capsys):
 def ue_run(agent: str, scen, seed: int, budget: int):
     from agents.runner import run_agent
 
-    return run_agent(agent, scen, seed, budget=budget, max_steps=20 * budget,
-                     record_actions=False)
+    return run_agent(agent, scen, seed, budget=budget, max_steps=20 * budget, record_actions=False)
 
 
 def test_plan_on_christmas_island_lands_on_the_island(tmp_path):
     out = tmp_path / "xmas"
-    assert app.main(["plan", str(CHRISTMAS), "--budget", "2000", "--out", str(out),
-                     "--no-progress"]) == 0
+    assert (
+        app.main(["plan", str(CHRISTMAS), "--budget", "2000", "--out", str(out), "--no-progress"])
+        == 0
+    )
     gj = json.loads((out / "path.geojson").read_text())
     line = next(f for f in gj["features"] if f["geometry"]["type"] == "LineString")
     lon, lat = np.array(line["geometry"]["coordinates"])[:, :2].T
@@ -74,19 +88,26 @@ def test_view_reopens_a_plan(tmp_path, capsys):
     assert "wrote" in capsys.readouterr().out
 
 
-@pytest.mark.parametrize("argv, words", [
-    (["plan", "/no/such/file.yaml", "--out", "OUT"], "file not found"),
-    (["plan", str(BENCH), "--scenario", "nope", "--out", "OUT"], "unknown scenario"),
-    (["plan", str(BENCH), "--budget", "0", "--out", "OUT"], "--budget"),
-    (["plan", str(BENCH), "--agent", "XX-YY", "--out", "OUT"], "unknown"),
-    (["plan", str(BENCH)], "--out"),
-    (["view", "/no/such/path.json"], "path.json"),
-    (["frobnicate"], "unknown command"),
-])
+@pytest.mark.parametrize(
+    "argv, words",
+    [
+        (["plan", "/no/such/file.yaml", "--out", "OUT"], "file not found"),
+        (["plan", str(BENCH), "--scenario", "nope", "--out", "OUT"], "unknown scenario"),
+        (["plan", str(BENCH), "--budget", "0", "--out", "OUT"], "--budget"),
+        (["plan", str(BENCH), "--agent", "XX-YY", "--out", "OUT"], "unknown"),
+        (["plan", str(BENCH)], "--out"),
+        (["view", "/no/such/path.json"], "path.json"),
+        (["frobnicate"], "unknown command"),
+    ],
+)
 def test_bad_input_is_one_line_and_exit_2(tmp_path, argv, words):
     argv = [a.replace("OUT", str(tmp_path / "o")) for a in argv]
-    p = subprocess.run([sys.executable, "-m", "experiments.app", *argv], capture_output=True,
-                       text=True, timeout=120)
+    p = subprocess.run(
+        [sys.executable, "-m", "experiments.app", *argv],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert p.returncode == 2, (p.stdout, p.stderr)
     # argparse's usage may come first (as argparse prints it); then one line says what is wrong
     err = [ln for ln in p.stderr.splitlines() if ln.startswith(("error:", "uavpath:"))]
@@ -98,7 +119,11 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, argv, words):
 def test_a_broken_path_file_is_one_line(tmp_path):
     bad = tmp_path / "path.json"
     bad.write_text("{not json")
-    p = subprocess.run([sys.executable, "-m", "experiments.app", "view", str(bad)],
-                       capture_output=True, text=True, timeout=120)
+    p = subprocess.run(
+        [sys.executable, "-m", "experiments.app", "view", str(bad)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert p.returncode == 2 and "Traceback" not in p.stderr
     assert len(p.stderr.strip().splitlines()) == 1

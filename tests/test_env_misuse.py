@@ -11,8 +11,21 @@ import uavpath_env  # noqa: F401  (registers UAVPath-v0)
 from uavpath_env.env import UAVPathEnv
 
 
-@pytest.mark.parametrize("action", [3.0, np.float32(2.0), np.float64(1.0), True, np.bool_(False),
-                                    "3", None, 12, -1, np.array([1.5])])
+@pytest.mark.parametrize(
+    "action",
+    [
+        3.0,
+        np.float32(2.0),
+        np.float64(1.0),
+        True,
+        np.bool_(False),
+        "3",
+        None,
+        12,
+        -1,
+        np.array([1.5]),
+    ],
+)
 def test_non_integer_actions_are_refused(action):
     env = UAVPathEnv(budget=20)
     env.reset(seed=0)
