@@ -404,3 +404,33 @@ def test_directory_mode_pages_render(browser, tmp_path):
         assert r.errors == [], r.errors
         std, ink = plot_region_stats(r.png)
         assert std > 15.0 and ink > 0.2
+
+
+def test_eval_report_and_its_views_render(browser, tmp_path):
+    """An eval.py report in the browser: no script error, every image loads, its 3-D view draws."""
+    from experiments.evaluation import EvalConfig, evaluate
+
+    out = tmp_path / "ev"
+    bench = ue.data_path("scenarios", "benchmark.yaml")
+    evaluate(
+        EvalConfig(
+            agents=["SR-IE", "GR-AM"],
+            scenarios=str(bench),
+            seeds=2,
+            budget=150,
+            n_jobs=1,
+            out=str(out),
+            progress=False,
+        )
+    )
+    r = browser.open((out / "report.html").as_uri(), ready_js=None)
+    keep(r.png, tmp_path, "report.png")
+    assert r.errors == [], r.errors
+    assert r.n_images >= 4 * 3 and r.broken_images == [], r.broken_images
+    views = sorted((out / "plots").glob("view_*.html"))
+    assert len(views) == 4
+    v = browser.open(views[0].as_uri())
+    keep(v.png, tmp_path, "report_view.png")
+    assert v.errors == [], v.errors
+    std, ink = plot_region_stats(v.png)
+    assert std > 15.0 and ink > 0.2

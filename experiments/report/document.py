@@ -95,6 +95,7 @@ def to_markdown(blocks: Sequence[Block]) -> str:
 def _html_inline(text: str) -> str:
     s = html.escape(text, quote=False)
     s = re.sub(r"\*\*(.+?)\*\*", r"<strong>\1</strong>", s)
+    s = re.sub(r"\[([^\]]+)\]\(([^)\s]+)\)", r'<a href="\2">\1</a>', s)  # [text](link)
     return re.sub(r"`(.+?)`", r"<code>\1</code>", s)
 
 

@@ -137,6 +137,7 @@ class _Report:
     curve_agents: int
     cfg: Any
     lookup: dict[str, Any]
+    views: Mapping[str, Mapping[str, np.ndarray]] | None = None
     summ: pd.DataFrame = field(init=False)
     inf: pd.DataFrame = field(init=False)
     st: dict = field(init=False)
@@ -455,6 +456,32 @@ def _best_path_blocks(r: _Report, scen: str, slug: str) -> list[Block]:
     ]
 
 
+def _view_blocks(r: _Report, scen: str, slug: str) -> list[Block]:
+    """An interactive 3-D view of the scenario's chosen paths (``views``), linked."""
+    paths = (r.views or {}).get(scen)
+    if not paths or scen not in r.lookup:
+        return []
+    from uavpath_env.view3d import view_html
+
+    target = r.plots_dir / f"view_{slug}.html"
+    view_html(
+        r.lookup[scen],
+        dict(paths),
+        path=target,
+        include_plotlyjs="directory",
+        title=f"{scen}: {', '.join(paths)}",
+    )
+    r.plots.append(target)
+    return [
+        Block(
+            "p",
+            f"[Interactive 3-D view](plots/{target.name}) of the best paths of "
+            f"{', '.join(paths)} (terrain, threats, samples coloured by clearance, "
+            "violating samples marked).",
+        )
+    ]
+
+
 def _scenarios_blocks(r: _Report) -> list[Block]:
     B = [Block("h", "Scenarios", 2)]
     for scen, slug in _slugs(r.scen_order).items():
@@ -464,6 +491,7 @@ def _scenarios_blocks(r: _Report) -> list[Block]:
         B.extend(_boxplot_blocks(r, scen, slug))
         B.extend(_convergence_blocks(r, scen, slug, rows))
         B.extend(_best_path_blocks(r, scen, slug))
+        B.extend(_view_blocks(r, scen, slug))
     return B
 
 
@@ -491,6 +519,7 @@ def write_report(
     title: str = "uavpath evaluation",
     config: Mapping[str, Any] | None = None,
     curve_agents: int = 6,
+    views: Mapping[str, Mapping[str, np.ndarray]] | None = None,
 ) -> ReportPaths:
     """Write the evaluation report.
 
@@ -527,6 +556,10 @@ def write_report(
         ``budget`` in it fixes the convergence plots' x range.
     curve_agents : int
         How many best agents per scenario the convergence plots show.
+    views : mapping, optional
+        ``{scenario name: {label: (n, 3) control points}}``: an interactive
+        3-D view per scenario (``plots/view_<scenario>.html``, plotly.js
+        written once beside them), linked from the scenario's section.
 
     Returns
     -------
@@ -545,6 +578,7 @@ def write_report(
         curve_agents=curve_agents,
         cfg=_plain(config) if config is not None else None,
         lookup=_scenario_lookup(scenarios),
+        views=views,
     )
     summary_csv = atomic_write_text(out_dir / "summary.csv", r.summ.to_csv(index=False))
     stats_json = atomic_write_text(
