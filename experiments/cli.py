@@ -65,7 +65,12 @@ class OneLineParser(argparse.ArgumentParser):
 
 @guarded
 def train_main(argv: list[str]) -> int:
-    """Train a PPO heuristic selector on a scenario set."""
+    """Train a PPO heuristic selector on a scenario set (or run a Ray Tune sweep)."""
+    if any(a.startswith("sweep=") for a in argv) and not any(a in ("-h", "--help")
+                                                           for a in argv):
+        from experiments.tune import sweep_main
+
+        return sweep_main(argv)
     from experiments.config import load_config
     from experiments.training import RESUME_OVERRIDABLE, TrainConfig, train
 
@@ -84,7 +89,11 @@ def train_main(argv: list[str]) -> int:
             "uninterrupted one does: the first rollout boundary >= total_timesteps.\n"
             "Ctrl-C saves a checkpoint (exit 130); a validation in progress is finished and\n"
             "recorded first.  A diverged run (NaN weights) exits 2 and keeps the last\n"
-            "checkpoint and best/.  Errors print one line and exit 2."))
+            "checkpoint and best/.  Errors print one line and exit 2.\n"
+            "Sweep: train.py sweep=FILE.yaml [key=value ...] runs a Ray Tune search over PPO\n"
+            "configs and seeds (ASHA on the validation score; one run directory per trial;\n"
+            "rerun to resume; summary.csv/.md and best_config.yaml in its out=).  Needs\n"
+            "pip install -e '.[ray]'; ray_address=auto joins a running cluster (docs/ray.md)."))
     ap.add_argument("--config", help="YAML config file (TrainConfig fields)")
     ap.add_argument("--resume", metavar="RUN_DIR",
                     help="continue a run from its checkpoint (see below)")
@@ -125,7 +134,11 @@ def eval_main(argv: list[str]) -> int:
             "with the same out= (after Ctrl-C, a kill or a crash) skips the runs already\n"
             "there for the same agent, scenario, seed and options and runs only the rest.\n"
             "out= a previous evaluation folder replaces its results and report (old\n"
-            "plots are removed).  Errors print one line and exit 2."))
+            "plots are removed).  Errors print one line and exit 2.\n"
+            "Backends: backend=processes (default: a local pool of n_jobs processes) or\n"
+            "backend=ray (Ray Core tasks; pip install -e '.[ray]'): ray_address= (empty)\n"
+            "starts a local instance with n_jobs CPUs, ray_address=auto joins a running\n"
+            "cluster (ray start --head).  Same results.csv on both (docs/ray.md)."))
     ap.add_argument("--config", help="YAML config file (EvalConfig fields)")
     ap.add_argument("overrides", nargs="*", metavar="key=value",
                     help="config overrides, e.g. seeds=5 agents=[SCF-IE,PPO] budget=1000")

@@ -85,6 +85,10 @@ class EvalConfig:
         §4; ``"feasibility_first"`` unless its file says otherwise);
         ``"feasibility_first"`` or ``"weighted"`` (the paper's weighted sum,
         which the paper's tables use) sets it for every scenario.
+    :param backend: ``"processes"`` (a local process pool, ``n_jobs`` workers) or
+        ``"ray"`` (Ray Core tasks, :mod:`experiments.ray_backend`; same results).
+    :param ray_address: with ``backend="ray"``: ``""`` starts a local Ray instance
+        with ``n_jobs`` CPUs, ``"auto"`` (or an address) joins a running cluster.
     """
 
     agents: list[str] = field(default_factory=lambda: ["PPO", "classic", "fixed", "ga"])
@@ -100,6 +104,8 @@ class EvalConfig:
     report: bool = True
     title: str = "uavpath: heuristic selectors at equal work"
     constraints: str = ""
+    backend: str = "processes"
+    ray_address: str = ""
 
     def __post_init__(self) -> None:
         if self.seeds <= 0:
@@ -115,6 +121,8 @@ class EvalConfig:
             raise ValueError(f"n_jobs must be >= 0, got {self.n_jobs}")
         if not self.agents:
             raise ValueError("agents must name at least one agent")
+        if self.backend not in ("processes", "ray"):
+            raise ValueError(f"backend must be 'processes' or 'ray', got {self.backend!r}")
         if self.constraints not in CONSTRAINT_CHOICES:
             raise ValueError(f"constraints must be one of {CONSTRAINT_CHOICES[1:]} (or empty: "
                              f"each scenario's own), got {self.constraints!r}")
@@ -188,8 +196,10 @@ def _scenario_set(path: str) -> Any:
 
 @lru_cache(maxsize=64)
 def _scenario(path: str, name: str, constraints: str) -> Scenario:
-    """Scenario ``name`` of the set file ``path``, with ``constraints`` set where not empty
-    (cached: the copy keeps its visibility raster across runs)."""
+    """Scenario ``name`` of the set file ``path``, with ``constraints`` set where not empty.
+
+    Cached: the copy keeps its visibility raster across runs.
+    """
     s = _scenario_set(path).get(name)
     return s if not constraints or s.constraints == constraints else \
         s.with_(constraints=constraints)
@@ -203,15 +213,20 @@ def _ppo(spec: str) -> Any:
     return PPOSelector(path, label=agent_label(spec))
 
 
-def run_job(job: tuple[str, str, str, int, dict[str, Any]]) -> tuple[dict[str, Any], np.ndarray,
-                                                                    np.ndarray]:
+def run_job(job: tuple[str, str, str, int, dict[str, Any]], scenario: Scenario | None = None
+            ) -> tuple[dict[str, Any], np.ndarray, np.ndarray]:
     """Run one (agent, scenario file, scenario name, seed, options) job.
+
+    ``scenario`` is the job's scenario when the caller has it already (the Ray
+    backend ships it once through the object store); by default it is read
+    from the file (cached per process).
 
     Returns the result row, the trace (best total after each evaluation) and
     the best control points ``(n, 3)``.
     """
     spec, sfile, sname, seed, opts = job
-    scen: Scenario = _scenario(sfile, sname, opts.get("constraints") or "")
+    scen: Scenario = scenario if scenario is not None else \
+        _scenario(sfile, sname, opts.get("constraints") or "")
     ppo = spec.upper().startswith("PPO")
     agent = _ppo(spec) if ppo else make_agent(spec)
     t0 = time.perf_counter()
@@ -231,7 +246,8 @@ def run_job(job: tuple[str, str, str, int, dict[str, Any]]) -> tuple[dict[str, A
 
 def run_jobs(jobs: list[tuple[str, str, str, int, dict[str, Any]]], n_jobs: int,
              progress: bool = True, partial: Path | None = None,
-             desc: str = "evaluate") -> list[tuple[dict[str, Any], np.ndarray, np.ndarray]]:
+             desc: str = "evaluate", backend: str = "processes", ray_address: str = ""
+             ) -> list[tuple[dict[str, Any], np.ndarray, np.ndarray]]:
     """Run jobs over ``n_jobs`` processes (1: in this process), results in job order.
 
     With ``partial`` (a CSV path) finished runs are stored as they finish
@@ -262,7 +278,13 @@ def run_jobs(jobs: list[tuple[str, str, str, int, dict[str, Any]]], n_jobs: int,
         bar.update(1)
 
     try:
-        run_pool(run_job, jobs, n_jobs, on_done=done, weight=_weight, todo=todo)
+        if backend == "ray":
+            from experiments.ray_backend import run_eval_jobs
+
+            run_eval_jobs(jobs, n_jobs, address=ray_address, on_done=done, weight=_weight,
+                          todo=todo)
+        else:
+            run_pool(run_job, jobs, n_jobs, on_done=done, weight=_weight, todo=todo)
     finally:
         bar.close()
         if store is not None:
@@ -293,6 +315,10 @@ def evaluate(cfg: EvalConfig, *, command: list[str] | None = None) -> EvalOutput
     sfile = cfg.scenario_file()
     sset = load_scenario_set(sfile)  # validates the file (and raises on an empty set)
     out = Path(cfg.out) if cfg.out else _default_out()
+    if cfg.backend == "ray":  # before anything is written: one line if Ray is missing
+        from experiments.ray_backend import require_ray
+
+        require_ray()
     check_output_dir(out, "out")
     prepare_output_dir(out, "out")
     clean_previous(out)  # nothing stale from an earlier evaluation in the same folder
@@ -308,7 +334,8 @@ def evaluate(cfg: EvalConfig, *, command: list[str] | None = None) -> EvalOutput
     jobs = [(a, str(Path(sfile).resolve()), s.name, seed, opts)
             for a in agents for s in sset for seed in seeds]
     n_jobs = cfg.n_jobs or (os.cpu_count() or 1)
-    res = run_jobs(jobs, min(n_jobs, len(jobs)), cfg.progress, out / "results.partial.csv")
+    res = run_jobs(jobs, min(n_jobs, len(jobs)), cfg.progress, out / "results.partial.csv",
+                   backend=cfg.backend, ray_address=cfg.ray_address)
     df = pd.DataFrame([r[0] for r in res], columns=list(RESULT_COLUMNS))
     atomic_save(out / "results.csv", lambda tmp: df.to_csv(tmp, index=False))
     traces = {(r[0]["agent"], r[0]["scenario"], r[0]["seed"]): r[1] for r in res}

@@ -326,12 +326,14 @@ def _sigint_deferred() -> Iterator[None]:
         raise KeyboardInterrupt
 
 
-def _make_callback(cfg: TrainConfig, run_dir: Path, val_set: Any, total: int) -> Any:
+def _make_callback(cfg: TrainConfig, run_dir: Path, val_set: Any, total: int,
+                   on_validation: Callable[[int, float, str], None] | None = None) -> Any:
     """Progress bar, periodic checkpoints and validation, bundled in one SB3 callback.
 
     Checkpoints are taken at rollout boundaries (:attr:`boundary` is the step
     count of the last one): there the weights are those after every update of
-    the steps counted.
+    the steps counted.  ``on_validation(timesteps, score, phase)`` is called
+    after each validation is recorded (``best/`` included).
     """
     from stable_baselines3.common.callbacks import BaseCallback
     from tqdm.auto import tqdm
@@ -397,6 +399,8 @@ def _make_callback(cfg: TrainConfig, run_dir: Path, val_set: Any, total: int) ->
                     state = _read_json(run_dir / "checkpoints" / "state.json")
                     if "timesteps" in state:  # keep state.json in step with best/
                         _write_state(run_dir, state["timesteps"], score)
+                if on_validation is not None:  # e.g. Ray Tune's report (experiments.tune)
+                    on_validation(int(t), float(score), phase)
 
         def _on_training_end(self) -> None:
             if self.pbar is not None:
@@ -520,7 +524,8 @@ def _load_sets(cfg: TrainConfig) -> tuple[Any, Any]:
 
 
 def train(cfg: TrainConfig | None = None, *, resume: str | os.PathLike[str] | None = None,
-          command: list[str] | None = None) -> TrainResult:
+          command: list[str] | None = None,
+          on_validation: Callable[[int, float, str], None] | None = None) -> TrainResult:
     """Train (or resume) a PPO selector; see the module docstring for the outputs.
 
     :param cfg: the configuration.  When resuming, ``None`` means the run's
@@ -533,6 +538,9 @@ def train(cfg: TrainConfig | None = None, *, resume: str | os.PathLike[str] | No
         (a run stopped before its first checkpoint starts again from step 0,
         with a note on stderr).
     :param command: the command line to record (default ``sys.argv``).
+    :param on_validation: called as ``on_validation(timesteps, mean_best_cost, phase)``
+        after each validation is recorded (``phase``: ``"periodic"`` or ``"final"``);
+        the Ray Tune sweep (:mod:`experiments.tune`) reports through it.
 
     Everything (the config, the scenario files, the env, the model or the
     checkpoint, the run directory) is checked before anything is written.
@@ -629,7 +637,7 @@ def train(cfg: TrainConfig | None = None, *, resume: str | os.PathLike[str] | No
     atomic_write_text(run_dir / "run.json", json.dumps(meta, indent=2))
 
     remaining = max(0, cfg.total_timesteps - model.num_timesteps)
-    cb = _make_callback(cfg, run_dir, vset, cfg.total_timesteps)
+    cb = _make_callback(cfg, run_dir, vset, cfg.total_timesteps, on_validation)
     interrupted = False
     counted = int(model.num_timesteps)  # the steps that count (see the module docstring)
     try:
