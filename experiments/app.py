@@ -173,15 +173,17 @@ def plan_main(argv: list[str]) -> int:
         },
     )
     out = Path(args.out)
+    detail = files.detail
+    assert detail is not None  # write_plan always evaluates the path
     scenario_overview(scen, r.best_points, out / "plan.png")
     view_html(
         scen,
         {r.agent: r.best_points},
         path=out / "view.html",
-        details={r.agent: files.detail},
+        details={r.agent: detail},
         title=f"{scen.name}: {r.agent}, seed {args.seed}",
     )
-    print("\n".join(summary(r, files.detail, wall, files)))
+    print("\n".join(summary(r, detail, wall, files)))
     return 0
 
 
