@@ -33,10 +33,18 @@ def protocol_jobs(seeds: int) -> list[tuple]:
     from uavpath_env.datasets import benchmark_scenarios, data_path
 
     sfile = str(data_path("scenarios", "benchmark.yaml"))
-    opts = {"budget": 1000, "budget_mode": "iterations", "n_control_points": "auto",
-            "constraints": "weighted"}
-    return [(a, sfile, s.name, seed, opts) for a in CLASSIC_AGENTS
-            for s in benchmark_scenarios() for seed in range(seeds)]
+    opts = {
+        "budget": 1000,
+        "budget_mode": "iterations",
+        "n_control_points": "auto",
+        "constraints": "weighted",
+    }
+    return [
+        (a, sfile, s.name, seed, opts)
+        for a in CLASSIC_AGENTS
+        for s in benchmark_scenarios()
+        for seed in range(seeds)
+    ]
 
 
 def run_ray(jobs: list[tuple], cpus: int, batch_size: int | None, desc: str) -> tuple[float, list]:
@@ -45,8 +53,9 @@ def run_ray(jobs: list[tuple], cpus: int, batch_size: int | None, desc: str) -> 
 
     bar = tqdm(total=len(jobs), desc=desc, unit="run", dynamic_ncols=True)
     t0 = time.perf_counter()
-    res = run_eval_jobs(jobs, cpus, weight=_weight, batch_size=batch_size,
-                        on_done=lambda i, r: bar.update(1))
+    res = run_eval_jobs(
+        jobs, cpus, weight=_weight, batch_size=batch_size, on_done=lambda i, r: bar.update(1)
+    )
     wall = time.perf_counter() - t0
     bar.close()
     return wall, res
@@ -61,8 +70,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seeds", type=int, default=30, help="seeds of the protocol (paper: 30)")
     ap.add_argument("--cpus", type=int, default=2, help="workers / Ray CPUs")
     ap.add_argument("--batch", type=int, default=4, help="runs a task to compare with 1")
-    ap.add_argument("--batch-seeds", type=int, default=3,
-                    help="seeds of the batch-size comparison (0: skip it)")
+    ap.add_argument(
+        "--batch-seeds", type=int, default=3, help="seeds of the batch-size comparison (0: skip it)"
+    )
     args = ap.parse_args(argv)
     from experiments.ray_backend import auto_batch_size, ray_available, ray_session
 
@@ -72,8 +82,10 @@ def main(argv: list[str] | None = None) -> int:
     from experiments.evaluation import run_jobs
 
     jobs = protocol_jobs(args.seeds)
-    print(f"protocol: {len(jobs)} runs (21 classic x 4 benchmark terrains x {args.seeds} "
-          f"seeds, 1000 iterations, weighted); {args.cpus} CPUs; {os.cpu_count()} cores here")
+    print(
+        f"protocol: {len(jobs)} runs (21 classic x 4 benchmark terrains x {args.seeds} "
+        f"seeds, 1000 iterations, weighted); {args.cpus} CPUs; {os.cpu_count()} cores here"
+    )
 
     t0 = time.perf_counter()
     res_p = run_jobs(jobs, args.cpus, progress=True, desc="processes")
@@ -90,9 +102,11 @@ def main(argv: list[str] | None = None) -> int:
             walls: dict[int, list[float]] = {1: [], args.batch: []}
             for b in (1, args.batch, 1, args.batch):
                 walls[b].append(run_ray(small, args.cpus, b, f"ray, {b} runs/task")[0])
-            batch_line = (f"batch size ({len(small)} runs, warm workers): 1 run a task "
-                          f"{' / '.join(f'{w:.1f}' for w in walls[1])} s, {args.batch} runs a "
-                          f"task {' / '.join(f'{w:.1f}' for w in walls[args.batch])} s")
+            batch_line = (
+                f"batch size ({len(small)} runs, warm workers): 1 run a task "
+                f"{' / '.join(f'{w:.1f}' for w in walls[1])} s, {args.batch} runs a "
+                f"task {' / '.join(f'{w:.1f}' for w in walls[args.batch])} s"
+            )
         t1 = time.perf_counter()
     shutdown = time.perf_counter() - t1
     same = rows(res_p) == rows(res_r)
@@ -100,11 +114,15 @@ def main(argv: list[str] | None = None) -> int:
     if batch_line:
         print(batch_line)
     print(f"processes: {wall_p:.1f} s")
-    print(f"ray:       {wall_r:.1f} s (+ start-up {startup:.1f} s, shutdown {shutdown:.1f} s, "
-          f"reported apart); batch {auto_batch_size(len(jobs), args.cpus)} runs a task")
-    print(f"ray overhead: {100 * over:+.1f} % of the processes wall time "
-          f"({100 * (wall_r - wall_p) / wall_r:+.1f} % of Ray's); target <= 15 %: "
-          f"{'met' if over <= 0.15 else 'NOT met'}")
+    print(
+        f"ray:       {wall_r:.1f} s (+ start-up {startup:.1f} s, shutdown {shutdown:.1f} s, "
+        f"reported apart); batch {auto_batch_size(len(jobs), args.cpus)} runs a task"
+    )
+    print(
+        f"ray overhead: {100 * over:+.1f} % of the processes wall time "
+        f"({100 * (wall_r - wall_p) / wall_r:+.1f} % of Ray's); target <= 15 %: "
+        f"{'met' if over <= 0.15 else 'NOT met'}"
+    )
     print(f"same rows on both backends (wall_seconds aside): {same}")
     return 0 if same else 1
 

@@ -45,8 +45,11 @@ def guarded(fn: Callable[[list[str]], int]) -> Callable[[Sequence[str] | None], 
         except Exception as exc:  # noqa: BLE001 - one line whatever the cause
             if os.environ.get("UAVPATH_DEBUG"):
                 raise
-            print(f"error: {type(exc).__name__}: {one_line(exc)} (UAVPATH_DEBUG=1 shows the "
-                  "traceback)", file=sys.stderr)
+            print(
+                f"error: {type(exc).__name__}: {one_line(exc)} (UAVPATH_DEBUG=1 shows the "
+                "traceback)",
+                file=sys.stderr,
+            )
             return 2
 
     main.__doc__ = fn.__doc__
@@ -54,8 +57,11 @@ def guarded(fn: Callable[[list[str]], int]) -> Callable[[Sequence[str] | None], 
 
 
 class OneLineParser(argparse.ArgumentParser):
-    """An ``ArgumentParser`` whose errors become a ``ValueError`` (one line, exit 2 by
-    :func:`guarded`) after printing the usage, as argparse does."""
+    """An ``ArgumentParser`` whose errors become a ``ValueError``.
+
+    The usage is printed first, as argparse does; :func:`guarded` then prints
+    the message as one line and exits 2.
+    """
 
     def error(self, message: str) -> None:  # type: ignore[override]
         """Print the usage and raise ``ValueError(message)``."""
@@ -66,8 +72,7 @@ class OneLineParser(argparse.ArgumentParser):
 @guarded
 def train_main(argv: list[str]) -> int:
     """Train a PPO heuristic selector on a scenario set (or run a Ray Tune sweep)."""
-    if any(a.startswith("sweep=") for a in argv) and not any(a in ("-h", "--help")
-                                                           for a in argv):
+    if any(a.startswith("sweep=") for a in argv) and not any(a in ("-h", "--help") for a in argv):
         from experiments.tune import sweep_main
 
         return sweep_main(argv)
@@ -75,7 +80,8 @@ def train_main(argv: list[str]) -> int:
     from experiments.training import RESUME_OVERRIDABLE, TrainConfig, train
 
     ap = OneLineParser(
-        prog="train.py", description="Train a PPO heuristic selector on UAVPath-v0.",
+        prog="train.py",
+        description="Train a PPO heuristic selector on UAVPath-v0.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog=(
             "Resume: --resume RUN_DIR continues from RUN_DIR/checkpoints with the run's own\n"
@@ -93,17 +99,25 @@ def train_main(argv: list[str]) -> int:
             "Sweep: train.py sweep=FILE.yaml [key=value ...] runs a Ray Tune search over PPO\n"
             "configs and seeds (ASHA on the validation score; one run directory per trial;\n"
             "rerun to resume; summary.csv/.md and best_config.yaml in its out=).  Needs\n"
-            "pip install -e '.[ray]'; ray_address=auto joins a running cluster (docs/ray.md)."))
+            "pip install -e '.[ray]'; ray_address=auto joins a running cluster (docs/ray.md)."
+        ),
+    )
     ap.add_argument("--config", help="YAML config file (TrainConfig fields)")
-    ap.add_argument("--resume", metavar="RUN_DIR",
-                    help="continue a run from its checkpoint (see below)")
-    ap.add_argument("overrides", nargs="*", metavar="key=value",
-                    help="config overrides, e.g. total_timesteps=20000 ppo.learning_rate=1e-4")
+    ap.add_argument(
+        "--resume", metavar="RUN_DIR", help="continue a run from its checkpoint (see below)"
+    )
+    ap.add_argument(
+        "overrides",
+        nargs="*",
+        metavar="key=value",
+        help="config overrides, e.g. total_timesteps=20000 ppo.learning_rate=1e-4",
+    )
     args = ap.parse_args(argv)
     if args.resume:
         if args.config:
-            raise ValueError("--resume uses the run's own config.yaml; give overrides, "
-                             "not --config")
+            raise ValueError(
+                "--resume uses the run's own config.yaml; give overrides, not --config"
+            )
         saved = Path(args.resume) / "config.yaml"
         if not saved.is_file():
             raise ValueError(f"--resume: {args.resume} is not a run directory (no config.yaml)")
@@ -123,7 +137,8 @@ def eval_main(argv: list[str]) -> int:
     from experiments.evaluation import EvalConfig, evaluate
 
     ap = OneLineParser(
-        prog="eval.py", description="Compare heuristic selectors at equal work.",
+        prog="eval.py",
+        description="Compare heuristic selectors at equal work.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog=(
             "Agents: the 21 classic names (SCF-IE, GR-AM, ...), FIXED-K1 .. FIXED-R6, GA (the\n"
@@ -138,10 +153,16 @@ def eval_main(argv: list[str]) -> int:
             "Backends: backend=processes (default: a local pool of n_jobs processes) or\n"
             "backend=ray (Ray Core tasks; pip install -e '.[ray]'): ray_address= (empty)\n"
             "starts a local instance with n_jobs CPUs, ray_address=auto joins a running\n"
-            "cluster (ray start --head).  Same results.csv on both (docs/ray.md)."))
+            "cluster (ray start --head).  Same results.csv on both (docs/ray.md)."
+        ),
+    )
     ap.add_argument("--config", help="YAML config file (EvalConfig fields)")
-    ap.add_argument("overrides", nargs="*", metavar="key=value",
-                    help="config overrides, e.g. seeds=5 agents=[SCF-IE,PPO] budget=1000")
+    ap.add_argument(
+        "overrides",
+        nargs="*",
+        metavar="key=value",
+        help="config overrides, e.g. seeds=5 agents=[SCF-IE,PPO] budget=1000",
+    )
     args = ap.parse_args(argv)
     cfg = load_config(EvalConfig, args.config, args.overrides)
     out = evaluate(cfg, command=["eval.py", *argv])

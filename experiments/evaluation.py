@@ -13,9 +13,9 @@ processes, and writes to the output folder::
 
 Rows are also appended to ``results.partial.csv`` as runs finish (header
 flushed at once, see :mod:`experiments.jobstore`), so a crash or a kill loses
-nothing that was already computed, and a rerun with the same ``out``
-continues: runs already there (same agent, scenario, seed and options) are
-skipped.  An earlier evaluation's results, report and plots in ``out`` are
+only the runs in progress, and a rerun with the same ``out`` and the same
+jobs continues: runs already there (same agent, scenario, seed and options)
+are skipped (stored runs the rerun does not ask for are dropped).  An earlier evaluation's results, report and plots in ``out`` are
 removed first, so nothing stale is left.  Pool workers exit when the
 evaluating process dies.
 
@@ -55,10 +55,12 @@ from uavpath_env.scenario import Scenario, load_scenario_set
 
 __all__ = ["EvalConfig", "EvalOutput", "GA_AGENTS", "evaluate", "expand_agents", "run_job"]
 
-RESULT_COLUMNS = (["agent", "scenario", "seed", "total", "violation", "objective"]
-                  + [f"n{q}" for q in range(1, 7)] + [f"f{q}" for q in range(1, 7)]
-                  + ["feasible", "evals_to_feasible", "evaluations", "steps", "n_control_points",
-                     "wall_seconds"])
+RESULT_COLUMNS = (
+    ["agent", "scenario", "seed", "total", "violation", "objective"]
+    + [f"n{q}" for q in range(1, 7)]
+    + [f"f{q}" for q in range(1, 7)]
+    + ["feasible", "evals_to_feasible", "evaluations", "steps", "n_control_points", "wall_seconds"]
+)
 #: Values of ``EvalConfig.constraints``: keep each scenario's own, or set one mode for all.
 CONSTRAINT_CHOICES = ("", "feasibility_first", "weighted")
 
@@ -115,8 +117,9 @@ class EvalConfig:
         if self.budget <= 0:
             raise ValueError(f"budget must be > 0, got {self.budget}")
         if self.budget_mode not in ("evaluations", "iterations"):
-            raise ValueError(f"budget_mode must be 'evaluations' or 'iterations', "
-                             f"got {self.budget_mode!r}")
+            raise ValueError(
+                f"budget_mode must be 'evaluations' or 'iterations', got {self.budget_mode!r}"
+            )
         if self.n_jobs < 0:
             raise ValueError(f"n_jobs must be >= 0, got {self.n_jobs}")
         if not self.agents:
@@ -124,8 +127,10 @@ class EvalConfig:
         if self.backend not in ("processes", "ray"):
             raise ValueError(f"backend must be 'processes' or 'ray', got {self.backend!r}")
         if self.constraints not in CONSTRAINT_CHOICES:
-            raise ValueError(f"constraints must be one of {CONSTRAINT_CHOICES[1:]} (or empty: "
-                             f"each scenario's own), got {self.constraints!r}")
+            raise ValueError(
+                f"constraints must be one of {CONSTRAINT_CHOICES[1:]} (or empty: "
+                f"each scenario's own), got {self.constraints!r}"
+            )
 
     def scenario_file(self) -> Path:
         """The scenario-set file."""
@@ -165,9 +170,11 @@ def expand_agents(names: list[str]) -> list[str]:
             try:
                 make_agent(name)
             except ValueError as exc:
-                raise ValueError(f"unknown agent {name!r}: {exc}; also valid: groups 'classic', "
-                                 f"'fixed', 'ga', the GAs {list(GA_AGENTS)}, 'PPO' (the shipped "
-                                 "policy) and 'PPO:<run dir or model.zip>'") from exc
+                raise ValueError(
+                    f"unknown agent {name!r}: {exc}; also valid: groups 'classic', "
+                    f"'fixed', 'ga', the GAs {list(GA_AGENTS)}, 'PPO' (the shipped "
+                    "policy) and 'PPO:<run dir or model.zip>'"
+                ) from exc
             out.append(name.upper())
     seen: set[str] = set()
     return [a for a in out if not (a in seen or seen.add(a))]  # type: ignore[func-returns-value]
@@ -201,8 +208,9 @@ def _scenario(path: str, name: str, constraints: str) -> Scenario:
     Cached: the copy keeps its visibility raster across runs.
     """
     s = _scenario_set(path).get(name)
-    return s if not constraints or s.constraints == constraints else \
-        s.with_(constraints=constraints)
+    return (
+        s if not constraints or s.constraints == constraints else s.with_(constraints=constraints)
+    )
 
 
 @lru_cache(maxsize=8)
@@ -213,8 +221,9 @@ def _ppo(spec: str) -> Any:
     return PPOSelector(path, label=agent_label(spec))
 
 
-def run_job(job: tuple[str, str, str, int, dict[str, Any]], scenario: Scenario | None = None
-            ) -> tuple[dict[str, Any], np.ndarray, np.ndarray]:
+def run_job(
+    job: tuple[str, str, str, int, dict[str, Any]], scenario: Scenario | None = None
+) -> tuple[dict[str, Any], np.ndarray, np.ndarray]:
     """Run one (agent, scenario file, scenario name, seed, options) job.
 
     ``scenario`` is the job's scenario when the caller has it already (the Ray
@@ -225,29 +234,46 @@ def run_job(job: tuple[str, str, str, int, dict[str, Any]], scenario: Scenario |
     the best control points ``(n, 3)``.
     """
     spec, sfile, sname, seed, opts = job
-    scen: Scenario = scenario if scenario is not None else \
-        _scenario(sfile, sname, opts.get("constraints") or "")
+    scen: Scenario = (
+        scenario if scenario is not None else _scenario(sfile, sname, opts.get("constraints") or "")
+    )
     ppo = spec.upper().startswith("PPO")
     agent = _ppo(spec) if ppo else make_agent(spec)
     t0 = time.perf_counter()
-    r = agent.solve(scen, int(seed), budget=int(opts["budget"]), budget_mode=opts["budget_mode"],
-                    n_control_points=opts.get("n_control_points", "auto"))
+    r = agent.solve(
+        scen,
+        int(seed),
+        budget=int(opts["budget"]),
+        budget_mode=opts["budget_mode"],
+        n_control_points=opts.get("n_control_points", "auto"),
+    )
     trace, pts, cost, steps, evals = r.trace, r.best_points, r.best_cost, r.steps, r.evaluations
     to_feasible = r.evals_to_feasible
     label = agent_label(spec) if ppo else agent.name
     wall = time.perf_counter() - t0
-    row: dict[str, Any] = {"agent": label, "scenario": sname, "seed": int(seed),
-                           **cost.as_dict(), "evals_to_feasible": to_feasible,
-                           "evaluations": int(evals), "steps": int(steps),
-                           "n_control_points": int(np.asarray(pts).shape[0]),
-                           "wall_seconds": wall}
+    row: dict[str, Any] = {
+        "agent": label,
+        "scenario": sname,
+        "seed": int(seed),
+        **cost.as_dict(),
+        "evals_to_feasible": to_feasible,
+        "evaluations": int(evals),
+        "steps": int(steps),
+        "n_control_points": int(np.asarray(pts).shape[0]),
+        "wall_seconds": wall,
+    }
     return row, np.asarray(trace, dtype=np.float64), np.asarray(pts, dtype=np.float64)
 
 
-def run_jobs(jobs: list[tuple[str, str, str, int, dict[str, Any]]], n_jobs: int,
-             progress: bool = True, partial: Path | None = None,
-             desc: str = "evaluate", backend: str = "processes", ray_address: str = ""
-             ) -> list[tuple[dict[str, Any], np.ndarray, np.ndarray]]:
+def run_jobs(
+    jobs: list[tuple[str, str, str, int, dict[str, Any]]],
+    n_jobs: int,
+    progress: bool = True,
+    partial: Path | None = None,
+    desc: str = "evaluate",
+    backend: str = "processes",
+    ray_address: str = "",
+) -> list[tuple[dict[str, Any], np.ndarray, np.ndarray]]:
     """Run jobs over ``n_jobs`` processes (1: in this process), results in job order.
 
     With ``partial`` (a CSV path) finished runs are stored as they finish
@@ -262,14 +288,21 @@ def run_jobs(jobs: list[tuple[str, str, str, int, dict[str, Any]]], n_jobs: int,
         store = PartialStore(partial.parent, RESULT_COLUMNS, partial.name)
         kept = store.load(jobs)
         if kept:
-            print(f"resuming: {len(kept)} of {len(jobs)} runs already in {partial}",
-                  file=sys.stderr)
+            print(
+                f"resuming: {len(kept)} of {len(jobs)} runs already in {partial}", file=sys.stderr
+            )
         for i, res in kept.items():
             results[i] = res
         store.start(jobs, kept)
     todo = [i for i in range(len(jobs)) if results[i] is None]
-    bar = tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc=desc, unit="run",
-               disable=not progress, dynamic_ncols=True)
+    bar = tqdm(
+        total=len(jobs),
+        initial=len(jobs) - len(todo),
+        desc=desc,
+        unit="run",
+        disable=not progress,
+        dynamic_ncols=True,
+    )
 
     def done(i: int, res: Any) -> None:
         results[i] = res
@@ -281,8 +314,9 @@ def run_jobs(jobs: list[tuple[str, str, str, int, dict[str, Any]]], n_jobs: int,
         if backend == "ray":
             from experiments.ray_backend import run_eval_jobs
 
-            run_eval_jobs(jobs, n_jobs, address=ray_address, on_done=done, weight=_weight,
-                          todo=todo)
+            run_eval_jobs(
+                jobs, n_jobs, address=ray_address, on_done=done, weight=_weight, todo=todo
+            )
         else:
             run_pool(run_job, jobs, n_jobs, on_done=done, weight=_weight, todo=todo)
     finally:
@@ -299,6 +333,30 @@ def _weight(job: tuple[str, str, str, int, dict[str, Any]]) -> float:
     if spec.upper().startswith("PPO"):
         return 5.0
     return 1.0
+
+
+def report_views(df: Any, res: list[Any], focus: list[str]) -> dict[str, dict[str, Any]]:
+    """Per scenario, the best path of each focus agent and of the best classic agent.
+
+    The best classic agent (or, without focus agents, the best agent) is the
+    one of lowest mean rank over all (scenario, seed) blocks (ranks order
+    feasibility first); a path is the agent's lowest-total run on the scenario.
+    Returns ``{scenario: {label: (n, 3) control points}}``.
+    """
+    ranks = df.groupby(["scenario", "seed"])["total"].rank()
+    mean_rank = ranks.groupby(df["agent"]).mean()
+    classic = mean_rank[mean_rank.index.isin(CLASSIC_AGENTS)]
+    pool = classic if len(classic) else mean_rank
+    chosen = [*focus, str(pool.idxmin())] if len(pool) else list(focus)
+    out: dict[str, dict[str, Any]] = {}
+    best: dict[tuple[str, str], tuple[float, Any]] = {}
+    for row, _, pts in res:
+        key = (row["scenario"], row["agent"])
+        if row["agent"] in chosen and (key not in best or row["total"] < best[key][0]):
+            best[key] = (row["total"], pts)
+    for (scen, agent), (_, pts) in best.items():
+        out.setdefault(scen, {})[agent] = pts
+    return out
 
 
 def _default_out() -> Path:
@@ -324,23 +382,43 @@ def evaluate(cfg: EvalConfig, *, command: list[str] | None = None) -> EvalOutput
     clean_previous(out)  # nothing stale from an earlier evaluation in the same folder
     cfg.out = str(out)
     atomic_write_text(out / "config.yaml", yaml.safe_dump(to_mapping(cfg), sort_keys=False))
-    meta = {"command": command if command is not None else sys.argv,
-            "versions": package_versions(), "started": time.strftime("%Y-%m-%dT%H:%M:%S"),
-            "agents": agents, "scenarios": sset.names, "scenario_file": str(sfile)}
+    meta: dict[str, Any] = {
+        "command": command if command is not None else sys.argv,
+        "versions": package_versions(),
+        "started": time.strftime("%Y-%m-%dT%H:%M:%S"),
+        "agents": agents,
+        "scenarios": sset.names,
+        "scenario_file": str(sfile),
+    }
     atomic_write_text(out / "run.json", json.dumps(meta, indent=2))
-    opts = {"budget": cfg.budget, "budget_mode": cfg.budget_mode,
-            "n_control_points": cfg.n_control_points, "constraints": cfg.constraints}
+    opts = {
+        "budget": cfg.budget,
+        "budget_mode": cfg.budget_mode,
+        "n_control_points": cfg.n_control_points,
+        "constraints": cfg.constraints,
+    }
     seeds = range(cfg.seed_offset, cfg.seed_offset + cfg.seeds)
-    jobs = [(a, str(Path(sfile).resolve()), s.name, seed, opts)
-            for a in agents for s in sset for seed in seeds]
+    jobs = [
+        (a, str(Path(sfile).resolve()), s.name, seed, opts)
+        for a in agents
+        for s in sset
+        for seed in seeds
+    ]
     n_jobs = cfg.n_jobs or (os.cpu_count() or 1)
-    res = run_jobs(jobs, min(n_jobs, len(jobs)), cfg.progress, out / "results.partial.csv",
-                   backend=cfg.backend, ray_address=cfg.ray_address)
+    res = run_jobs(
+        jobs,
+        min(n_jobs, len(jobs)),
+        cfg.progress,
+        out / "results.partial.csv",
+        backend=cfg.backend,
+        ray_address=cfg.ray_address,
+    )
     df = pd.DataFrame([r[0] for r in res], columns=list(RESULT_COLUMNS))
     atomic_save(out / "results.csv", lambda tmp: df.to_csv(tmp, index=False))
     traces = {(r[0]["agent"], r[0]["scenario"], r[0]["seed"]): r[1] for r in res}
     arrays = {f"{a}|{s}|{seed}": t for (a, s, seed), t in traces.items()}
-    atomic_save(out / "traces.npz", lambda tmp: np.savez_compressed(tmp, **arrays))
+    # numpy's stub types **kwds of savez_compressed as bool (the allow_pickle slot)
+    atomic_save(out / "traces.npz", lambda tmp: np.savez_compressed(tmp, **arrays))  # type: ignore[arg-type]
     best_paths: dict[str, Any] = {}
     for row, _, pts in res:
         cur = best_paths.get(row["scenario"])
@@ -351,14 +429,28 @@ def evaluate(cfg: EvalConfig, *, command: list[str] | None = None) -> EvalOutput
         from experiments.report import write_report
 
         focus = [a for a in df["agent"].unique() if str(a).startswith("PPO")]
-        scen_objs = {s.name: s if not cfg.constraints else s.with_(constraints=cfg.constraints)
-                     for s in sset}
-        paths = write_report(df, traces, out, scenarios=scen_objs,
-                             best_paths={k: v[:3] for k, v in best_paths.items()},
-                             focus=focus, title=cfg.title, config=to_mapping(cfg))
+        scen_objs = {
+            s.name: s if not cfg.constraints else s.with_(constraints=cfg.constraints) for s in sset
+        }
+        paths = write_report(
+            df,
+            traces,
+            out,
+            scenarios=scen_objs,
+            best_paths={k: v[:3] for k, v in best_paths.items()},
+            focus=focus,
+            title=cfg.title,
+            config=to_mapping(cfg),
+            views=report_views(df, res, focus),
+        )
         md, html = paths.markdown, paths.html
-    meta.update({"finished": time.strftime("%Y-%m-%dT%H:%M:%S"),
-                 "wall_seconds": time.time() - t0, "runs": len(jobs)})
+    meta.update(
+        {
+            "finished": time.strftime("%Y-%m-%dT%H:%M:%S"),
+            "wall_seconds": time.time() - t0,
+            "runs": len(jobs),
+        }
+    )
     atomic_write_text(out / "run.json", json.dumps(meta, indent=2))
     # complete: the partial results are no longer needed
     PartialStore(out, RESULT_COLUMNS).remove()

@@ -46,11 +46,21 @@ import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from typing import Any
 
-__all__ = ["INSTALL_HINT", "auto_batch_size", "ray_available", "ray_session", "require_ray",
-           "run_eval_jobs", "run_tasks", "startup_seconds"]
+__all__ = [
+    "INSTALL_HINT",
+    "auto_batch_size",
+    "ray_available",
+    "ray_session",
+    "require_ray",
+    "run_eval_jobs",
+    "run_tasks",
+    "startup_seconds",
+]
 
-INSTALL_HINT = ("{what} needs Ray, which is not installed: pip install -e '.[ray]' "
-                "(or pip install 'ray[tune]>=2.9')")
+INSTALL_HINT = (
+    "{what} needs Ray, which is not installed: pip install -e '.[ray]' "
+    "(or pip install 'ray[tune]>=2.9')"
+)
 
 #: Seconds the last :func:`ray_session` took to start or join Ray (reported apart by the bench).
 _STARTUP: list[float] = [0.0]
@@ -149,9 +159,14 @@ def _start_reaper(tmp: str) -> subprocess.Popen[bytes] | None:
     """
     if not sys.platform.startswith("linux"):
         return None
-    return subprocess.Popen([sys.executable, "-c", _REAPER, str(os.getpid()), tmp],
-                            stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL, close_fds=True, start_new_session=True)
+    return subprocess.Popen(
+        [sys.executable, "-c", _REAPER, str(os.getpid()), tmp],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        close_fds=True,
+        start_new_session=True,
+    )
 
 
 @contextlib.contextmanager
@@ -175,10 +190,12 @@ def ray_session(address: str = "", num_cpus: int | None = None) -> Iterator[Any]
         try:
             ray.init(address=address, **common)
         except (ConnectionError, RuntimeError) as exc:
-            raise ValueError(f"ray_address={address}: cannot join the cluster: "
-                             f"{str(exc).strip().splitlines()[0] if str(exc).strip() else exc}"
-                             "; start one with `ray start --head`, or use ray_address= (empty) "
-                             "for a local instance") from exc
+            raise ValueError(
+                f"ray_address={address}: cannot join the cluster: "
+                f"{str(exc).strip().splitlines()[0] if str(exc).strip() else exc}"
+                "; start one with `ray start --head`, or use ray_address= (empty) "
+                "for a local instance"
+            ) from exc
         _STARTUP[0] = time.perf_counter() - t0
         try:
             yield ray
@@ -190,8 +207,13 @@ def ray_session(address: str = "", num_cpus: int | None = None) -> Iterator[Any]
     reaper = _start_reaper(tmp)
     try:
         # "local": a new instance even where `ray start` runs one (join that with "auto")
-        ray.init(address="local", num_cpus=num_cpus or os.cpu_count() or 1,
-                 include_dashboard=False, _temp_dir=tmp, **common)
+        ray.init(
+            address="local",
+            num_cpus=num_cpus or os.cpu_count() or 1,
+            include_dashboard=False,
+            _temp_dir=tmp,
+            **common,
+        )
         _STARTUP[0] = time.perf_counter() - t0
         yield ray
     finally:
@@ -240,8 +262,9 @@ def _shared(holder: list[Any] | None) -> Any:
     return _SHARED[key]
 
 
-def _batch(fn: Callable[[Any, Any], Any], holder: list[Any] | None,
-           items: list[tuple[int, Any]]) -> list[tuple[int, Any]]:
+def _batch(
+    fn: Callable[[Any, Any], Any], holder: list[Any] | None, items: list[tuple[int, Any]]
+) -> list[tuple[int, Any]]:
     """Run ``fn(job, shared)`` for each ``(index, job)`` of a batch (in a Ray worker)."""
     _worker_setup()
     shared = _shared(holder)
@@ -257,12 +280,17 @@ def auto_batch_size(n_jobs: int, n_workers: int) -> int:
     return max(1, min(8, n_jobs // max(1, 1000 * n_workers)))
 
 
-def run_tasks(fn: Callable[[Any, Any], Any], jobs: Sequence[Any], *,
-              on_done: Callable[[int, Any], None] | None = None,
-              todo: Iterable[int] | None = None,
-              weight: Callable[[Any], float] | None = None,
-              shared: Any = None, batch_size: int | None = None,
-              max_retries: int = 3) -> list[Any]:
+def run_tasks(
+    fn: Callable[[Any, Any], Any],
+    jobs: Sequence[Any],
+    *,
+    on_done: Callable[[int, Any], None] | None = None,
+    todo: Iterable[int] | None = None,
+    weight: Callable[[Any], float] | None = None,
+    shared: Any = None,
+    batch_size: int | None = None,
+    max_retries: int = 3,
+) -> list[Any]:
     """``fn(job, shared)`` for each job index in ``todo`` as Ray tasks (Ray must be initialised).
 
     ``shared`` goes into the object store once.  ``weight`` orders the
@@ -280,13 +308,16 @@ def run_tasks(fn: Callable[[Any, Any], Any], jobs: Sequence[Any], *,
         return results
     if weight is not None:
         idx.sort(key=lambda i: weight(jobs[i]), reverse=True)
-    workers = max(1, int(ray.available_resources().get("CPU", 0)
-                         or ray.cluster_resources().get("CPU", 1)))
+    workers = max(
+        1, int(ray.available_resources().get("CPU", 0) or ray.cluster_resources().get("CPU", 1))
+    )
     size = batch_size if batch_size and batch_size > 0 else auto_batch_size(len(idx), workers)
     holder = None if shared is None else [ray.put(shared)]
     task = ray.remote(num_cpus=1, max_retries=max_retries)(_batch)
-    pending = [task.remote(fn, holder, [(i, jobs[i]) for i in idx[k:k + size]])
-               for k in range(0, len(idx), size)]
+    pending = [
+        task.remote(fn, holder, [(i, jobs[i]) for i in idx[k : k + size]])
+        for k in range(0, len(idx), size)
+    ]
     try:
         while pending:
             ready, pending = ray.wait(pending, num_returns=1)
@@ -329,11 +360,17 @@ def _shared_scenarios(jobs: Sequence[Any], idx: Iterable[int]) -> dict[Any, Any]
     return out
 
 
-def run_eval_jobs(jobs: Sequence[Any], n_jobs: int, *, address: str = "",
-                  on_done: Callable[[int, Any], None] | None = None,
-                  weight: Callable[[Any], float] | None = None,
-                  todo: Iterable[int] | None = None, batch_size: int | None = None,
-                  max_retries: int = 3) -> list[Any]:
+def run_eval_jobs(
+    jobs: Sequence[Any],
+    n_jobs: int,
+    *,
+    address: str = "",
+    on_done: Callable[[int, Any], None] | None = None,
+    weight: Callable[[Any], float] | None = None,
+    todo: Iterable[int] | None = None,
+    batch_size: int | None = None,
+    max_retries: int = 3,
+) -> list[Any]:
     """Evaluation jobs (as :func:`experiments.evaluation.run_job` takes them) on Ray.
 
     ``n_jobs`` is the CPU count of a local instance (``address=""``); on a
@@ -343,7 +380,13 @@ def run_eval_jobs(jobs: Sequence[Any], n_jobs: int, *, address: str = "",
     if not idx:
         return [None] * len(jobs)
     with ray_session(address, num_cpus=max(1, n_jobs)):
-        return run_tasks(_eval_job, jobs, on_done=on_done, todo=idx, weight=weight,
-                         shared=_shared_scenarios(jobs, idx), batch_size=batch_size,
-                         max_retries=max_retries)
-
+        return run_tasks(
+            _eval_job,
+            jobs,
+            on_done=on_done,
+            todo=idx,
+            weight=weight,
+            shared=_shared_scenarios(jobs, idx),
+            batch_size=batch_size,
+            max_retries=max_retries,
+        )

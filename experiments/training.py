@@ -12,9 +12,12 @@
     tb/                TensorBoard logs
     evaluations.csv    validation results over training
 
-Every file is written atomically (temporary file, then rename); Ctrl-C or a
-kill loses at most the steps since the last checkpoint, and ``--resume RUN``
-continues from it.
+Every file is written atomically (temporary file, then rename), one file at a
+time: ``best/`` and ``checkpoints/`` hold two or three files written one after
+the other, so a kill between them can leave ``best/model.zip`` newer than
+``best/validation.json`` (a resume re-validates nothing; the next better score
+replaces both).  Ctrl-C or a kill loses at most the steps since the last
+checkpoint, and ``--resume RUN`` continues from it.
 
 Which steps count: PPO collects rollouts of ``n_steps x n_envs`` steps and
 updates the policy after each.  A checkpoint is taken at a rollout boundary
@@ -60,13 +63,20 @@ from uavpath_env.atomic import (
 )
 from uavpath_env.datasets import data_path
 
-__all__ = ["PPOConfig", "RESUME_OVERRIDABLE", "TrainConfig", "TrainResult", "make_vec_env",
-           "new_model", "resume_conflicts", "train"]
+__all__ = [
+    "PPOConfig",
+    "RESUME_OVERRIDABLE",
+    "TrainConfig",
+    "TrainResult",
+    "make_vec_env",
+    "new_model",
+    "resume_conflicts",
+    "train",
+]
 
 #: The fields a resume may change (the rest describe the model, the env or the
 #: validation scores ``best/`` is compared on, and must stay as saved).
-RESUME_OVERRIDABLE = ("total_timesteps", "eval_freq", "checkpoint_freq", "progress",
-                      "subprocess")
+RESUME_OVERRIDABLE = ("total_timesteps", "eval_freq", "checkpoint_freq", "progress", "subprocess")
 
 
 @dataclass
@@ -88,8 +98,12 @@ class PPOConfig:
     def __post_init__(self) -> None:
         def number(name: str, ok: Callable[[float], bool], want: str) -> None:
             v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
-                    or not ok(float(v)):
+            if (
+                isinstance(v, bool)
+                or not isinstance(v, (int, float))
+                or not math.isfinite(v)
+                or not ok(float(v))
+            ):
                 raise ValueError(f"ppo.{name} must be {want}, got {v!r}")
 
         def integer(name: str, lo: int) -> None:
@@ -108,10 +122,15 @@ class PPOConfig:
         number("vf_coef", lambda v: v >= 0, ">= 0")
         number("max_grad_norm", lambda v: v > 0, "> 0")
         arch = self.net_arch
-        if isinstance(arch, (str, bytes)) or not isinstance(arch, (list, tuple)) or any(
-                isinstance(h, bool) or not isinstance(h, int) or h < 1 for h in arch):
-            raise ValueError(f"ppo.net_arch must be a list of positive integers (hidden layer "
-                             f"sizes), got {arch!r}")
+        if (
+            isinstance(arch, (str, bytes))
+            or not isinstance(arch, (list, tuple))
+            or any(isinstance(h, bool) or not isinstance(h, int) or h < 1 for h in arch)
+        ):
+            raise ValueError(
+                f"ppo.net_arch must be a list of positive integers (hidden layer "
+                f"sizes), got {arch!r}"
+            )
 
 
 @dataclass
@@ -119,7 +138,8 @@ class TrainConfig:
     """Everything a training run needs; saved as ``config.yaml`` in the run directory.
 
     :param scenarios: training scenario-set file (default: the shipped train set).
-    :param validation: validation scenario-set file ("" for none).
+    :param validation: validation scenario-set file (``""``: the shipped
+        validation set; ``"none"``: no validation).
     :param total_timesteps: environment steps to train for.
     :param n_envs: parallel environments.
     :param subprocess: ``SubprocVecEnv`` instead of ``DummyVecEnv``.
@@ -164,11 +184,14 @@ class TrainConfig:
         if self.eval_freq < 0:
             raise ValueError(f"eval_freq must be >= 0, got {self.eval_freq}")
         if self.ppo.n_steps * self.n_envs < 2:
-            raise ValueError(f"ppo.n_steps x n_envs must be >= 2, got {self.ppo.n_steps} x "
-                             f"{self.n_envs}")
+            raise ValueError(
+                f"ppo.n_steps x n_envs must be >= 2, got {self.ppo.n_steps} x {self.n_envs}"
+            )
         if self.ppo.batch_size > self.ppo.n_steps * self.n_envs:
-            raise ValueError(f"ppo.batch_size ({self.ppo.batch_size}) must be <= ppo.n_steps x "
-                             f"n_envs ({self.ppo.n_steps * self.n_envs})")
+            raise ValueError(
+                f"ppo.batch_size ({self.ppo.batch_size}) must be <= ppo.n_steps x "
+                f"n_envs ({self.ppo.n_steps * self.n_envs})"
+            )
         from uavpath_env.env import ACCEPTANCE, REWARDS
 
         if self.acceptance not in ACCEPTANCE:
@@ -184,8 +207,9 @@ class TrainConfig:
         """The validation set file, or None."""
         if self.validation == "none":
             return None
-        return Path(self.validation) if self.validation else data_path("scenarios",
-                                                                       "validation.yaml")
+        return (
+            Path(self.validation) if self.validation else data_path("scenarios", "validation.yaml")
+        )
 
 
 @dataclass
@@ -199,10 +223,18 @@ class TrainResult:
     interrupted: bool
 
 
-def make_vec_env(scenario_file: Any, n_envs: int, seed: int, *, acceptance: str = "IE",
-                 reward: str = "best_improvement", budget: int = 1000,
-                 n_control_points: int | str = "auto", subprocess: bool = False,
-                 selection: str = "random") -> Any:
+def make_vec_env(
+    scenario_file: Any,
+    n_envs: int,
+    seed: int,
+    *,
+    acceptance: str = "IE",
+    reward: str = "best_improvement",
+    budget: int = 1000,
+    n_control_points: int | str = "auto",
+    subprocess: bool = False,
+    selection: str = "random",
+) -> Any:
     """``n_envs`` UAVPath envs (Monitor-wrapped) over a scenario set, seeded ``seed + i``.
 
     ``scenario_file`` is a scenario-set file or a loaded :class:`ScenarioSet`.
@@ -213,19 +245,28 @@ def make_vec_env(scenario_file: Any, n_envs: int, seed: int, *, acceptance: str 
     from uavpath_env.env import UAVPathEnv
     from uavpath_env.scenario import ScenarioSet, load_scenario_set
 
-    sset = scenario_file if isinstance(scenario_file, ScenarioSet) else \
-        load_scenario_set(scenario_file)
+    sset = (
+        scenario_file
+        if isinstance(scenario_file, ScenarioSet)
+        else load_scenario_set(scenario_file)
+    )
 
     def factory(i: int) -> Callable[[], Any]:
         def make() -> Any:
             import gymnasium as gym
 
-            env = UAVPathEnv(sset, acceptance=acceptance, reward=reward, budget=budget,
-                             n_control_points=n_control_points, scenario_selection=selection)
-            env = gym.wrappers.TimeLimit(env, max_episode_steps=budget)
-            env = Monitor(env)
+            base = UAVPathEnv(
+                sset,
+                acceptance=acceptance,
+                reward=reward,
+                budget=budget,
+                n_control_points=n_control_points,
+                scenario_selection=selection,
+            )
+            env = Monitor(gym.wrappers.TimeLimit(base, max_episode_steps=budget))
             env.reset(seed=seed + i)
             return env
+
         return make
 
     fns = [factory(i) for i in range(n_envs)]
@@ -260,8 +301,7 @@ class _Diverged(ValueError):
 
 def _save_bundle(model: Any, venv: Any, folder: Path, normalize: bool) -> None:
     if not _finite(model):
-        raise _Diverged(f"non-finite weights at step {model.num_timesteps}; {folder} not "
-                        "written")
+        raise _Diverged(f"non-finite weights at step {model.num_timesteps}; {folder} not written")
     atomic_save(folder / "model.zip", model.save)
     if normalize:
         atomic_save(folder / "vecnormalize.pkl", venv.save)
@@ -282,8 +322,10 @@ def _read_json(path: Path) -> dict[str, Any]:
 
 def _best_so_far(run_dir: Path) -> float:
     """The validation score of ``best/`` (``best/validation.json``, else state.json), or inf."""
-    for path, key in ((run_dir / "best" / "validation.json", "mean_best_cost"),
-                      (run_dir / "checkpoints" / "state.json", "best_validation")):
+    for path, key in (
+        (run_dir / "best" / "validation.json", "mean_best_cost"),
+        (run_dir / "checkpoints" / "state.json", "best_validation"),
+    ):
         v = _read_json(path).get(key)
         if isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v):
             return float(v)
@@ -291,9 +333,17 @@ def _best_so_far(run_dir: Path) -> float:
 
 
 def _write_state(run_dir: Path, timesteps: int, best: float) -> None:
-    atomic_write_text(run_dir / "checkpoints" / "state.json", json.dumps(
-        {"timesteps": int(timesteps), "best_validation": _json_number(best),
-         "time": time.strftime("%Y-%m-%dT%H:%M:%S")}, indent=2))
+    atomic_write_text(
+        run_dir / "checkpoints" / "state.json",
+        json.dumps(
+            {
+                "timesteps": int(timesteps),
+                "best_validation": _json_number(best),
+                "time": time.strftime("%Y-%m-%dT%H:%M:%S"),
+            },
+            indent=2,
+        ),
+    )
 
 
 @contextlib.contextmanager
@@ -304,8 +354,10 @@ def _sigint_deferred() -> Iterator[None]:
     ``KeyboardInterrupt``; a second one interrupts at once.  Outside the main
     thread, or with a handler other than Python's default, nothing changes.
     """
-    if threading.current_thread() is not threading.main_thread() or \
-            signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
+    if (
+        threading.current_thread() is not threading.main_thread()
+        or signal.getsignal(signal.SIGINT) is not signal.default_int_handler
+    ):
         yield
         return
     pending: list[int] = []
@@ -314,8 +366,10 @@ def _sigint_deferred() -> Iterator[None]:
         if pending:
             raise KeyboardInterrupt
         pending.append(signum)
-        print("\ninterrupt: finishing the validation in progress (Ctrl-C again to stop now)",
-              file=sys.stderr)
+        print(
+            "\ninterrupt: finishing the validation in progress (Ctrl-C again to stop now)",
+            file=sys.stderr,
+        )
 
     signal.signal(signal.SIGINT, handler)
     try:
@@ -326,8 +380,13 @@ def _sigint_deferred() -> Iterator[None]:
         raise KeyboardInterrupt
 
 
-def _make_callback(cfg: TrainConfig, run_dir: Path, val_set: Any, total: int,
-                   on_validation: Callable[[int, float, str], None] | None = None) -> Any:
+def _make_callback(
+    cfg: TrainConfig,
+    run_dir: Path,
+    val_set: Any,
+    total: int,
+    on_validation: Callable[[int, float, str], None] | None = None,
+) -> Any:
     """Progress bar, periodic checkpoints and validation, bundled in one SB3 callback.
 
     Checkpoints are taken at rollout boundaries (:attr:`boundary` is the step
@@ -352,8 +411,13 @@ def _make_callback(cfg: TrainConfig, run_dir: Path, val_set: Any, total: int,
             self.last_ckpt = self.last_eval = self.model.num_timesteps
             self.boundary = self.model.num_timesteps
             if cfg.progress:
-                self.pbar = tqdm(total=total, initial=self.model.num_timesteps,
-                                 desc="train PPO", unit="step", dynamic_ncols=True)
+                self.pbar = tqdm(
+                    total=total,
+                    initial=self.model.num_timesteps,
+                    desc="train PPO",
+                    unit="step",
+                    dynamic_ncols=True,
+                )
 
         def _on_rollout_start(self) -> None:
             t = self.boundary = self.model.num_timesteps
@@ -390,12 +454,14 @@ def _make_callback(cfg: TrainConfig, run_dir: Path, val_set: Any, total: int,
                 w.writerow(row)
                 atomic_write_text(path, old + buf.getvalue())
                 if math.isfinite(score) and score < self.best:
-                    _save_bundle(self.model, self.model.get_env(), run_dir / "best",
-                                 cfg.normalize)
+                    _save_bundle(self.model, self.model.get_env(), run_dir / "best", cfg.normalize)
                     self.best = score
-                    atomic_write_text(run_dir / "best" / "validation.json", json.dumps(
-                        {"mean_best_cost": score, "timesteps": int(t), "phase": phase},
-                        indent=2))
+                    atomic_write_text(
+                        run_dir / "best" / "validation.json",
+                        json.dumps(
+                            {"mean_best_cost": score, "timesteps": int(t), "phase": phase}, indent=2
+                        ),
+                    )
                     state = _read_json(run_dir / "checkpoints" / "state.json")
                     if "timesteps" in state:  # keep state.json in step with best/
                         _write_state(run_dir, state["timesteps"], score)
@@ -423,8 +489,13 @@ def validate(model: Any, cfg: TrainConfig, val_file: Any) -> float:
 
     sset = val_file if isinstance(val_file, ScenarioSet) else load_scenario_set(val_file)
     venv = model.get_env()
-    env = UAVPathEnv(sset, acceptance=cfg.acceptance, reward=cfg.reward, budget=cfg.budget,
-                     n_control_points=cfg.n_control_points)
+    env = UAVPathEnv(
+        sset,
+        acceptance=cfg.acceptance,
+        reward=cfg.reward,
+        budget=cfg.budget,
+        n_control_points=cfg.n_control_points,
+    )
     finals = []
     for i in range(cfg.eval_episodes):
         rng = np.random.default_rng(i)
@@ -441,8 +512,9 @@ def validate(model: Any, cfg: TrainConfig, val_file: Any) -> float:
     return float(np.mean(finals))
 
 
-def save_checkpoint(model: Any, run_dir: Path, cfg: TrainConfig, best: float,
-                    timesteps: int | None = None) -> None:
+def save_checkpoint(
+    model: Any, run_dir: Path, cfg: TrainConfig, best: float, timesteps: int | None = None
+) -> None:
     """Write the latest checkpoint (model, statistics, state.json) atomically.
 
     ``timesteps`` (default the model's count) is the step count saved with it.
@@ -480,13 +552,25 @@ def new_model(cfg: TrainConfig, venv: Any, *, tensorboard_log: str | None = None
     if cfg.normalize:
         venv = VecNormalize(venv, norm_obs=True, norm_reward=True, gamma=cfg.ppo.gamma)
     p = cfg.ppo
-    return _algorithm(cfg)("MlpPolicy", venv, learning_rate=p.learning_rate,
-                           n_steps=p.n_steps, batch_size=p.batch_size, n_epochs=p.n_epochs,
-                           gamma=p.gamma, gae_lambda=p.gae_lambda, clip_range=p.clip_range,
-                           ent_coef=p.ent_coef, vf_coef=p.vf_coef,
-                           max_grad_norm=p.max_grad_norm,
-                           policy_kwargs={"net_arch": list(p.net_arch)}, seed=cfg.seed,
-                           device="cpu", tensorboard_log=tensorboard_log, verbose=0)
+    return _algorithm(cfg)(
+        "MlpPolicy",
+        venv,
+        learning_rate=p.learning_rate,
+        n_steps=p.n_steps,
+        batch_size=p.batch_size,
+        n_epochs=p.n_epochs,
+        gamma=p.gamma,
+        gae_lambda=p.gae_lambda,
+        clip_range=p.clip_range,
+        ent_coef=p.ent_coef,
+        vf_coef=p.vf_coef,
+        max_grad_norm=p.max_grad_norm,
+        policy_kwargs={"net_arch": list(p.net_arch)},
+        seed=cfg.seed,
+        device="cpu",
+        tensorboard_log=tensorboard_log,
+        verbose=0,
+    )
 
 
 def _flat(data: Any, prefix: str = "") -> dict[str, Any]:
@@ -499,11 +583,16 @@ def _flat(data: Any, prefix: str = "") -> dict[str, Any]:
 
 
 def resume_conflicts(saved: TrainConfig, cfg: TrainConfig) -> list[str]:
-    """The fields (dotted) where ``cfg`` differs from the run's ``saved`` config and a
-    resume cannot follow it: all but :data:`RESUME_OVERRIDABLE` (and ``run_dir``)."""
+    """The fields (dotted) where ``cfg`` differs from ``saved`` and a resume cannot follow.
+
+    All fields but :data:`RESUME_OVERRIDABLE` (and ``run_dir``) count.
+    """
     a, b = _flat(to_mapping(saved)), _flat(to_mapping(cfg))
-    return [f"{k} ({a.get(k)!r} -> {b.get(k)!r})" for k in sorted(a.keys() | b.keys())
-            if k not in RESUME_OVERRIDABLE and k != "run_dir" and a.get(k) != b.get(k)]
+    return [
+        f"{k} ({a.get(k)!r} -> {b.get(k)!r})"
+        for k in sorted(a.keys() | b.keys())
+        if k not in RESUME_OVERRIDABLE and k != "run_dir" and a.get(k) != b.get(k)
+    ]
 
 
 def _load_sets(cfg: TrainConfig) -> tuple[Any, Any]:
@@ -523,9 +612,13 @@ def _load_sets(cfg: TrainConfig) -> tuple[Any, Any]:
     return tset, vset
 
 
-def train(cfg: TrainConfig | None = None, *, resume: str | os.PathLike[str] | None = None,
-          command: list[str] | None = None,
-          on_validation: Callable[[int, float, str], None] | None = None) -> TrainResult:
+def train(
+    cfg: TrainConfig | None = None,
+    *,
+    resume: str | os.PathLike[str] | None = None,
+    command: list[str] | None = None,
+    on_validation: Callable[[int, float, str], None] | None = None,
+) -> TrainResult:
     """Train (or resume) a PPO selector; see the module docstring for the outputs.
 
     :param cfg: the configuration.  When resuming, ``None`` means the run's
@@ -566,9 +659,11 @@ def train(cfg: TrainConfig | None = None, *, resume: str | os.PathLike[str] | No
         else:
             conflicts = resume_conflicts(saved, cfg)
             if conflicts:
-                raise ValueError(f"--resume {run_dir}: cannot change {', '.join(conflicts)}: "
-                                 "the checkpoint was made with the saved values; a resume may "
-                                 f"change only {', '.join(RESUME_OVERRIDABLE)}")
+                raise ValueError(
+                    f"--resume {run_dir}: cannot change {', '.join(conflicts)}: "
+                    "the checkpoint was made with the saved values; a resume may "
+                    f"change only {', '.join(RESUME_OVERRIDABLE)}"
+                )
         ck = run_dir / "checkpoints"
         has_ckpt = (ck / "model.zip").is_file()
         if has_ckpt and cfg.normalize and not (ck / "vecnormalize.pkl").is_file():
@@ -577,10 +672,15 @@ def train(cfg: TrainConfig | None = None, *, resume: str | os.PathLike[str] | No
         cfg = cfg or TrainConfig()
         run_dir = _new_run_dir(cfg)
         ck = run_dir / "checkpoints"
-        if (ck / "state.json").exists() or (ck / "model.zip").exists() or \
-                (run_dir / "config.yaml").exists():
-            raise ValueError(f"run_dir {run_dir} already holds a run; use --resume {run_dir} "
-                             "(or another run_dir)")
+        if (
+            (ck / "state.json").exists()
+            or (ck / "model.zip").exists()
+            or (run_dir / "config.yaml").exists()
+        ):
+            raise ValueError(
+                f"run_dir {run_dir} already holds a run; use --resume {run_dir} "
+                "(or another run_dir)"
+            )
     check_output_dir(run_dir, "--resume" if resume is not None else "run_dir")
     tset, vset = _load_sets(cfg)
 
@@ -588,23 +688,35 @@ def train(cfg: TrainConfig | None = None, *, resume: str | os.PathLike[str] | No
     from uavpath_env.env import UAVPathEnv
 
     if vset is not None:  # the validation env's arguments, checked now
-        UAVPathEnv(vset, acceptance=cfg.acceptance, reward=cfg.reward, budget=cfg.budget,
-                   n_control_points=cfg.n_control_points).close()
-    venv = make_vec_env(tset, cfg.n_envs, cfg.seed, acceptance=cfg.acceptance,
-                        reward=cfg.reward, budget=cfg.budget,
-                        n_control_points=cfg.n_control_points, subprocess=cfg.subprocess)
+        UAVPathEnv(
+            vset,
+            acceptance=cfg.acceptance,
+            reward=cfg.reward,
+            budget=cfg.budget,
+            n_control_points=cfg.n_control_points,
+        ).close()
+    venv = make_vec_env(
+        tset,
+        cfg.n_envs,
+        cfg.seed,
+        acceptance=cfg.acceptance,
+        reward=cfg.reward,
+        budget=cfg.budget,
+        n_control_points=cfg.n_control_points,
+        subprocess=cfg.subprocess,
+    )
     try:
         if has_ckpt:
             try:
                 if cfg.normalize:
                     venv = VecNormalize.load(str(ck / "vecnormalize.pkl"), venv)
                     venv.training = True
-                model = _algorithm(cfg).load(ck / "model.zip", env=venv, device="cpu",
-                                             tensorboard_log=str(run_dir / "tb"))
+                model = _algorithm(cfg).load(
+                    ck / "model.zip", env=venv, device="cpu", tensorboard_log=str(run_dir / "tb")
+                )
             except Exception as exc:  # noqa: BLE001 - a broken checkpoint is bad input
                 first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
-                raise ValueError(f"--resume: cannot load the checkpoint in {ck}: {first}") \
-                    from exc
+                raise ValueError(f"--resume: cannot load the checkpoint in {ck}: {first}") from exc
         else:
             model = new_model(cfg, venv, tensorboard_log=str(run_dir / "tb"))
             venv = model.get_env()  # the VecNormalize around it, saved with the model
@@ -615,8 +727,11 @@ def train(cfg: TrainConfig | None = None, *, resume: str | os.PathLike[str] | No
 
     # ---- everything checked: from here on the run directory is written
     if resume is not None and not has_ckpt:
-        print(f"note: {run_dir} has no checkpoint (it stopped before its first one); training "
-              "starts again from step 0", file=sys.stderr)
+        print(
+            f"note: {run_dir} has no checkpoint (it stopped before its first one); training "
+            "starts again from step 0",
+            file=sys.stderr,
+        )
     cfg.run_dir = str(run_dir)
     import yaml
 
@@ -627,13 +742,24 @@ def train(cfg: TrainConfig | None = None, *, resume: str | os.PathLike[str] | No
         meta = old_meta
         meta["resumed"] = True
         meta.setdefault("resumes", []).append(
-            {"command": command, "started": now, "from_timesteps": int(model.num_timesteps),
-             "versions": package_versions()})
+            {
+                "command": command,
+                "started": now,
+                "from_timesteps": int(model.num_timesteps),
+                "versions": package_versions(),
+            }
+        )
         for key in ("finished", "interrupted", "wall_seconds"):
             meta.pop(key, None)
     else:
-        meta = {"seed": cfg.seed, "command": command, "versions": package_versions(),
-                "started": now, "resumed": resume is not None, "resumes": []}
+        meta = {
+            "seed": cfg.seed,
+            "command": command,
+            "versions": package_versions(),
+            "started": now,
+            "resumed": resume is not None,
+            "resumes": [],
+        }
     atomic_write_text(run_dir / "run.json", json.dumps(meta, indent=2))
 
     remaining = max(0, cfg.total_timesteps - model.num_timesteps)
@@ -643,8 +769,12 @@ def train(cfg: TrainConfig | None = None, *, resume: str | os.PathLike[str] | No
     try:
         try:
             if remaining:
-                model.learn(total_timesteps=remaining, callback=cb, reset_num_timesteps=False,
-                            tb_log_name="ppo")
+                model.learn(
+                    total_timesteps=remaining,
+                    callback=cb,
+                    reset_num_timesteps=False,
+                    tb_log_name="ppo",
+                )
             counted = int(model.num_timesteps)
         except KeyboardInterrupt:
             interrupted = True
@@ -660,11 +790,15 @@ def train(cfg: TrainConfig | None = None, *, resume: str | os.PathLike[str] | No
             raise _Diverged(
                 f"training diverged: non-finite weights by step {model.num_timesteps}; the last "
                 f"checkpoint ({'none' if last is None else f'{last} steps'}) and best/ were "
-                "kept; try a lower ppo.learning_rate or ppo.max_grad_norm")
+                "kept; try a lower ppo.learning_rate or ppo.max_grad_norm"
+            )
         save_checkpoint(model, run_dir, cfg, cb.best, counted)
         if interrupted:
-            print(f"\ninterrupted at {model.num_timesteps} steps; checkpoint saved in {ck} at "
-                  f"{counted} steps (the steps of completed rollouts)", file=sys.stderr)
+            print(
+                f"\ninterrupted at {model.num_timesteps} steps; checkpoint saved in {ck} at "
+                f"{counted} steps (the steps of completed rollouts)",
+                file=sys.stderr,
+            )
         else:
             if cfg.eval_freq and vset is not None and remaining:
                 # the final policy (after the last update), whatever the schedule validated
@@ -681,7 +815,13 @@ def train(cfg: TrainConfig | None = None, *, resume: str | os.PathLike[str] | No
                             shutil.copy2(run_dir / name, run_dir / "best" / name)
     finally:
         venv.close()
-    meta.update({"finished": time.strftime("%Y-%m-%dT%H:%M:%S"), "timesteps": counted,
-                 "interrupted": interrupted, "wall_seconds": time.time() - t0})
+    meta.update(
+        {
+            "finished": time.strftime("%Y-%m-%dT%H:%M:%S"),
+            "timesteps": counted,
+            "interrupted": interrupted,
+            "wall_seconds": time.time() - t0,
+        }
+    )
     atomic_write_text(run_dir / "run.json", json.dumps(meta, indent=2))
     return TrainResult(run_dir, run_dir / "model.zip", counted, time.time() - t0, interrupted)

@@ -57,8 +57,7 @@ from typing import Any
 from experiments.config import from_mapping, load_config, to_mapping
 from uavpath_env.atomic import atomic_write_text
 
-__all__ = ["ASHAConfig", "SweepConfig", "SweepResult", "run_sweep", "search_space",
-           "sweep_main"]
+__all__ = ["ASHAConfig", "SweepConfig", "SweepResult", "run_sweep", "search_space", "sweep_main"]
 
 METRIC = "mean_best_cost"
 _DISTRIBUTIONS = ("choice", "grid", "uniform", "loguniform", "randint", "qrandint", "quniform")
@@ -152,8 +151,7 @@ def _nest(flat: dict[str, Any]) -> dict[str, Any]:
 def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
     out = dict(base)
     for k, v in over.items():
-        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) \
-            else v
+        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
     return out
 
 
@@ -169,20 +167,26 @@ def _spec(key: str, value: Any) -> tuple[str, Any]:
     if not isinstance(value, dict):
         return "fixed", value
     if len(value) != 1 or next(iter(value)) not in _DISTRIBUTIONS:
-        raise ValueError(f"space.{key}: expected one of {list(_DISTRIBUTIONS)} "
-                         f"(e.g. {{loguniform: [1.0e-4, 1.0e-3]}}), got {value!r}")
+        raise ValueError(
+            f"space.{key}: expected one of {list(_DISTRIBUTIONS)} "
+            f"(e.g. {{loguniform: [1.0e-4, 1.0e-3]}}), got {value!r}"
+        )
     kind, args = next(iter(value.items()))
     if kind in ("choice", "grid"):
         if not isinstance(args, list) or not args:
             raise ValueError(f"space.{key}: {kind} needs a non-empty list, got {args!r}")
         return kind, args
     want = 3 if kind in ("qrandint", "quniform") else 2
-    if not isinstance(args, list) or len(args) != want or any(
-            isinstance(a, bool) or not isinstance(a, (int, float)) for a in args):
+    if (
+        not isinstance(args, list)
+        or len(args) != want
+        or any(isinstance(a, bool) or not isinstance(a, (int, float)) for a in args)
+    ):
         raise ValueError(f"space.{key}: {kind} needs {want} numbers, got {args!r}")
     if not args[0] < args[1] or (kind == "loguniform" and args[0] <= 0):
-        raise ValueError(f"space.{key}: {kind} needs low < high (and low > 0 for loguniform), "
-                         f"got {args!r}")
+        raise ValueError(
+            f"space.{key}: {kind} needs low < high (and low > 0 for loguniform), got {args!r}"
+        )
     return kind, args
 
 
@@ -216,12 +220,16 @@ def search_space(cfg: SweepConfig) -> dict[str, Any]:
                 from_mapping(TrainConfig, _merge(cfg.base, _nest({key: v})))
             except ValueError as exc:
                 raise ValueError(f"space.{key}={v!r}: {exc}") from exc
-        flat[key] = {"fixed": lambda a: a, "choice": tune.choice, "grid": tune.grid_search,
-                     "uniform": lambda a: tune.uniform(*a),
-                     "loguniform": lambda a: tune.loguniform(*a),
-                     "randint": lambda a: tune.randint(*a),
-                     "qrandint": lambda a: tune.qrandint(*a),
-                     "quniform": lambda a: tune.quniform(*a)}[kind](args)
+        flat[key] = {
+            "fixed": lambda a: a,
+            "choice": tune.choice,
+            "grid": tune.grid_search,
+            "uniform": lambda a: tune.uniform(*a),
+            "loguniform": lambda a: tune.loguniform(*a),
+            "randint": lambda a: tune.randint(*a),
+            "qrandint": lambda a: tune.qrandint(*a),
+            "quniform": lambda a: tune.quniform(*a),
+        }[kind](args)
     try:
         from_mapping(TrainConfig, cfg.base)
     except ValueError as exc:
@@ -257,16 +265,24 @@ def _trial(config: dict[str, Any]) -> None:
         if phase == "final":  # reported once train() has written model.zip (below)
             final.append((t, score))
             return
-        tune.report({METRIC: score if math.isfinite(score) else 1e9, "timesteps": int(t),
-                     "final": False, "run_dir": str(run_dir)})
+        tune.report(
+            {
+                METRIC: score if math.isfinite(score) else 1e9,
+                "timesteps": int(t),
+                "final": False,
+                "run_dir": str(run_dir),
+            }
+        )
 
     command = ["train.py", f"sweep={config['__file__']}", f"trial={trial_id}"]
     mapping = _merge(base, params)
     mapping.update(run_dir=str(run_dir), progress=False)
     if (run_dir / "config.yaml").is_file():  # a restored sweep: continue this trial's run
-        cfg = load_config(TrainConfig, run_dir / "config.yaml",
-                          [f"total_timesteps={mapping.get('total_timesteps', 50_000)}",
-                           "progress=false"])
+        cfg = load_config(
+            TrainConfig,
+            run_dir / "config.yaml",
+            [f"total_timesteps={mapping.get('total_timesteps', 50_000)}", "progress=false"],
+        )
         res = train(cfg, resume=run_dir, command=command, on_validation=report)
     else:
         res = train(from_mapping(TrainConfig, mapping), command=command, on_validation=report)
@@ -274,8 +290,14 @@ def _trial(config: dict[str, Any]) -> None:
         last = _last_validation(run_dir)
         final.append(last if last is not None else (res.timesteps, math.inf))
     t, score = final[-1]
-    tune.report({METRIC: score if math.isfinite(score) else 1e9, "timesteps": int(t),
-                 "final": not res.interrupted, "run_dir": str(run_dir)})
+    tune.report(
+        {
+            METRIC: score if math.isfinite(score) else 1e9,
+            "timesteps": int(t),
+            "final": not res.interrupted,
+            "run_dir": str(run_dir),
+        }
+    )
 
 
 # ------------------------------------------------------------------ the sweep
@@ -311,12 +333,18 @@ def _summary(out: Path, results: Any, total: int) -> list[dict[str, Any]]:
         else:
             status = "unfinished"
         run_dir = str(last.get("run_dir", ""))
-        rows.append({"trial": Path(run_dir).name if run_dir else Path(r.path or "").name,
-                     **params,
-                     "best_" + METRIC: min(scores) if scores else math.nan,
-                     "last_" + METRIC: scores[-1] if scores else math.nan,
-                     "validations": len(scores), "timesteps": steps, "status": status,
-                     "run_dir": run_dir})
+        rows.append(
+            {
+                "trial": Path(run_dir).name if run_dir else Path(r.path or "").name,
+                **params,
+                "best_" + METRIC: min(scores) if scores else math.nan,
+                "last_" + METRIC: scores[-1] if scores else math.nan,
+                "validations": len(scores),
+                "timesteps": steps,
+                "status": status,
+                "run_dir": run_dir,
+            }
+        )
     rows.sort(key=lambda r: (math.isnan(r["best_" + METRIC]), r["best_" + METRIC]))
     return rows
 
@@ -336,16 +364,27 @@ def _write_tables(out: Path, rows: list[dict[str, Any]]) -> tuple[Path, Path]:
             return "" if math.isnan(v) else f"{v:.6g}"
         return str(v)
 
-    lines = [f"# Sweep {out}", "", f"{len(rows)} trials, best validation score first "
-             f"({METRIC}: mean final best cost on the validation set, lower is better).", "",
-             "| rank | " + " | ".join(cols) + " |", "|" + " --- |" * (len(cols) + 1)]
-    lines += [f"| {i + 1} | " + " | ".join(fmt(r.get(c, "")) for c in cols) + " |"
-              for i, r in enumerate(rows)]
+    lines = [
+        f"# Sweep {out}",
+        "",
+        f"{len(rows)} trials, best validation score first "
+        f"({METRIC}: mean final best cost on the validation set, lower is better).",
+        "",
+        "| rank | " + " | ".join(cols) + " |",
+        "|" + " --- |" * (len(cols) + 1),
+    ]
+    lines += [
+        f"| {i + 1} | " + " | ".join(fmt(r.get(c, "")) for c in cols) + " |"
+        for i, r in enumerate(rows)
+    ]
     if rows and not math.isnan(rows[0]["best_" + METRIC]):
-        lines += ["", f"Best: trial {rows[0]['trial']} ({METRIC} "
-                  f"{rows[0]['best_' + METRIC]:.6g}); its config is `best_config.yaml` "
-                  f"(`python train.py --config {out / 'best_config.yaml'}`), its policy "
-                  f"`{rows[0]['run_dir']}/best/`."]
+        lines += [
+            "",
+            f"Best: trial {rows[0]['trial']} ({METRIC} "
+            f"{rows[0]['best_' + METRIC]:.6g}); its config is `best_config.yaml` "
+            f"(`python train.py --config {out / 'best_config.yaml'}`), its policy "
+            f"`{rows[0]['run_dir']}/best/`.",
+        ]
     atomic_write_text(out / "summary.md", "\n".join(lines) + "\n")
     return out / "summary.csv", out / "summary.md"
 
@@ -375,31 +414,49 @@ def run_sweep(cfg: SweepConfig, *, sweep_file: str | None = None) -> SweepResult
     atomic_write_text(out / "sweep.yaml", yaml.safe_dump(to_mapping(cfg), sort_keys=False))
     total = int(base_cfg.total_timesteps)
     grace = cfg.asha.grace_period or base_cfg.eval_freq or total
-    param_space = {**space, "__base__": base, "__out__": str(out),
-                   "__file__": str(sweep_file or out / "sweep.yaml")}
+    param_space = {
+        **space,
+        "__base__": base,
+        "__out__": str(out),
+        "__file__": str(sweep_file or out / "sweep.yaml"),
+    }
     storage, name = out / "tune", "sweep"
     with ray_session(cfg.ray_address):
         trainable = tune.with_resources(_trial, {"cpu": cfg.cpus_per_trial})
         exp = storage / name
         if tune.Tuner.can_restore(str(exp)):
             print(f"resuming the sweep in {exp}", file=sys.stderr)
-            tuner = tune.Tuner.restore(str(exp), trainable, resume_unfinished=True,
-                                       resume_errored=True, param_space=param_space)
+            tuner = tune.Tuner.restore(
+                str(exp),
+                trainable,
+                resume_unfinished=True,
+                resume_errored=True,
+                param_space=param_space,
+            )
         else:
             # max_t above any trial's last step: ASHA must not stop a trial at its end,
             # before its final validation and model.zip (a run ends at the first rollout
             # boundary >= total_timesteps)
-            scheduler = ASHAScheduler(time_attr="timesteps", max_t=2 * total + 1,
-                                      grace_period=min(grace, total),
-                                      reduction_factor=cfg.asha.reduction_factor,
-                                      brackets=cfg.asha.brackets)
+            scheduler = ASHAScheduler(
+                time_attr="timesteps",
+                max_t=2 * total + 1,
+                grace_period=min(grace, total),
+                reduction_factor=cfg.asha.reduction_factor,
+                brackets=cfg.asha.brackets,
+            )
             tuner = tune.Tuner(
-                trainable, param_space=param_space,
+                trainable,
+                param_space=param_space,
                 tune_config=tune.TuneConfig(
-                    metric=METRIC, mode="min", scheduler=scheduler,
-                    num_samples=cfg.num_samples, max_concurrent_trials=cfg.max_concurrent or None,
-                    search_alg=BasicVariantGenerator(random_state=cfg.search_seed)),
-                run_config=tune.RunConfig(name=name, storage_path=str(storage), verbose=1))
+                    metric=METRIC,
+                    mode="min",
+                    scheduler=scheduler,
+                    num_samples=cfg.num_samples,
+                    max_concurrent_trials=cfg.max_concurrent or None,
+                    search_alg=BasicVariantGenerator(random_state=cfg.search_seed),
+                ),
+                run_config=tune.RunConfig(name=name, storage_path=str(storage), verbose=1),
+            )
         grid = tuner.fit()
         results = [grid[i] for i in range(len(grid))]
     rows = _summary(out, results, total)
@@ -411,9 +468,18 @@ def run_sweep(cfg: SweepConfig, *, sweep_file: str | None = None) -> SweepResult
         best["progress"] = True
         best_path = out / "best_config.yaml"
         atomic_write_text(best_path, yaml.safe_dump(best, sort_keys=False))
-    atomic_write_text(out / "sweep.json", json.dumps(
-        {"trials": len(rows), "best": rows[0] if rows else None,
-         "finished": time.strftime("%Y-%m-%dT%H:%M:%S")}, indent=2, default=str))
+    atomic_write_text(
+        out / "sweep.json",
+        json.dumps(
+            {
+                "trials": len(rows),
+                "best": rows[0] if rows else None,
+                "finished": time.strftime("%Y-%m-%dT%H:%M:%S"),
+            },
+            indent=2,
+            default=str,
+        ),
+    )
     return SweepResult(out, csv_path, md_path, best_path, rows)
 
 
@@ -425,8 +491,9 @@ def sweep_main(argv: list[str]) -> int:
     rest = [a for a in argv if not a.startswith("sweep=")]
     flags = [a for a in rest if a.startswith("-")]
     if flags:
-        raise ValueError(f"train.py sweep= takes key=value overrides of the sweep file, not "
-                         f"{flags[0]}")
+        raise ValueError(
+            f"train.py sweep= takes key=value overrides of the sweep file, not {flags[0]}"
+        )
     path = Path(files[0])
     if not path.is_file():
         raise ValueError(f"sweep={path}: no such file")
@@ -437,7 +504,9 @@ def sweep_main(argv: list[str]) -> int:
     res = run_sweep(cfg, sweep_file=str(path))
     best = res.rows[0] if res.rows else None
     if best is not None:
-        print(f"best: trial {best['trial']} best_{METRIC}={best['best_' + METRIC]:.6g} "
-              f"({best['run_dir']})")
+        print(
+            f"best: trial {best['trial']} best_{METRIC}={best['best_' + METRIC]:.6g} "
+            f"({best['run_dir']})"
+        )
     print(f"summary: {res.summary_md}\nbest config: {res.best_config}")
     return 0

@@ -25,16 +25,18 @@ from experiments.evaluation import EvalConfig, evaluate, run_job, run_jobs
 from uavpath_env import ScenarioSet, random_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
-needs_ray = pytest.mark.skipif(not ray_backend.ray_available(),
-                               reason="Ray is not installed (pip install -e '.[ray]')")
+needs_ray = pytest.mark.skipif(
+    not ray_backend.ray_available(), reason="Ray is not installed (pip install -e '.[ray]')"
+)
 
 
 @pytest.fixture(scope="module")
 def two(tmp_path_factory) -> Path:
     f = tmp_path_factory.mktemp("sets") / "two.yaml"
     rng = np.random.default_rng(5)
-    ScenarioSet([random_scenario(rng, size=33, name=f"s{i}") for i in range(2)],
-                name="two").to_file(f)
+    ScenarioSet(
+        [random_scenario(rng, size=33, name=f"s{i}") for i in range(2)], name="two"
+    ).to_file(f)
     return f
 
 
@@ -48,8 +50,11 @@ def local_ray():
 
 
 def comparable(df: pd.DataFrame) -> pd.DataFrame:
-    return df.drop(columns=["wall_seconds"]).sort_values(["agent", "scenario", "seed"]) \
+    return (
+        df.drop(columns=["wall_seconds"])
+        .sort_values(["agent", "scenario", "seed"])
         .reset_index(drop=True)
+    )
 
 
 def one_error_line(err: str, *words: str) -> str:
@@ -62,16 +67,33 @@ def one_error_line(err: str, *words: str) -> str:
 
 
 # ------------------------------------------------------------------ without Ray
-_NO_RAY = "import sys; sys.modules['ray'] = None\nfrom experiments.cli import {fn}\n" \
-          "sys.exit({fn}(sys.argv[1:]))"
+_NO_RAY = (
+    "import sys; sys.modules['ray'] = None\nfrom experiments.cli import {fn}\n"
+    "sys.exit({fn}(sys.argv[1:]))"
+)
 
 
 def test_backend_ray_without_ray_is_one_line_exit_2(two, tmp_path):
     out = tmp_path / "out"
-    p = subprocess.run([sys.executable, "-c", _NO_RAY.format(fn="eval_main"), "backend=ray",
-                        "agents=[SR-IE]", "seeds=1", "budget=20", f"scenarios={two}",
-                        f"out={out}", "progress=false", "report=false"],
-                       cwd=ROOT, capture_output=True, text=True, timeout=120)
+    p = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            _NO_RAY.format(fn="eval_main"),
+            "backend=ray",
+            "agents=[SR-IE]",
+            "seeds=1",
+            "budget=20",
+            f"scenarios={two}",
+            f"out={out}",
+            "progress=false",
+            "report=false",
+        ],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert p.returncode == 2
     one_error_line(p.stderr, "backend=ray", "pip install -e '.[ray]'")
     assert not out.exists()  # nothing written
@@ -80,8 +102,13 @@ def test_backend_ray_without_ray_is_one_line_exit_2(two, tmp_path):
 def test_sweep_without_ray_is_one_line_exit_2(tmp_path):
     f = tmp_path / "s.yaml"
     f.write_text("num_samples: 1\n")
-    p = subprocess.run([sys.executable, "-c", _NO_RAY.format(fn="train_main"), f"sweep={f}"],
-                       cwd=ROOT, capture_output=True, text=True, timeout=120)
+    p = subprocess.run(
+        [sys.executable, "-c", _NO_RAY.format(fn="train_main"), f"sweep={f}"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert p.returncode == 2
     one_error_line(p.stderr, "sweep", "pip install -e '.[ray]'")
 
@@ -94,8 +121,15 @@ def test_bad_backend_is_refused():
 # ------------------------------------------------------------------ same numbers
 @needs_ray
 def test_ray_and_processes_give_the_same_results(local_ray, two, tmp_path):
-    kw = dict(agents=["SCF-IE", "GR-AM", "FIXED-R2", "REF-GA"], scenarios=str(two), seeds=3,
-              budget=120, n_jobs=2, progress=False, report=False)
+    kw = dict(
+        agents=["SCF-IE", "GR-AM", "FIXED-R2", "REF-GA"],
+        scenarios=str(two),
+        seeds=3,
+        budget=120,
+        n_jobs=2,
+        progress=False,
+        report=False,
+    )
     a = evaluate(EvalConfig(out=str(tmp_path / "p"), backend="processes", **kw))
     b = evaluate(EvalConfig(out=str(tmp_path / "r"), backend="ray", **kw))
     pa, pb = pd.read_csv(a.results_csv), pd.read_csv(b.results_csv)
@@ -111,10 +145,18 @@ def test_ray_and_processes_give_the_same_results(local_ray, two, tmp_path):
 
 @needs_ray
 def test_ray_rerun_skips_the_runs_already_stored(local_ray, two, tmp_path, capsys):
-    opts = {"budget": 60, "budget_mode": "evaluations", "n_control_points": "auto",
-            "constraints": ""}
-    jobs = [(a, str(two), s, seed, opts) for a in ("SR-IE", "RD-AM") for s in ("s0", "s1")
-            for seed in range(3)]
+    opts = {
+        "budget": 60,
+        "budget_mode": "evaluations",
+        "n_control_points": "auto",
+        "constraints": "",
+    }
+    jobs = [
+        (a, str(two), s, seed, opts)
+        for a in ("SR-IE", "RD-AM")
+        for s in ("s0", "s1")
+        for seed in range(3)
+    ]
     partial = tmp_path / "results.partial.csv"
     run_jobs(jobs[:5], 1, progress=False, partial=partial)  # an "interrupted" first run
     capsys.readouterr()
@@ -124,8 +166,9 @@ def test_ray_rerun_skips_the_runs_already_stored(local_ray, two, tmp_path, capsy
     assert len(stored) == 12 and stored["job"].is_unique  # 7 new rows streamed in, no repeats
     for job, r in zip(jobs, res):
         ref = run_job(job)
-        assert {k: v for k, v in r[0].items() if k != "wall_seconds"} == \
-            {k: v for k, v in ref[0].items() if k != "wall_seconds"}
+        assert {k: v for k, v in r[0].items() if k != "wall_seconds"} == {
+            k: v for k, v in ref[0].items() if k != "wall_seconds"
+        }
 
 
 # ------------------------------------------------------------------ a killed worker
@@ -145,12 +188,17 @@ def test_killed_worker_is_retried_to_the_same_results(local_ray, two, tmp_path):
     from ray import cloudpickle  # Ray's own copy pickles the task arguments
 
     cloudpickle.register_pickle_by_value(sys.modules[__name__])  # workers cannot import tests
-    opts = {"budget": 80, "budget_mode": "evaluations", "n_control_points": "auto",
-            "constraints": ""}
+    opts = {
+        "budget": 80,
+        "budget_mode": "evaluations",
+        "n_control_points": "auto",
+        "constraints": "",
+    }
     jobs = [(a, str(two), "s0", seed, opts) for a in ("SCF-IE", "GR-IE") for seed in range(2)]
     marker = tmp_path / "pid"
-    items = [(job, str(marker) if i == 1 else str(tmp_path / "never")) for i, job in
-             enumerate(jobs)]
+    items = [
+        (job, str(marker) if i == 1 else str(tmp_path / "never")) for i, job in enumerate(jobs)
+    ]
     (tmp_path / "never").write_text("x")  # only job 1 waits to be killed
     killed: list[int] = []
 
@@ -170,8 +218,14 @@ def test_killed_worker_is_retried_to_the_same_results(local_ray, two, tmp_path):
     done: list[int] = []
     shared = ray_backend._shared_scenarios(jobs, range(len(jobs)))
     try:
-        res = ray_backend.run_tasks(_kill_me_once, items, shared=shared, batch_size=2,
-                                    on_done=lambda i, r: done.append(i), max_retries=2)
+        res = ray_backend.run_tasks(
+            _kill_me_once,
+            items,
+            shared=shared,
+            batch_size=2,
+            on_done=lambda i, r: done.append(i),
+            max_retries=2,
+        )
     finally:
         th.join(timeout=130)
         cloudpickle.unregister_pickle_by_value(sys.modules[__name__])
@@ -179,8 +233,9 @@ def test_killed_worker_is_retried_to_the_same_results(local_ray, two, tmp_path):
     assert sorted(done) == [0, 1, 2, 3]  # each once, the retried batch too
     for job, r in zip(jobs, res):
         ref = run_job(job)
-        assert {k: v for k, v in r[0].items() if k != "wall_seconds"} == \
-            {k: v for k, v in ref[0].items() if k != "wall_seconds"}
+        assert {k: v for k, v in r[0].items() if k != "wall_seconds"} == {
+            k: v for k, v in ref[0].items() if k != "wall_seconds"
+        }
         np.testing.assert_array_equal(r[1], ref[1])
         np.testing.assert_array_equal(r[2], ref[2])
 
@@ -235,11 +290,22 @@ def mentioning(text: str) -> set[int]:
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 def test_sigkill_of_eval_leaves_no_ray_process_and_rerun_continues(two, tmp_path):
     out = tmp_path / "out"
-    args = [sys.executable, "eval.py", "agents=[SR-IE,RD-IE,GR-AM]", "seeds=20", "budget=800",
-            f"scenarios={two}", f"out={out}", "n_jobs=2", "progress=false", "report=false",
-            "backend=ray"]
-    proc = subprocess.Popen(args, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                            text=True)
+    args = [
+        sys.executable,
+        "eval.py",
+        "agents=[SR-IE,RD-IE,GR-AM]",
+        "seeds=20",
+        "budget=800",
+        f"scenarios={two}",
+        f"out={out}",
+        "n_jobs=2",
+        "progress=false",
+        "report=false",
+        "backend=ray",
+    ]
+    proc = subprocess.Popen(
+        args, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
+    )
     kids: set[int] = set()
     session = ""
     try:
@@ -296,13 +362,28 @@ def test_two_trial_tune_sweep_writes_run_dirs_and_summary(local_ray, tmp_path):
     from experiments.tune import SweepConfig, run_sweep
 
     sweep = tmp_path / "sweep.yaml"
-    sweep.write_text(yaml.safe_dump({
-        "out": str(tmp_path / "sw"), "num_samples": 1,
-        "base": {"total_timesteps": 64, "eval_freq": 32, "checkpoint_freq": 32, "n_envs": 1,
-                 "budget": 30, "eval_episodes": 1,
-                 "ppo": {"n_steps": 32, "batch_size": 16, "n_epochs": 1, "net_arch": [8]}},
-        "space": {"ppo.learning_rate": {"loguniform": [1e-4, 1e-3]}, "seed": {"grid": [0, 1]}},
-        "asha": {"grace_period": 32}}))
+    sweep.write_text(
+        yaml.safe_dump(
+            {
+                "out": str(tmp_path / "sw"),
+                "num_samples": 1,
+                "base": {
+                    "total_timesteps": 64,
+                    "eval_freq": 32,
+                    "checkpoint_freq": 32,
+                    "n_envs": 1,
+                    "budget": 30,
+                    "eval_episodes": 1,
+                    "ppo": {"n_steps": 32, "batch_size": 16, "n_epochs": 1, "net_arch": [8]},
+                },
+                "space": {
+                    "ppo.learning_rate": {"loguniform": [1e-4, 1e-3]},
+                    "seed": {"grid": [0, 1]},
+                },
+                "asha": {"grace_period": 32},
+            }
+        )
+    )
     cfg = load_config(SweepConfig, sweep)
     res = run_sweep(cfg, sweep_file=str(sweep))
     assert len(res.rows) == 2
@@ -310,8 +391,14 @@ def test_two_trial_tune_sweep_writes_run_dirs_and_summary(local_ray, tmp_path):
     assert len(trials) == 2
     seeds = set()
     for d in trials:
-        for name in ("model.zip", "vecnormalize.pkl", "config.yaml", "run.json",
-                     "evaluations.csv", "best/model.zip"):
+        for name in (
+            "model.zip",
+            "vecnormalize.pkl",
+            "config.yaml",
+            "run.json",
+            "evaluations.csv",
+            "best/model.zip",
+        ):
             assert (d / name).is_file(), (d, name)
         seeds.add(load_config(TrainConfig, d / "config.yaml").seed)
     assert seeds == {0, 1}
@@ -332,7 +419,12 @@ def test_sweep_space_errors_are_one_line(tmp_path):
     pytest.importorskip("ray", reason="Ray is not installed (pip install -e '.[ray]')")
     f = tmp_path / "s.yaml"
     f.write_text(yaml.safe_dump({"space": {"ppo.gamma": {"uniform": [0.9, 1.5]}}}))
-    p = subprocess.run([sys.executable, "train.py", f"sweep={f}"], cwd=ROOT,
-                       capture_output=True, text=True, timeout=120)
+    p = subprocess.run(
+        [sys.executable, "train.py", f"sweep={f}"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert p.returncode == 2
     one_error_line(p.stderr, "space.ppo.gamma")
