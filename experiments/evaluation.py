@@ -15,8 +15,9 @@ Rows are also appended to ``results.partial.csv`` as runs finish (header
 flushed at once, see :mod:`experiments.jobstore`), so a crash or a kill loses
 only the runs in progress, and a rerun with the same ``out`` and the same
 jobs continues: runs already there (same agent, scenario, seed and options)
-are skipped (stored runs the rerun does not ask for are dropped).  An earlier evaluation's results, report and plots in ``out`` are
-removed first, so nothing stale is left.  Pool workers exit when the
+are skipped (stored runs the rerun does not ask for are dropped).  An
+earlier evaluation's results, report and plots in ``out`` are removed first,
+so nothing stale is left.  Pool workers exit when the
 evaluating process dies.
 
 Agent names: the 21 classic ``"SCF-IE"``-style names, ``"FIXED-K1"`` ..
