@@ -97,7 +97,12 @@ def numpy_cost(s: ue.Scenario, Ps: np.ndarray, V: np.ndarray | None) -> np.ndarr
         ],
         axis=1,
     )
-    return n @ s.weights
+    w = np.asarray(s.weights)
+    if getattr(s, "constraints", "weighted") == "weighted":
+        return n @ w
+    # feasibility first (SPEC §4): J if f1 = f2 = f3 = f4 = 0, else J_max + 1 + V
+    feasible = (f1 == 0) & ((p21 + p22).max(1) == 0) & (p3.sum(1) == 0) & (p4.sum(1) == 0)
+    return np.where(feasible, n[:, 4:] @ w[4:], w[4] + w[5] + 1.0 + n[:, :4] @ w[:4])
 
 
 def _rate(fn, n_items: int, min_time: float) -> float:
@@ -149,6 +154,12 @@ def main(argv: list[str] | None = None) -> None:
         f"numpy {batch_numpy:10,.0f} paths/s   ratio {batch_kernel / batch_numpy:6.1f}x"
     )
     print("targets: one path >= 50,000/s and >= 20x numpy; batch >= 200,000 paths/s")
+    if hasattr(s, "constraints"):  # the paper's weighted sum, the same paths
+        mw = ue.CostModel(s.with_(constraints="weighted"))
+        one_w = _rate(lambda: [mw.evaluate(P) for _ in range(loop)], loop, args.seconds)
+        batch_w = _rate(lambda: mw.evaluate_batch(Ps), len(Ps), args.seconds)
+        print(f"  evaluate weighted, one path per call : {one_w:12,.0f} evals/s")
+        print(f"  evaluate_batch weighted ({len(Ps)} paths) : {batch_w:12,.0f} paths/s")
 
 
 if __name__ == "__main__":
