@@ -109,14 +109,8 @@ class Cost:
 
     @classmethod
     def _from_row(cls, res: np.ndarray) -> Cost:
-        return cls(
-            res[0:6],
-            res[6:12],
-            float(res[12]),
-            bool(res[13] != 0.0),
-            float(res[14]),
-            float(res[15]),
-        )
+        total, feasible, violation, objective = res[12:16].tolist()  # one conversion
+        return cls(res[0:6], res[6:12], total, feasible != 0.0, violation, objective)
 
     def copy(self) -> Cost:
         """A copy that owns its arrays."""

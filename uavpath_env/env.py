@@ -21,7 +21,16 @@ from uavpath_env.heuristics import (
 )
 from uavpath_env.observation import OBS_HIGH, OBS_LOW, OBS_NAMES, write_observation
 from uavpath_env.paths import as_control_points, initial_path
-from uavpath_env.rules import ACCEPTANCE, hyper_heuristic_control_points
+from uavpath_env.rules import (
+    ACCEPTANCE,
+    ACCEPTANCE_PLUS,
+    SA_ACCEPT0,
+    SA_MIN_WORSE,
+    SA_WARMUP,
+    SA_WARMUP_MAX,
+    hyper_heuristic_control_points,
+    sa_temperature,
+)
 from uavpath_env.scenario import Scenario, ScenarioSet, load_scenario_set, random_scenario
 from uavpath_env.validation import check_bool, check_int, check_positive_int, check_seed, is_int
 
@@ -197,7 +206,22 @@ class UAVPathEnv(gym.Env):
     :param scenario: a :class:`Scenario`, a :class:`ScenarioSet`, a path to a
         scenario(-set) file, ``"random"`` (a new seeded random scenario each
         episode) or ``None`` (the shipped default, benchmark A-smooth).
-    :param acceptance: ``"AM"``, ``"OI"`` or ``"IE"`` (default).
+    :param acceptance: ``"AM"``, ``"OI"``, ``"IE"`` (default) or ``"SA"``
+        (simulated annealing, not one of the paper's three; :data:`ACCEPTANCE_PLUS`).
+        SA's rule, with ``p`` the budget fraction spent once the candidate is
+        evaluated (``evaluations / budget``; without a budget ``steps /
+        max_steps``, the step counted): while ``p <= SA_WARMUP`` (0.02), and
+        after that while fewer than ``SA_MIN_WORSE`` (5) positive deltas are
+        recorded and ``p <= SA_WARMUP_MAX`` (0.1), every candidate is accepted
+        and each positive ``delta`` recorded; at the first worsening candidate
+        after it, ``T0 = mean(positive deltas) / ln(1 /
+        SA_ACCEPT0)`` (so that worsening is accepted with probability 0.5;
+        ``T0 = 0`` if none was recorded); then ``T = sa_temperature(T0, p)``,
+        geometric cooling to ``1e-3 * T0`` at ``p = 1``.  A candidate with
+        ``delta <= 0`` is accepted without a draw; a worsening one (``delta >
+        0``) after the warm-up takes exactly one ``np_random.random()``, drawn
+        after the heuristic's own draws, and is accepted iff that draw is below
+        ``exp(-delta / T)`` (``0`` when ``T == 0``).  Same seed, same episode.
     :param n_control_points: initial control points, or ``"auto"``: 5 on
         smooth terrain and 7 on rough (terrain roughness statistic >= 1), the
         paper's choice for its hyper-heuristic.
@@ -262,8 +286,8 @@ class UAVPathEnv(gym.Env):
         super().__init__()
         self._set: ScenarioSet | None = _scenario_set(scenario)
         self._random = self._set is None
-        if acceptance not in ACCEPTANCE:
-            raise ValueError(f"acceptance must be one of {ACCEPTANCE}, got {acceptance!r}")
+        if acceptance not in ACCEPTANCE_PLUS:
+            raise ValueError(f"acceptance must be one of {ACCEPTANCE_PLUS}, got {acceptance!r}")
         if reward not in REWARDS:
             raise ValueError(f"reward must be one of {REWARDS}, got {reward!r}")
         if scenario_selection not in SELECTION:
@@ -414,6 +438,9 @@ class UAVPathEnv(gym.Env):
         self._viol_scale = max(float(np.sum(s.weights[:4])), 1e-12)
         self._pending_evals = 0
         self._stall = 0
+        self._sa_sum = 0.0  # SA warm-up: sum and count of the positive deltas
+        self._sa_count = 0
+        self._sa_t0: float | None = None  # SA start temperature, set after the warm-up
         self._succ = np.zeros(N_HEURISTICS)
         self._gain = np.zeros(N_HEURISTICS)
         self._gain_obs = np.zeros(N_HEURISTICS)  # the EMA clipped to [-1, 1]
@@ -439,6 +466,27 @@ class UAVPathEnv(gym.Env):
         self._best = cand
         if self.evals_to_feasible is None and cand.cost.feasible:
             self.evals_to_feasible = at_eval
+
+    def _sa_accept(self, delta: float) -> bool:
+        """Simulated-annealing acceptance of a candidate ``delta`` (see ``acceptance``)."""
+        if delta <= 0.0:
+            return True
+        p = (
+            self.evaluations / self.budget
+            if self.budget is not None
+            else self.steps / self.max_steps
+        )
+        warm = p <= SA_WARMUP or (self._sa_count < SA_MIN_WORSE and p <= SA_WARMUP_MAX)
+        if warm and self._sa_t0 is None:
+            self._sa_sum += delta
+            self._sa_count += 1
+            return True
+        if self._sa_t0 is None:
+            mean = self._sa_sum / self._sa_count if self._sa_count else 0.0
+            self._sa_t0 = mean / math.log(1.0 / SA_ACCEPT0)
+        t = sa_temperature(self._sa_t0, p)
+        u = float(self.np_random.random())  # one draw per worsening candidate
+        return t > 0.0 and u < math.exp(-delta / t)
 
     def _budget_left(self) -> int | None:
         return None if self.budget is None else self.budget - self.evaluations
@@ -531,7 +579,10 @@ class UAVPathEnv(gym.Env):
             delta = ct - prev_cur
             improved = delta < 0.0
             acc = self.acceptance
-            accepted = True if acc == "AM" else (improved if acc == "OI" else delta <= 0.0)
+            if acc == "SA":
+                accepted = self._sa_accept(delta)
+            else:
+                accepted = True if acc == "AM" else (improved if acc == "OI" else delta <= 0.0)
             if accepted:
                 if cand is None:
                     cand = _solution(pts, res, pen)
@@ -556,16 +607,29 @@ class UAVPathEnv(gym.Env):
         self._observe(a, acted, improved, delta, accepted, improved_best)
         left = self._budget_left()
         truncated = left is not None and left <= 0
-        info = self._info()
-        info.update(
-            action=a,
-            acted=acted,
-            op=op,
-            accepted=accepted,
-            improved=improved,
-            delta=delta,
-            step_evaluations=step_evals,
-        )
+        c = self._current.cost
+        info = StepInfo(
+            {
+                "action": a,
+                "acted": acted,
+                "op": op,
+                "accepted": accepted,
+                "improved": improved,
+                "delta": delta,
+                "cost": c.total,
+                "best_cost": best,
+                "violation": c.violation,
+                "objective": c.objective,
+                "feasible": c.feasible,
+                "best_feasible": self._best.cost.feasible,
+                "evals_to_feasible": self.evals_to_feasible,
+                "evaluations": self.evaluations,
+                "step_evaluations": step_evals,
+                "raw": c.raw.copy(),
+                "normalized": c.normalized.copy(),
+                "n_control_points": self._current.n,
+            }
+        )  # one literal: this is the hot path (same keys as _info() plus the step's)
         return self._obs.copy(), float(reward), False, truncated, info
 
     def _observe(
