@@ -1,7 +1,8 @@
 """What ``eval.py`` compares: heuristic selectors and the GAs, behind one interface.
 
-The selectors for ``UAVPath-v0`` are the paper's 21 hyper-heuristics, the FIXED
-baselines and PPO; they and the GAs share ``agent.solve(...) -> RunResult``
+The selectors for ``UAVPath-v0`` are the paper's 21 hyper-heuristics, their
+seven simulated-annealing variants (``classic+``), the FIXED baselines and PPO;
+they, the GAs and the black-box optimizers CMA-ES and DE share ``agent.solve(...) -> RunResult``
 (:mod:`agents.solver`).
 
 >>> from agents import make_agent, run_agent
@@ -11,6 +12,7 @@ True
 """
 
 from agents.base import ACCEPTANCE, Selector
+from agents.blackbox import BLACKBOX_AGENTS, BlackBoxSolver
 from agents.classic import (
     SELECTORS,
     ChoiceFunctionSelector,
@@ -24,7 +26,9 @@ from agents.classic import (
     StraightChoiceFunction,
 )
 from agents.registry import (
+    ACCEPTANCE_PLUS,
     CLASSIC_AGENTS,
+    CLASSIC_PLUS_AGENTS,
     FIXED_AGENTS,
     GA_AGENTS,
     SELECTOR_NAMES,
@@ -36,7 +40,11 @@ from agents.solver import GeneticSolver, Solver
 
 __all__ = [
     "ACCEPTANCE",
+    "ACCEPTANCE_PLUS",
+    "BLACKBOX_AGENTS",
+    "BlackBoxSolver",
     "CLASSIC_AGENTS",
+    "CLASSIC_PLUS_AGENTS",
     "FIXED_AGENTS",
     "GA_AGENTS",
     "GeneticSolver",

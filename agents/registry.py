@@ -1,9 +1,15 @@
 """Agents by name: ``"SCF-IE"``, ``"GR-OI"``, ``"FIXED-K1"``, ``"FIXED-R6-AM"``, ...
 
 A name is ``<selector>-<acceptance>`` (case-insensitive) with a selector of
-:data:`SELECTOR_NAMES` and an acceptance of :data:`ACCEPTANCE`, or
-``FIXED-<heuristic>`` with an optional ``-<acceptance>`` (IE by default), or
-one of the GAs :data:`agents.solver.GA_AGENTS` (``"GA"``, ``"REF-GA"``).
+:data:`SELECTOR_NAMES` and an acceptance of :data:`ACCEPTANCE_PLUS` (the
+paper's AM, OI, IE and simulated annealing SA), or ``FIXED-<heuristic>`` with
+an optional ``-<acceptance>`` (IE by default), or one of the GAs
+:data:`agents.solver.GA_AGENTS` (``"GA"``, ``"REF-GA"``), or one of the
+black-box optimizers :data:`agents.blackbox.BLACKBOX_AGENTS` (``"CMA-ES"``,
+``"DE"``).
+
+Groups: :data:`CLASSIC_AGENTS` (the paper's 21, Table 4 order),
+:data:`CLASSIC_PLUS_AGENTS` (the seven selectors with SA), :data:`FIXED_AGENTS`.
 """
 
 from __future__ import annotations
@@ -13,12 +19,17 @@ from typing import Any
 import numpy as np
 
 from agents.base import ACCEPTANCE, HEURISTIC_NAMES, Selector
+from agents.blackbox import BLACKBOX_AGENTS, BlackBoxSolver
 from agents.classic import SELECTORS, FixedHeuristic
 from agents.solver import GA_AGENTS, GeneticSolver
+from uavpath_env.rules import ACCEPTANCE_PLUS
 
 __all__ = [
     "ACCEPTANCE",
+    "ACCEPTANCE_PLUS",
+    "BLACKBOX_AGENTS",
     "CLASSIC_AGENTS",
+    "CLASSIC_PLUS_AGENTS",
     "FIXED_AGENTS",
     "GA_AGENTS",
     "SELECTOR_NAMES",
@@ -34,6 +45,8 @@ _TABLE4_ACCEPTANCE = ("OI", "AM", "IE")
 CLASSIC_AGENTS: tuple[str, ...] = tuple(
     f"{s}-{a}" for s in SELECTOR_NAMES for a in _TABLE4_ACCEPTANCE
 )
+#: The "classic+" agents (issue 12): the seven selectors with SA acceptance, SR-SA ... OCF-SA.
+CLASSIC_PLUS_AGENTS: tuple[str, ...] = tuple(f"{s}-SA" for s in SELECTOR_NAMES)
 #: The twelve fixed-heuristic baselines (IE acceptance), in action order.
 FIXED_AGENTS: tuple[str, ...] = tuple(f"FIXED-{h}" for h in HEURISTIC_NAMES)
 
@@ -41,8 +54,9 @@ FIXED_AGENTS: tuple[str, ...] = tuple(f"FIXED-{h}" for h in HEURISTIC_NAMES)
 def _valid_message() -> str:
     return (
         f"valid selectors: {list(SELECTOR_NAMES)} or FIXED-<heuristic> with heuristic in "
-        f"{list(HEURISTIC_NAMES)}; valid acceptances: {list(ACCEPTANCE)} "
-        "(e.g. 'SCF-IE', 'GR-OI', 'FIXED-K1', 'FIXED-R6-AM')"
+        f"{list(HEURISTIC_NAMES)}; valid acceptances: {list(ACCEPTANCE_PLUS)} "
+        "(e.g. 'SCF-IE', 'GR-OI', 'OCF-SA', 'FIXED-K1', 'FIXED-R6-AM'); or the solvers "
+        f"{list(GA_AGENTS) + list(BLACKBOX_AGENTS)}"
     )
 
 
@@ -66,12 +80,12 @@ def parse_agent_name(name: str) -> tuple[str, str]:
         if len(parts) not in (2, 3) or parts[1] not in HEURISTIC_NAMES:
             raise ValueError(f"unknown fixed agent {name!r}; " + _valid_message())
         acceptance = parts[2] if len(parts) == 3 else "IE"
-        if acceptance not in ACCEPTANCE:
+        if acceptance not in ACCEPTANCE_PLUS:
             raise ValueError(f"unknown acceptance {parts[2]!r} in {name!r}; " + _valid_message())
         return f"FIXED-{parts[1]}", acceptance
     if parts[0] not in SELECTORS:
         raise ValueError(f"unknown selector {parts[0]!r} in {name!r}; " + _valid_message())
-    if len(parts) != 2 or parts[1] not in ACCEPTANCE:
+    if len(parts) != 2 or parts[1] not in ACCEPTANCE_PLUS:
         got = "-".join(parts[1:]) or "(none)"
         raise ValueError(f"unknown acceptance {got!r} in {name!r}; " + _valid_message())
     return parts[0], parts[1]
@@ -80,10 +94,13 @@ def parse_agent_name(name: str) -> tuple[str, str]:
 def make_agent(
     name: str, *, rng: np.random.Generator | None = None, env: Any = None, **params: Any
 ) -> Any:
-    """Build an agent from its name: a :class:`Selector`, or a :class:`GeneticSolver`.
+    """Build an agent from its name: a :class:`Selector`, GA or black-box solver.
 
-    :param name: e.g. ``"SCF-IE"`` (see :func:`parse_agent_name`), ``"GA"`` or
-        ``"REF-GA"`` (then ``params`` are GA configuration fields).
+    The solvers are :class:`GeneticSolver` and :class:`agents.blackbox.BlackBoxSolver`.
+
+    :param name: e.g. ``"SCF-IE"``, ``"OCF-SA"`` (see :func:`parse_agent_name`),
+        ``"GA"`` or ``"REF-GA"`` (then ``params`` are GA configuration fields),
+        ``"CMA-ES"`` or ``"DE"`` (then ``params`` are the optimizer's settings).
     :param rng: the agent's generator (``None``: a fixed default, see
         :class:`agents.base.Selector`); :meth:`Selector.reset` replaces it.
     :param env: if given, the agent is bound to it (:meth:`Selector.bind`).
@@ -92,11 +109,16 @@ def make_agent(
     """
     if isinstance(name, str) and name.strip().upper() in GA_AGENTS:
         return GeneticSolver(name.strip().upper(), **params)
+    if isinstance(name, str) and name.strip().upper() in BLACKBOX_AGENTS:
+        return BlackBoxSolver(name.strip().upper(), **params)
     selector, acceptance = parse_agent_name(name)
+    # Selector validates against the paper's three; SA (not one of them) is set after.
+    built = acceptance if acceptance in ACCEPTANCE else "IE"
     if selector.startswith("FIXED-"):
-        agent: Selector = FixedHeuristic(selector.split("-", 1)[1], acceptance, rng=rng, **params)
+        agent: Selector = FixedHeuristic(selector.split("-", 1)[1], built, rng=rng, **params)
     else:
-        agent = SELECTORS[selector](acceptance, rng=rng, **params)
+        agent = SELECTORS[selector](built, rng=rng, **params)
+    agent.acceptance = acceptance
     if env is not None:
         agent.bind(env)
     return agent

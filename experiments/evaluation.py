@@ -40,7 +40,14 @@ from typing import Any
 
 import numpy as np
 
-from agents.registry import CLASSIC_AGENTS, FIXED_AGENTS, GA_AGENTS, make_agent
+from agents.registry import (
+    BLACKBOX_AGENTS,
+    CLASSIC_AGENTS,
+    CLASSIC_PLUS_AGENTS,
+    FIXED_AGENTS,
+    GA_AGENTS,
+    make_agent,
+)
 from experiments.config import to_mapping
 from experiments.jobstore import PartialStore, clean_previous
 from experiments.pool import run_pool
@@ -157,6 +164,10 @@ def expand_agents(names: list[str]) -> list[str]:
         low = name.lower()
         if low == "classic":
             out.extend(CLASSIC_AGENTS)
+        elif low == "classic+":
+            out.extend(CLASSIC_PLUS_AGENTS)
+        elif low == "blackbox":
+            out.extend(BLACKBOX_AGENTS)
         elif low == "fixed":
             out.extend(FIXED_AGENTS)
         elif name == "ga":  # lower case only: "GA" is the paper's GA alone
@@ -173,8 +184,8 @@ def expand_agents(names: list[str]) -> list[str]:
             except ValueError as exc:
                 raise ValueError(
                     f"unknown agent {name!r}: {exc}; also valid: groups 'classic', "
-                    f"'fixed', 'ga', the GAs {list(GA_AGENTS)}, 'PPO' (the shipped "
-                    "policy) and 'PPO:<run dir or model.zip>'"
+                    f"'classic+', 'blackbox', 'fixed', 'ga', the GAs {list(GA_AGENTS)}, "
+                    "'PPO' (the shipped policy) and 'PPO:<run dir or model.zip>'"
                 ) from exc
             out.append(name.upper())
     seen: set[str] = set()

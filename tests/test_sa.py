@@ -1,0 +1,193 @@
+"""Simulated-annealing acceptance ``SA`` and the ``classic+`` agents (issue 12, item 1a)."""
+
+from __future__ import annotations
+
+import copy
+import math
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env as gym_check_env
+
+import uavpath_env as ue
+from agents import (
+    ACCEPTANCE,
+    CLASSIC_AGENTS,
+    CLASSIC_PLUS_AGENTS,
+    SELECTOR_NAMES,
+    make_agent,
+    run_agent,
+)
+from experiments.evaluation import RESULT_COLUMNS, expand_agents, run_job
+from uavpath_env import rules
+from uavpath_env.env import UAVPathEnv
+
+
+def _last_draw(gen: np.random.Generator) -> float:
+    """The value of the generator's last ``random()`` (PCG64 stepped back by one)."""
+    g = copy.deepcopy(gen)
+    g.bit_generator.advance(-1)
+    return float(g.random())
+
+
+def _naive_t(t0: float, p: float) -> float:
+    w = rules.SA_WARMUP
+    x = min(1.0, max(0.0, (p - w) / (1.0 - w)))
+    return t0 * rules.SA_END_RATIO**x
+
+
+@pytest.mark.parametrize("scenario,seed", [("A-smooth", 1), ("D-rough", 4)])
+def test_sa_matches_a_naive_reference(scenario, seed):
+    budget = 400
+    env = UAVPathEnv(scenario, acceptance="SA", budget=budget)
+    env.reset(seed=seed)
+    acts = np.random.default_rng(99).integers(0, 12, size=5 * budget)
+    warm_deltas: list[float] = []
+    t0: float | None = None
+    n_prob = n_acc = n_rej = 0
+    for a in acts:
+        _, _, _, trunc, info = env.step(int(a))
+        if info["acted"]:
+            d = info["delta"]
+            p = info["evaluations"] / budget
+            warm = p <= rules.SA_WARMUP or (
+                len(warm_deltas) < rules.SA_MIN_WORSE and p <= rules.SA_WARMUP_MAX
+            )
+            if d <= 0.0:
+                assert info["accepted"]
+            elif t0 is None and warm:
+                warm_deltas.append(d)
+                assert info["accepted"]
+            else:
+                if t0 is None:
+                    t0 = (sum(warm_deltas) / len(warm_deltas)) / math.log(2.0)
+                t = _naive_t(t0, p)
+                u = _last_draw(env.np_random)
+                prob = math.exp(-d / t) if t > 0 else 0.0
+                assert info["accepted"] == (u < prob), (p, d, t, u)
+                n_prob += 1
+                n_acc += info["accepted"]
+                n_rej += not info["accepted"]
+        if trunc:
+            break
+    assert t0 is not None and t0 == pytest.approx(env._sa_t0, rel=0, abs=0)
+    assert len(warm_deltas) >= 1
+    # the probabilistic branch was exercised both ways
+    assert n_prob > 20 and n_acc > 0 and n_rej > 0
+
+
+def test_sa_one_draw_per_worsening_candidate():
+    """Exactly one generator draw per worsening candidate after the warm-up, none else."""
+    env = UAVPathEnv("C-rough", acceptance="SA", budget=200)
+    env.reset(seed=3)
+    acts = np.random.default_rng(7).integers(0, 12, size=120)
+    drew = 0
+    for a in acts:
+        twin = copy.deepcopy(env)
+        twin._sa_accept = lambda delta: True  # same step, no SA draw
+        _, _, _, trunc, info = env.step(int(a))
+        twin.step(int(a))
+        expected = int(info["acted"] and info["delta"] > 0 and env._sa_t0 is not None)
+        twin.np_random.bit_generator.advance(expected)
+        # (advance() clears PCG64's buffered 32-bit half; the 128-bit state is what counts)
+        st, tw = env.np_random.bit_generator.state, twin.np_random.bit_generator.state
+        assert st["state"] == tw["state"]
+        drew += expected
+        if trunc:
+            break
+    assert drew > 10
+
+
+def test_sa_warm_up_accepts_like_am():
+    env = UAVPathEnv("C-rough", acceptance="SA", budget=200)
+    ref = UAVPathEnv("C-rough", acceptance="AM", budget=200)
+    env.reset(seed=3)
+    ref.reset(seed=3)
+    for _ in range(5):  # within the warm-up (<= 4 evaluations, or < 5 worsenings)
+        assert env.step(6)[4]["cost"] == ref.step(6)[4]["cost"]
+
+
+def test_sa_repeats_exactly_by_seed():
+    a = run_agent("GR-SA", "C-rough", 2, budget=300)
+    b = run_agent("GR-SA", "C-rough", 2, budget=300)
+    c = run_agent("GR-SA", "C-rough", 5, budget=300)
+    np.testing.assert_array_equal(a.trace, b.trace)
+    np.testing.assert_array_equal(a.best_points, b.best_points)
+    assert a.actions.tolist() == b.actions.tolist()
+    assert not np.array_equal(a.trace, c.trace)
+    assert a.evaluations == 300 and len(a.trace) == 300
+
+
+def test_sa_without_budget_counts_steps():
+    r = run_agent("SR-SA", "A-smooth", 0, budget=None, max_steps=150)
+    assert r.steps == 150
+    assert np.all(np.diff(r.trace) <= 0)
+
+
+# AM/OI/IE runs pinned from the commit before SA was added (7eb9240), budget 400, seed 3:
+# best total, sum of the trace, evaluations, steps, evals_to_feasible.
+PINS = [
+    ("SR-AM", "A-smooth", 0.044615458752761655, 261.69572970550183, 400, 399, 209),
+    ("GR-OI", "C-rough", 0.0034836956668615085, 16.795271921002442, 400, 34, 13),
+    ("SCF-IE", "B-smooth", 0.014259046655800068, 23.981346374538596, 400, 399, 15),
+    ("RPD-AM", "D-rough", 0.00653839459976775, 9.317118184599476, 400, 399, 2),
+    ("OCF-OI", "A-smooth", 0.024317846028098722, 35.90151167598464, 400, 399, 23),
+]
+
+
+@pytest.mark.parametrize("name,scen,best,tsum,evals,steps,etf", PINS)
+def test_paper_acceptances_bit_for_bit(name, scen, best, tsum, evals, steps, etf):
+    r = run_agent(name, scen, 3, budget=400)
+    assert r.best_total == best
+    assert float(np.sum(r.trace)) == tsum
+    assert (r.evaluations, r.steps, r.evals_to_feasible) == (evals, steps, etf)
+
+
+def test_paper_tuple_and_groups_unchanged():
+    assert ACCEPTANCE == rules.ACCEPTANCE == ("AM", "OI", "IE")
+    assert rules.ACCEPTANCE_PLUS == ("AM", "OI", "IE", "SA")
+    assert len(CLASSIC_AGENTS) == 21 and not any(a.endswith("-SA") for a in CLASSIC_AGENTS)
+    assert CLASSIC_PLUS_AGENTS == tuple(f"{s}-SA" for s in SELECTOR_NAMES)
+    assert CLASSIC_PLUS_AGENTS[0] == "SR-SA" and CLASSIC_PLUS_AGENTS[-1] == "OCF-SA"
+    assert expand_agents(["classic+"]) == list(CLASSIC_PLUS_AGENTS)
+    assert expand_agents(["classic"]) == list(CLASSIC_AGENTS)
+
+
+@pytest.mark.parametrize("name", ["ocf-sa", "GR-SA", "FIXED-K1-SA"])
+def test_sa_names_resolve(name):
+    a = make_agent(name)
+    assert a.acceptance == "SA"
+    assert a.name.endswith("-SA")
+
+
+def test_sa_env_checks_and_observation():
+    env = UAVPathEnv("A-smooth", acceptance="SA", budget=100)
+    obs, _ = env.reset(seed=0)
+    assert obs.shape == (60,) and env.observation_space.shape == (60,)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        env = gym.make("UAVPath-v0", scenario="A-smooth", acceptance="SA", budget=100)
+        gym_check_env(env.unwrapped)
+    with pytest.raises(ValueError, match="acceptance"):
+        UAVPathEnv("A-smooth", acceptance="XX")
+    with pytest.raises(ValueError, match="acceptance"):
+        make_agent("SR-XX")
+
+
+def test_sa_temperature_schedule():
+    w = rules.SA_WARMUP
+    assert rules.sa_temperature(2.0, w) == 2.0
+    assert rules.sa_temperature(2.0, 0.0) == 2.0
+    assert rules.sa_temperature(2.0, 1.0) == pytest.approx(2.0 * rules.SA_END_RATIO)
+    ts = [rules.sa_temperature(1.0, p) for p in np.linspace(w, 1.0, 11)]
+    assert all(a > b for a, b in zip(ts, ts[1:]))
+
+
+def test_run_job_row_for_sa_agent():
+    s = ue.benchmark_scenarios().get("A-smooth")
+    opts = {"budget": 100, "budget_mode": "evaluations"}
+    row, trace, pts = run_job(("SR-SA", "", "A-smooth", 0, opts), scenario=s)
+    assert set(RESULT_COLUMNS) <= set(row)
+    assert row["agent"] == "SR-SA" and row["evaluations"] == 100 and len(trace) == 100
