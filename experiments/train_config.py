@@ -1,0 +1,198 @@
+"""The configuration of a training run (:func:`experiments.training.train`).
+
+:class:`TrainConfig` (with its :class:`PPOConfig`) is what ``config.yaml`` in
+a run directory holds, checked field by field when it is built;
+:class:`TrainResult` is what a run returns; :func:`resume_conflicts` says
+which fields a resume would change that it may not
+(:data:`RESUME_OVERRIDABLE` are the ones it may).  Every name here is
+importable from :mod:`experiments.training` too.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from experiments.config import to_mapping
+from uavpath_env.datasets import data_path
+
+__all__ = [
+    "PPOConfig",
+    "RESUME_OVERRIDABLE",
+    "TrainConfig",
+    "TrainResult",
+    "resume_conflicts",
+]
+
+#: The fields a resume may change (the rest describe the model, the env or the
+#: validation scores ``best/`` is compared on, and must stay as saved).
+RESUME_OVERRIDABLE = ("total_timesteps", "eval_freq", "checkpoint_freq", "progress", "subprocess")
+
+
+@dataclass
+class PPOConfig:
+    """Hyperparameters passed to ``stable_baselines3.PPO`` (see its docs)."""
+
+    learning_rate: float = 3e-4
+    n_steps: int = 256
+    batch_size: int = 256
+    n_epochs: int = 10
+    gamma: float = 0.99
+    gae_lambda: float = 0.95
+    clip_range: float = 0.2
+    ent_coef: float = 0.01
+    vf_coef: float = 0.5
+    max_grad_norm: float = 0.5
+    net_arch: list[int] = field(default_factory=lambda: [64, 64])
+
+    def __post_init__(self) -> None:
+        def number(name: str, ok: Callable[[float], bool], want: str) -> None:
+            v = getattr(self, name)
+            if (
+                isinstance(v, bool)
+                or not isinstance(v, (int, float))
+                or not math.isfinite(v)
+                or not ok(float(v))
+            ):
+                raise ValueError(f"ppo.{name} must be {want}, got {v!r}")
+
+        def integer(name: str, lo: int) -> None:
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < lo:
+                raise ValueError(f"ppo.{name} must be an integer >= {lo}, got {v!r}")
+
+        number("learning_rate", lambda v: v > 0, "> 0")
+        integer("n_steps", 1)
+        integer("batch_size", 2)  # SB3 normalizes advantages over a batch
+        integer("n_epochs", 1)
+        number("gamma", lambda v: 0 < v <= 1, "in (0, 1]")
+        number("gae_lambda", lambda v: 0 <= v <= 1, "in [0, 1]")
+        number("clip_range", lambda v: v > 0, "> 0")
+        number("ent_coef", lambda v: v >= 0, ">= 0")
+        number("vf_coef", lambda v: v >= 0, ">= 0")
+        number("max_grad_norm", lambda v: v > 0, "> 0")
+        arch = self.net_arch
+        if (
+            isinstance(arch, (str, bytes))
+            or not isinstance(arch, (list, tuple))
+            or any(isinstance(h, bool) or not isinstance(h, int) or h < 1 for h in arch)
+        ):
+            raise ValueError(
+                f"ppo.net_arch must be a list of positive integers (hidden layer "
+                f"sizes), got {arch!r}"
+            )
+
+
+@dataclass
+class TrainConfig:
+    """Everything a training run needs; saved as ``config.yaml`` in the run directory.
+
+    :param scenarios: training scenario-set file (default: the shipped train set).
+    :param validation: validation scenario-set file (``""``: the shipped
+        validation set; ``"none"``: no validation).
+    :param total_timesteps: environment steps to train for.
+    :param n_envs: parallel environments.
+    :param subprocess: ``SubprocVecEnv`` instead of ``DummyVecEnv``.
+    :param seed: seed of everything (envs, PPO, torch).
+    :param masks: train ``sb3_contrib.MaskablePPO`` with the env's action masks.
+    :param acceptance: acceptance criterion of the env (AM, OI, IE).
+    :param reward: reward name of the env.
+    :param budget: cost evaluations per episode.
+    :param n_control_points: initial control points or "auto".
+    :param normalize: wrap in ``VecNormalize`` (observations; rewards for training only).
+    :param eval_freq: steps between validation evaluations (0: never).
+    :param eval_episodes: validation episodes per evaluation (one per scenario, cycled).
+    :param checkpoint_freq: steps between checkpoints.
+    :param run_dir: run directory ("" -> ``runs/<env>_<algo>_seed<seed>_<timestamp>``).
+    :param progress: show a progress bar.
+    :param ppo: PPO hyperparameters.
+    """
+
+    scenarios: str = ""
+    validation: str = ""
+    total_timesteps: int = 50_000
+    n_envs: int = 4
+    subprocess: bool = False
+    seed: int = 0
+    masks: bool = False
+    acceptance: str = "IE"
+    reward: str = "best_improvement"
+    budget: int = 1000
+    n_control_points: int | str = "auto"
+    normalize: bool = True
+    eval_freq: int = 10_000
+    eval_episodes: int = 12
+    checkpoint_freq: int = 10_000
+    run_dir: str = ""
+    progress: bool = True
+    ppo: PPOConfig = field(default_factory=PPOConfig)
+
+    def __post_init__(self) -> None:
+        for name in ("total_timesteps", "n_envs", "budget", "eval_episodes", "checkpoint_freq"):
+            if getattr(self, name) <= 0:
+                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
+        if self.eval_freq < 0:
+            raise ValueError(f"eval_freq must be >= 0, got {self.eval_freq}")
+        if self.ppo.n_steps * self.n_envs < 2:
+            raise ValueError(
+                f"ppo.n_steps x n_envs must be >= 2, got {self.ppo.n_steps} x {self.n_envs}"
+            )
+        if self.ppo.batch_size > self.ppo.n_steps * self.n_envs:
+            raise ValueError(
+                f"ppo.batch_size ({self.ppo.batch_size}) must be <= ppo.n_steps x "
+                f"n_envs ({self.ppo.n_steps * self.n_envs})"
+            )
+        from uavpath_env.env import ACCEPTANCE, REWARDS
+
+        if self.acceptance not in ACCEPTANCE:
+            raise ValueError(f"acceptance must be one of {ACCEPTANCE}, got {self.acceptance!r}")
+        if self.reward not in REWARDS:
+            raise ValueError(f"reward must be one of {REWARDS}, got {self.reward!r}")
+
+    def scenario_file(self) -> Path:
+        """The training set file."""
+        return Path(self.scenarios) if self.scenarios else data_path("scenarios", "train.yaml")
+
+    def validation_file(self) -> Path | None:
+        """The validation set file, or None."""
+        if self.validation == "none":
+            return None
+        return (
+            Path(self.validation) if self.validation else data_path("scenarios", "validation.yaml")
+        )
+
+
+@dataclass
+class TrainResult:
+    """Where a run's outputs are and how long it took."""
+
+    run_dir: Path
+    model_path: Path
+    timesteps: int
+    wall_seconds: float
+    interrupted: bool
+
+
+def _flat(data: Any, prefix: str = "") -> dict[str, Any]:
+    if not isinstance(data, dict):
+        return {prefix[:-1]: data}
+    out: dict[str, Any] = {}
+    for k, v in data.items():
+        out.update(_flat(v, f"{prefix}{k}.") if isinstance(v, dict) else {f"{prefix}{k}": v})
+    return out
+
+
+def resume_conflicts(saved: TrainConfig, cfg: TrainConfig) -> list[str]:
+    """The fields (dotted) where ``cfg`` differs from ``saved`` and a resume cannot follow.
+
+    All fields but :data:`RESUME_OVERRIDABLE` (and ``run_dir``) count.
+    """
+    a, b = _flat(to_mapping(saved)), _flat(to_mapping(cfg))
+    return [
+        f"{k} ({a.get(k)!r} -> {b.get(k)!r})"
+        for k in sorted(a.keys() | b.keys())
+        if k not in RESUME_OVERRIDABLE and k != "run_dir" and a.get(k) != b.get(k)
+    ]
