@@ -129,8 +129,11 @@ def main(argv: list[str] | None = None) -> None:
     s = s.with_(weights=ue.WEIGHT_PRESETS["line_of_sight"])  # w6 > 0, one threat
     model = ue.CostModel(s)
     V = s.visibility
-    P = ue.initial_path(s, 7, rng)
-    Ps = np.stack([ue.initial_path(s, 7, rng) for _ in range(args.batch)])
+    # the paper's random initial paths (the same draws and points in every version of
+    # this benchmark, so that figures of two commits compare the same work)
+    gen = s.with_(constraints="weighted") if hasattr(s, "constraints") else s
+    P = ue.initial_path(gen, 7, rng)
+    Ps = np.stack([ue.initial_path(gen, 7, rng) for _ in range(args.batch)])
     ref = numpy_cost(s, Ps, V)
     got = model.evaluate_batch(Ps).total
     err = float(np.max(np.abs(ref - got)))
