@@ -210,6 +210,9 @@ def _terms(  # noqa: C901
     its weighted §5 penalty (column 1; length excluded; by ``mode``).
     """
     m = S.shape[0]
+    ny, nx = H.shape
+    dmin2 = d_min * d_min
+    n_thr = threats.shape[0]
     f1 = 0.0
     f21 = 0.0
     f22 = 0.0
@@ -233,7 +236,32 @@ def _terms(  # noqa: C901
         c1 = 1.0 if d <= 0.0 else 0.0
         f1 += c1
         # f2,1: safety distance over the 3 x 3 node neighbourhood
-        p21 = _p21(H, cell, d_min, x, y, z)
+        # (the 3 x 3 test and the threats are written out here, not called: this is the
+        # hot loop; _p21 and _p4 are the same arithmetic for single points)
+        ri = _rint(x / cell)
+        rj = _rint(y / cell)
+        p21 = 0.0
+        for b in range(rj - 1, rj + 2):
+            if b < 0 or b >= ny:
+                continue
+            qy = b * cell
+            for a in range(ri - 1, ri + 2):
+                if a < 0 or a >= nx:
+                    continue
+                hq = H[b, a]
+                dx = x - a * cell
+                dy = y - qy
+                dz = z - hq
+                r2 = dx * dx + dy * dy + dz * dz
+                if z >= hq:
+                    if r2 >= dmin2:
+                        continue
+                    s = math.sqrt(r2)
+                else:
+                    s = -math.sqrt(r2)
+                v = (d_min - s) / d_min
+                if v > p21:
+                    p21 = v
         f21 += p21
         # f2,2: maximum distance
         p22 = (d - d_max) / d_max
@@ -247,7 +275,18 @@ def _terms(  # noqa: C901
             q2 = 1.0
         s2 += q2
         # f4: threats
-        p4 = _p4(threats, x, y, z)
+        p4 = 0.0
+        for t in range(n_thr):
+            dx = x - threats[t, 0]
+            dy = y - threats[t, 1]
+            if threats[t, 4] != 0.0:
+                dist = math.sqrt(dx * dx + dy * dy)
+            else:
+                dz = z - threats[t, 2]
+                dist = math.sqrt(dx * dx + dy * dy + dz * dz)
+            r = threats[t, 3]
+            if dist < r:
+                p4 += (r - dist) / r
         f4 += p4
         q4 = p4 if p4 < 1.0 else 1.0
         s4 += q4
