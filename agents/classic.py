@@ -41,6 +41,7 @@ from typing import Any
 import numpy as np
 
 from agents.base import HEURISTIC_NAMES, N_HEURISTICS, Selector
+from uavpath_env.validation import is_int
 
 __all__ = [
     "ChoiceFunctionSelector",
@@ -375,11 +376,7 @@ class FixedHeuristic(Selector):
             if key not in HEURISTIC_NAMES:
                 raise ValueError(f"unknown heuristic {action!r}; valid: {list(HEURISTIC_NAMES)}")
             action = HEURISTIC_NAMES.index(key)
-        if (
-            isinstance(action, bool)
-            or not isinstance(action, int | np.integer)
-            or not 0 <= int(action) < N_HEURISTICS
-        ):
+        if not is_int(action) or not 0 <= int(action) < N_HEURISTICS:
             raise ValueError(
                 f"action must be in 0..{N_HEURISTICS - 1} or one of "
                 f"{list(HEURISTIC_NAMES)}, got {action!r}"

@@ -44,7 +44,7 @@ Decisions where the paper is loose
   evaluations (initial individuals in order, probes, offspring).
 - *Initial population* (§5.1.1): :func:`uavpath_env.paths.initial_path`,
   ``n_control_points`` each (``"auto"``: 5 on smooth terrain, 8 on rough,
-  ``terrain.roughness() >= 1`` meaning rough, as the paper's §6.1).
+  ``terrain.ruggedness() >= 1`` meaning rough, as the paper's §6.1).
 - Offspring that would hold more than ``n_cap`` control points (the
   heuristics' cap, :attr:`HeuristicContext.n_cap`) are replaced by a copy of
   the parent that gave their head.
@@ -85,6 +85,7 @@ from uavpath_env.heuristics import HeuristicContext, Solution, apply_heuristic
 from uavpath_env.paths import initial_path
 from uavpath_env.rules import ga_control_points
 from uavpath_env.scenario import Scenario
+from uavpath_env.validation import check_bool
 
 __all__ = [
     "CROSSOVERS",
@@ -269,8 +270,7 @@ class GAConfig:
         setv(self, "tournament", check_int_at_least(self.tournament, "tournament", 1))
         setv(self, "n_control_points", check_n_points(self.n_control_points))
         check_choice_of(self.normalization, "normalization", NORMALIZATIONS)
-        if not isinstance(self.batch_evaluation, bool):
-            raise ValueError(f"batch_evaluation must be a bool, got {self.batch_evaluation!r}")
+        setv(self, "batch_evaluation", check_bool(self.batch_evaluation, "batch_evaluation"))
 
     def replace(self, **changes: Any) -> GAConfig:
         """A copy with ``changes`` applied (validated)."""

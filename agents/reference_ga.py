@@ -76,6 +76,7 @@ from uavpath_env.datasets import resolve_scenario
 from uavpath_env.paths import initial_path
 from uavpath_env.rules import control_point_cap, ga_control_points
 from uavpath_env.scenario import Scenario
+from uavpath_env.validation import check_number
 
 __all__ = ["ROULETTE_FITNESS", "ReferenceGAConfig", "heuristic_crossover", "run_reference_ga"]
 
@@ -137,10 +138,17 @@ class ReferenceGAConfig:
                 "heuristic_crossover + classical_crossover must be <= 1, got "
                 f"{self.heuristic_crossover} + {self.classical_crossover}"
             )
-        b = self.nonuniform_b
-        if isinstance(b, bool) or not isinstance(b, int | float | np.number) or not b > 0:
-            raise ValueError(f"nonuniform_b must be a positive number, got {b!r}")
-        setv(self, "nonuniform_b", float(b))
+        setv(
+            self,
+            "nonuniform_b",
+            check_number(
+                self.nonuniform_b,
+                "nonuniform_b",
+                low=0.0,
+                strict=True,
+                expected="a positive number",
+            ),
+        )
         check_choice_of(self.roulette, "roulette", ROULETTE_FITNESS)
         n = check_n_points(self.n_control_points)
         if n != "auto" and int(n) < 3:

@@ -5,7 +5,7 @@ Both sides are built the way ``train.py`` builds its training run
 ``TimeLimit`` (the episode budget) and ``Monitor``, ``VecNormalize``, PPO
 ``MlpPolicy`` from :func:`experiments.training.new_model` with the default
 ``TrainConfig`` (one torch thread).  The UAVPath side is
-:func:`experiments.training.make_vec_env` over the shipped training set (16
+:func:`experiments.training.make_training_envs` over the shipped training set (16
 scenarios); the null env returns a constant observation and reward at once.
 So the difference is what UAVPath-v0 itself adds.  The two are measured for
 the same number of steps, in the same process, alternating ``--repeats``
@@ -30,7 +30,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from experiments.training import TrainConfig, make_vec_env, new_model
+from experiments.training import TrainConfig, make_training_envs, new_model
 from uavpath_env.env import UAVPathEnv
 
 
@@ -54,7 +54,7 @@ class NullEnv(gym.Env):
 
 
 def null_vec_env(n_envs: int, seed: int, budget: int) -> Any:
-    """``n_envs`` null envs in the wrappers of :func:`experiments.training.make_vec_env`."""
+    """``n_envs`` null envs in the wrappers of :func:`experiments.training.make_training_envs`."""
     from stable_baselines3.common.monitor import Monitor
     from stable_baselines3.common.vec_env import DummyVecEnv
 
@@ -106,7 +106,7 @@ def main(argv: list[str] | None = None) -> None:
     train_file = cfg.scenario_file()
 
     def uav(seed: int) -> Any:
-        return make_vec_env(
+        return make_training_envs(
             train_file,
             cfg.n_envs,
             seed,

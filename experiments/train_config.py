@@ -10,7 +10,6 @@ importable from :mod:`experiments.training` too.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -18,6 +17,7 @@ from typing import Any
 
 from experiments.config import to_mapping
 from uavpath_env.datasets import data_path
+from uavpath_env.validation import check_int, check_number, is_int
 
 __all__ = [
     "PPOConfig",
@@ -50,19 +50,12 @@ class PPOConfig:
 
     def __post_init__(self) -> None:
         def number(name: str, ok: Callable[[float], bool], want: str) -> None:
-            v = getattr(self, name)
-            if (
-                isinstance(v, bool)
-                or not isinstance(v, (int, float))
-                or not math.isfinite(v)
-                or not ok(float(v))
-            ):
-                raise ValueError(f"ppo.{name} must be {want}, got {v!r}")
+            v = check_number(getattr(self, name), f"ppo.{name}", expected=want)
+            if not ok(v):
+                raise ValueError(f"ppo.{name} must be {want}, got {getattr(self, name)!r}")
 
         def integer(name: str, lo: int) -> None:
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, int) or v < lo:
-                raise ValueError(f"ppo.{name} must be an integer >= {lo}, got {v!r}")
+            check_int(getattr(self, name), f"ppo.{name}", low=lo)
 
         number("learning_rate", lambda v: v > 0, "> 0")
         integer("n_steps", 1)
@@ -78,7 +71,7 @@ class PPOConfig:
         if (
             isinstance(arch, (str, bytes))
             or not isinstance(arch, (list, tuple))
-            or any(isinstance(h, bool) or not isinstance(h, int) or h < 1 for h in arch)
+            or not all(is_int(h) and h >= 1 for h in arch)
         ):
             raise ValueError(
                 f"ppo.net_arch must be a list of positive integers (hidden layer "

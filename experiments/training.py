@@ -75,14 +75,14 @@ __all__ = [
     "RESUME_OVERRIDABLE",
     "TrainConfig",
     "TrainResult",
-    "make_vec_env",
+    "make_training_envs",
     "new_model",
     "resume_conflicts",
     "train",
 ]
 
 
-def make_vec_env(
+def make_training_envs(
     scenario_file: Any,
     n_envs: int,
     seed: int,
@@ -292,7 +292,7 @@ def _prepare_model(
             budget=cfg.budget,
             n_control_points=cfg.n_control_points,
         ).close()
-    venv = make_vec_env(
+    venv = make_training_envs(
         tset,
         cfg.n_envs,
         cfg.seed,

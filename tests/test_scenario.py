@@ -822,8 +822,8 @@ def test_shipped_benchmark():
     gens = [s.terrain.origin["generator"] for s in ss]
     assert sorted(gens) == ["diamond_square", "diamond_square", "hills", "hills"]
     assert all(s.terrain.shape == (128, 128) for s in ss)
-    hills = [s.terrain.roughness() for s, g in zip(ss, gens) if g == "hills"]
-    ds = [s.terrain.roughness() for s, g in zip(ss, gens) if g == "diamond_square"]
+    hills = [s.terrain.ruggedness() for s, g in zip(ss, gens) if g == "hills"]
+    ds = [s.terrain.ruggedness() for s, g in zip(ss, gens) if g == "diamond_square"]
     assert max(hills) < min(ds)
     for s in ss:
         assert len(s.threats) >= 1
@@ -901,8 +901,8 @@ def test_random_scenario_deterministic():
 
 def test_random_scenario_rough_is_rougher():
     for seed in range(4):
-        smooth = random_scenario(seed, size=64, kind="smooth").terrain.roughness()
-        rough = random_scenario(seed, size=64, kind="rough").terrain.roughness()
+        smooth = random_scenario(seed, size=64, kind="smooth").terrain.ruggedness()
+        rough = random_scenario(seed, size=64, kind="rough").terrain.ruggedness()
         assert smooth < rough
 
 

@@ -1,7 +1,7 @@
 """uavpath_env.terrain against SPEC §1 (terrain, generators, loading).
 
 Expected values come from naive references (scalar bilinear interpolation
-from ``tests/reference.py``, a loop roughness statistic written here), from
+from ``tests/reference.py``, a loop ruggedness statistic written here), from
 analytic cases (planes, a single paraboloid hill) or from the files the tests
 write themselves.
 """
@@ -419,40 +419,40 @@ def test_hills_are_a_sum_of_paraboloids_within_radius_range():
 def test_roughness_matches_naive_reference():
     for seed in range(3):
         H = random_heights(seed, (7, 9))
-        assert Terrain(H).roughness() == pytest.approx(ref_roughness(H), rel=1e-12)
+        assert Terrain(H).ruggedness() == pytest.approx(ref_roughness(H), rel=1e-12)
     H = Terrain.diamond_square(17, seed=1).heights
-    assert Terrain(H).roughness() == pytest.approx(ref_roughness(H), rel=1e-12)
+    assert Terrain(H).ruggedness() == pytest.approx(ref_roughness(H), rel=1e-12)
 
 
 @pytest.mark.parametrize("seed", range(5))
 def test_roughness_hills_below_diamond_square(seed):
-    h = Terrain.hills(64, seed=seed).roughness()
-    d = Terrain.diamond_square(64, seed=seed).roughness()
+    h = Terrain.hills(64, seed=seed).ruggedness()
+    d = Terrain.diamond_square(64, seed=seed).ruggedness()
     assert 0.0 < h < d
 
 
 def test_roughness_plane_and_constant_are_zero():
     jj, ii = np.mgrid[0:20, 0:30].astype(float)
     for a, b, c in [(1.0, 0.0, 0.0), (0.3, -2.0, 50.0), (0.0, 0.7, -10.0)]:
-        assert Terrain(a * ii + b * jj + c).roughness() == pytest.approx(0.0, abs=1e-9)
-    assert Terrain(np.full((5, 5), 3.0)).roughness() == 0.0
-    assert Terrain(np.zeros((2, 2))).roughness() == 0.0
+        assert Terrain(a * ii + b * jj + c).ruggedness() == pytest.approx(0.0, abs=1e-9)
+    assert Terrain(np.full((5, 5), 3.0)).ruggedness() == 0.0
+    assert Terrain(np.zeros((2, 2))).ruggedness() == 0.0
 
 
 @pytest.mark.parametrize("k", [1e-3, 0.5, 3.7, 1e4])
 def test_roughness_invariant_to_height_scale_and_offset(k):
     H = Terrain.diamond_square(33, seed=4).heights
-    r0 = Terrain(H).roughness()
-    assert Terrain(k * H).roughness() == pytest.approx(r0, rel=1e-9)
-    assert Terrain(k * H - 17.0).roughness() == pytest.approx(r0, rel=1e-9)
+    r0 = Terrain(H).ruggedness()
+    assert Terrain(k * H).ruggedness() == pytest.approx(r0, rel=1e-9)
+    assert Terrain(k * H - 17.0).ruggedness() == pytest.approx(r0, rel=1e-9)
     # per-cell units: the cell size does not change it either
-    assert Terrain(H, cell_size=7.5).roughness() == pytest.approx(r0, rel=1e-12)
+    assert Terrain(H, cell_size=7.5).ruggedness() == pytest.approx(r0, rel=1e-12)
 
 
 def test_roughness_increases_with_roughness_argument():
     rs = [0.2, 0.35, 0.5, 0.65, 0.8, 0.95]
     means = [
-        np.mean([Terrain.diamond_square(65, roughness=r, seed=s).roughness() for s in range(6)])
+        np.mean([Terrain.diamond_square(65, roughness=r, seed=s).ruggedness() for s in range(6)])
         for r in rs
     ]
     assert all(b > a for a, b in zip(means, means[1:])), means
@@ -460,9 +460,9 @@ def test_roughness_increases_with_roughness_argument():
 
 def test_roughness_is_a_float_and_cached():
     t = Terrain.hills(17, seed=0)
-    r = t.roughness()
+    r = t.ruggedness()
     assert isinstance(r, float)
-    assert t.roughness() == r
+    assert t.ruggedness() == r
 
 
 # --------------------------------------------------------------------------- Terrain.load

@@ -62,6 +62,7 @@ from uavpath_env.export_formats import (
 )
 from uavpath_env.paths import as_control_points
 from uavpath_env.scenario import Scenario
+from uavpath_env.validation import check_int
 
 __all__ = [
     "ALTITUDE_MODES",
@@ -195,8 +196,8 @@ def _check_meta(agent: Any, seed: Any, budget: Any, extra: Any) -> None:
     if agent is not None and not isinstance(agent, str):
         raise ValueError(f"agent must be a string, got {agent!r}")
     for name, v in (("seed", seed), ("budget", budget)):
-        if v is not None and (not isinstance(v, (int, np.integer)) or isinstance(v, bool)):
-            raise ValueError(f"{name} must be an integer, got {v!r}")
+        if v is not None:
+            check_int(v, name)
     if extra is not None and not isinstance(extra, Mapping):
         raise ValueError(f"extra must be a mapping, got {type(extra).__name__}")
 

@@ -54,7 +54,7 @@ SA_WARMUP_MAX = 0.1
 SA_ACCEPT0 = 0.5
 #: SA geometric cooling: the temperature at the budget's end is ``SA_END_RATIO * T0``.
 SA_END_RATIO = 1e-3
-#: A terrain whose roughness statistic is at least this counts as rough.
+#: A terrain whose ruggedness statistic is at least this counts as rough.
 ROUGH_THRESHOLD = 1.0
 
 
@@ -64,8 +64,8 @@ def control_point_cap(scenario: Scenario) -> int:
 
 
 def is_rough(terrain: Terrain) -> bool:
-    """Whether ``terrain.roughness() >= ROUGH_THRESHOLD`` (diamond–square is, hills are not)."""
-    return terrain.roughness() >= ROUGH_THRESHOLD
+    """Whether ``terrain.ruggedness() >= ROUGH_THRESHOLD`` (diamond–square is, hills are not)."""
+    return terrain.ruggedness() >= ROUGH_THRESHOLD
 
 
 def hyper_heuristic_control_points(scenario: Scenario) -> int:

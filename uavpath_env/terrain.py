@@ -249,8 +249,8 @@ class Terrain:
         y = np.asarray(y, dtype=np.float64)
         return (x >= 0.0) & (x <= self.x_max) & (y >= 0.0) & (y <= self.y_max)
 
-    def roughness(self) -> float:
-        """A dimensionless roughness statistic.
+    def ruggedness(self) -> float:
+        """A dimensionless ruggedness statistic (not the diamond–square ``roughness`` parameter).
 
         The mean absolute discrete Laplacian divided by the mean absolute
         gradient, both in per-cell units: scaling the heights leaves it
@@ -258,16 +258,16 @@ class Terrain:
         0.1–0.3) and fractal terrain (diamond–square) large ones (about 1 and
         more).  0 for a plane.
         """
-        if "roughness" not in self._cache:
+        if "ruggedness" not in self._cache:
             h = self.heights
             gy, gx = np.gradient(h)
             grad = float(np.mean(np.hypot(gx, gy)))
             if h.shape[0] < 3 or h.shape[1] < 3 or grad == 0.0:
-                self._cache["roughness"] = 0.0
+                self._cache["ruggedness"] = 0.0
             else:
                 lap = h[1:-1, :-2] + h[1:-1, 2:] + h[:-2, 1:-1] + h[2:, 1:-1] - 4.0 * h[1:-1, 1:-1]
-                self._cache["roughness"] = float(np.mean(np.abs(lap)) / grad)
-        return self._cache["roughness"]
+                self._cache["ruggedness"] = float(np.mean(np.abs(lap)) / grad)
+        return self._cache["ruggedness"]
 
     # ------------------------------------------------------------- generators
     @classmethod

@@ -35,6 +35,7 @@ from uavpath_env.atomic import atomic_write_text
 from uavpath_env.cost import CostDetail, CostModel
 from uavpath_env.paths import as_control_points
 from uavpath_env.scenario import Scenario
+from uavpath_env.validation import check_int
 
 __all__ = ["DEFAULT_MAX_CELLS", "PLOTLY_JS_NAME", "decimate", "figure", "view_html"]
 
@@ -309,8 +310,7 @@ def figure(
     go = _plotly()
     if not isinstance(scenario, Scenario):
         raise ValueError(f"scenario must be a uavpath_env.Scenario, got {type(scenario).__name__}")
-    if not isinstance(max_cells, (int, np.integer)) or isinstance(max_cells, bool) or max_cells < 4:
-        raise ValueError(f"max_cells must be an integer >= 4, got {max_cells!r}")
+    check_int(max_cells, "max_cells", low=4)
     s = scenario
     t = s.terrain
     named = _as_paths(paths)
