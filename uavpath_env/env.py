@@ -223,8 +223,9 @@ class UAVPathEnv(gym.Env):
         after the heuristic's own draws, and is accepted iff that draw is below
         ``exp(-delta / T)`` (``0`` when ``T == 0``).  Same seed, same episode.
     :param n_control_points: initial control points, or ``"auto"``: 5 on
-        smooth terrain and 7 on rough (terrain ruggedness statistic >= 1: :func:`uavpath_env.rules.is_rough`), the
-        paper's choice for its hyper-heuristic.
+        smooth terrain and 7 on rough (terrain ruggedness statistic >= 1:
+        :func:`uavpath_env.rules.is_rough`), the paper's choice for its
+        hyper-heuristic.
     :param budget: cost evaluations per episode (``None``: no limit but the
         ``TimeLimit``).
     :param max_steps: the episode length ``budget_used`` counts against when
