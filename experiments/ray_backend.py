@@ -39,9 +39,11 @@ from __future__ import annotations
 import contextlib
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from typing import Any
@@ -171,6 +173,28 @@ def _start_reaper(tmp: str) -> subprocess.Popen[bytes] | None:
 
 @contextlib.contextmanager
 def ray_session(address: str = "", num_cpus: int | None = None) -> Iterator[Any]:
+    """Ray, initialised for the block: a private local instance, a cluster, or as it was.
+
+    ``ray.init`` installs signal handlers of its own (SIGINT, SIGTERM) and
+    ``ray.shutdown`` leaves them; the process's handlers are restored when the
+    block ends, so a later training run's Ctrl-C handling still works.
+
+    :param address: as :func:`_ray_session`.
+    :param num_cpus: as :func:`_ray_session`.
+    """
+    main = threading.current_thread() is threading.main_thread()
+    saved = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)} if main else {}
+    try:
+        with _ray_session(address, num_cpus) as ray:
+            yield ray
+    finally:
+        for sig, handler in saved.items():
+            if handler is not None:
+                signal.signal(sig, handler)
+
+
+@contextlib.contextmanager
+def _ray_session(address: str = "", num_cpus: int | None = None) -> Iterator[Any]:
     """Ray, initialised for the block: a private local instance, a cluster, or as it was.
 
     :param address: ``""`` starts a local instance with ``num_cpus`` CPUs and

@@ -428,3 +428,15 @@ def test_sweep_space_errors_are_one_line(tmp_path):
     )
     assert p.returncode == 2
     one_error_line(p.stderr, "space.ppo.gamma")
+
+
+@needs_ray
+def test_a_ray_session_restores_the_signal_handlers():
+    """ray.init installs SIGINT/SIGTERM handlers and shutdown leaves them; the session
+    restores the process's own (a later training's Ctrl-C handling relies on them)."""
+    from experiments.ray_backend import ray_session
+
+    before = (signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM))
+    with ray_session("", num_cpus=1):
+        pass
+    assert (signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)) == before
