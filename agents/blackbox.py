@@ -83,7 +83,7 @@ import numpy as np
 
 from agents.ga_common import Tracker
 from agents.runner import RunResult
-from agents.solver import BUDGET_MODES
+from agents.solver import evaluation_budget
 from uavpath_env.cost import CostModel
 from uavpath_env.datasets import resolve_scenario
 from uavpath_env.rules import ga_control_points
@@ -408,11 +408,8 @@ class BlackBoxSolver:
         n_control_points: int | str = "auto",
     ) -> RunResult:
         """One seeded run; ``iterations`` mode gets the GA's count, ``200 + 2 * budget``."""
-        check_choice(budget_mode, "budget_mode", BUDGET_MODES)
         budget = check_int(budget, "budget", low=1)
-        from agents.ga import GAConfig
-
-        evals = budget if budget_mode == "evaluations" else GAConfig().population + 2 * budget
+        evals = evaluation_budget(budget, budget_mode)
         if self._algorithm == "CMA-ES":
             assert isinstance(self.config, CMAConfig)
             r = run_cma(

@@ -19,12 +19,25 @@ from agents.runner import RunResult
 from uavpath_env.scenario import Scenario
 from uavpath_env.validation import check_choice
 
-__all__ = ["BUDGET_MODES", "GA_AGENTS", "GeneticSolver", "Solver"]
+__all__ = ["BUDGET_MODES", "GA_AGENTS", "GeneticSolver", "Solver", "evaluation_budget"]
 
 #: ``"evaluations"``: equal work in cost evaluations; ``"iterations"``: the paper's.
 BUDGET_MODES = ("evaluations", "iterations")
 #: The solvers that are not heuristic selectors.
 GA_AGENTS = ("GA", "REF-GA")
+
+
+def evaluation_budget(budget: int, budget_mode: str) -> int:
+    """The cost evaluations a solver that is not a selector may spend.
+
+    ``budget`` itself in ``budget_mode="evaluations"``; in ``"iterations"``
+    (the paper's), the evaluations of ``budget`` steady-state GA generations
+    (2 each) on top of the paper GA's initial population: ``200 + 2 * budget``.
+    """
+    from agents.ga import GAConfig
+
+    check_choice(budget_mode, "budget_mode", BUDGET_MODES)
+    return budget if budget_mode == "evaluations" else GAConfig().population + 2 * budget
 
 
 @runtime_checkable
@@ -86,16 +99,14 @@ class GeneticSolver:
         n_control_points: int | str = "auto",
     ) -> RunResult:
         """Run the GA once; the result in the runner's fields (``steps``: generations)."""
-        from agents.ga import GAConfig, run_ga
+        from agents.ga import run_ga
         from agents.reference_ga import run_reference_ga
 
-        check_choice(budget_mode, "budget_mode", BUDGET_MODES)
         fn = run_ga if self._algorithm == "GA" else run_reference_ga
         kw = dict(self.params)
         if n_control_points != "auto":
             kw["n_control_points"] = n_control_points
-        evals = budget if budget_mode == "evaluations" else GAConfig().population + 2 * budget
-        r = fn(scenario, int(seed), budget=evals, **kw)
+        r = fn(scenario, int(seed), budget=evaluation_budget(budget, budget_mode), **kw)
         return RunResult(
             agent=self.name,
             scenario=r.scenario,
