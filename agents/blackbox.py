@@ -254,6 +254,22 @@ def _finish(scen: Scenario, tr: Tracker, model: CostModel, steps: int, t0: float
     )
 
 
+def _start(
+    scenario: Scenario | str | None, seed: int, budget: int, n_control_points: int | str
+) -> tuple[Scenario, PathBox, CostModel, Tracker, float]:
+    """Set up a run of either optimizer.
+
+    Returns the scenario, the encoding, a cost model, the tracker of exactly
+    ``budget`` evaluations, and the start time.
+    """
+    scen = resolve_scenario(scenario)
+    check_seed(seed)
+    budget = check_int(budget, "budget", low=1)
+    t0 = time.perf_counter()
+    box = PathBox(scen, _n_points(scen, n_control_points))
+    return scen, box, CostModel(scen), Tracker(budget), t0
+
+
 def run_cma(
     scenario: Scenario | str | None,
     seed: int,
@@ -266,13 +282,7 @@ def run_cma(
     import cma
 
     cfg = config or CMAConfig()
-    scen = resolve_scenario(scenario)
-    check_seed(seed)
-    budget = check_int(budget, "budget", low=1)
-    t0 = time.perf_counter()
-    box = PathBox(scen, _n_points(scen, n_control_points))
-    model = CostModel(scen)
-    tr = Tracker(budget)
+    scen, box, model, tr, t0 = _start(scenario, seed, budget, n_control_points)
     ss = np.random.SeedSequence(int(seed))
     rng = np.random.default_rng(ss.spawn(1)[0])
     x0 = box.encode(box.start(cfg.start))
@@ -327,13 +337,7 @@ def run_de(
     from scipy.optimize import differential_evolution
 
     cfg = config or DEConfig()
-    scen = resolve_scenario(scenario)
-    check_seed(seed)
-    budget = check_int(budget, "budget", low=1)
-    t0 = time.perf_counter()
-    box = PathBox(scen, _n_points(scen, n_control_points))
-    model = CostModel(scen)
-    tr = Tracker(budget)
+    scen, box, model, tr, t0 = _start(scenario, seed, budget, n_control_points)
     seeds = np.random.SeedSequence(int(seed))
     x0 = box.encode(box.start(cfg.start))
     gens = [0]

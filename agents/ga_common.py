@@ -8,6 +8,7 @@ GA is :mod:`agents.reference_ga`.
 from __future__ import annotations
 
 import dataclasses
+import time
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -31,6 +32,7 @@ __all__ = [
     "check_rate",
     "config_from",
     "cost_row",
+    "finish_result",
     "make_rng",
     "selection_cost",
 ]
@@ -250,3 +252,37 @@ def config_from(config_cls: type, config: Any, params: dict[str, Any]) -> Any:
             )
         config = dataclasses.replace(config, **params)
     return config
+
+
+def finish_result(
+    algorithm: str,
+    scenario: Any,
+    seed: int | None,
+    tracker: Tracker,
+    model_count: int,
+    generations: int,
+    t0: float,
+    population_best: list[float],
+    config: Any,
+) -> GAResult:
+    """The :class:`GAResult` of a finished run (after checking the evaluation count).
+
+    ``model_count`` is the cost model's evaluations during the run and ``t0``
+    its ``time.perf_counter()`` start.
+    """
+    wall = time.perf_counter() - t0
+    best_points, best_cost = tracker.check(model_count)
+    return GAResult(
+        algorithm=algorithm,
+        scenario=scenario.name,
+        seed=seed,
+        trace=tracker.trace,
+        control_points=best_points,
+        cost=best_cost,
+        evaluations=tracker.used,
+        generations=generations,
+        wall_seconds=wall,
+        population_best=np.asarray(population_best, dtype=np.float64),
+        config=config,
+        evals_to_feasible=tracker.evals_to_feasible,
+    )

@@ -68,6 +68,7 @@ from agents.ga_common import (
     check_n_points,
     check_rate,
     config_from,
+    finish_result,
     make_rng,
     selection_cost,
 )
@@ -344,19 +345,14 @@ def run_reference_ga(
         generations += 1
         pop_best.append(float(tot.min()))
 
-    wall = time.perf_counter() - t0
-    best_points, best_cost = tr.check(model.n_evaluations - start_evals)
-    return GAResult(
-        algorithm="REF-GA",
-        scenario=scen.name,
-        seed=int_seed,
-        trace=tr.trace,
-        control_points=best_points,
-        cost=best_cost,
-        evaluations=tr.used,
-        generations=generations,
-        wall_seconds=wall,
-        population_best=np.asarray(pop_best, dtype=np.float64),
-        config=cfg,
-        evals_to_feasible=tr.evals_to_feasible,
+    return finish_result(
+        "REF-GA",
+        scen,
+        int_seed,
+        tr,
+        model.n_evaluations - start_evals,
+        generations,
+        t0,
+        pop_best,
+        cfg,
     )
