@@ -222,6 +222,8 @@ def test_return_tracks_best_and_trace(acceptance, reward):
         assert abs(total - (1.0 - best / initial)) <= 1e-12
     elif reward == "log_best":
         assert abs(total - math.log(initial / best)) <= 1e-12
+    elif reward == "new_best":  # one evaluation a step: each strict drop of the trace is a step
+        assert total == 5.0 * int(np.sum(np.diff(tr) < 0.0))
     else:
         assert abs(total - (initial - env.current_cost) / initial) <= 1e-12
     # best cost and points agree with an independent evaluation

@@ -19,6 +19,7 @@ from uavpath_env.generators import (
     lift_to_band,
     place_threats,
     random_endpoints,
+    random_instance,
     random_scenario,
 )
 from uavpath_env.paths import curve, design_matrix, initial_path
@@ -36,6 +37,14 @@ if "UAVPath-v0" not in _gym.registry:
     _gym.register(
         id="UAVPath-v0",
         entry_point="uavpath_env.env:UAVPathEnv",
+        max_episode_steps=MAX_EPISODE_STEPS,
+    )
+if "UAVPathWide-v0" not in _gym.registry:
+    from uavpath_env.env import MAX_EPISODE_STEPS
+
+    _gym.register(
+        id="UAVPathWide-v0",
+        entry_point="uavpath_env.wide_env:UAVPathWideEnv",
         max_episode_steps=MAX_EPISODE_STEPS,
     )
 
@@ -63,6 +72,7 @@ __all__ = [
     "place_threats",
     "population_normalized",
     "random_endpoints",
+    "random_instance",
     "random_scenario",
     "read_mapping",
     "write_mapping",

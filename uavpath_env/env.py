@@ -13,6 +13,7 @@ from gymnasium import spaces
 
 from uavpath_env.cost import Cost, CostModel
 from uavpath_env.datasets import benchmark_scenarios, default_scenario, resolve_scenario
+from uavpath_env.generators import random_instance
 from uavpath_env.heuristics import (
     N_HEURISTICS,
     HeuristicContext,
@@ -37,16 +38,22 @@ from uavpath_env.validation import check_bool, check_int, check_positive_int, ch
 __all__ = [
     "ACCEPTANCE",
     "MAX_EPISODE_STEPS",
+    "NEW_BEST_REWARD",
     "OBS_HIGH",
     "OBS_LOW",
     "OBS_NAMES",
     "REWARDS",
+    "STREAMS",
     "StepInfo",
     "UAVPathEnv",
 ]
 
 #: Reward definitions selectable by name.
-REWARDS = ("best_improvement", "current_improvement", "log_best")
+REWARDS = ("best_improvement", "current_improvement", "log_best", "new_best")
+#: Reward of ``"new_best"`` for a step that improves the best total (DR-ALNS's +5).
+NEW_BEST_REWARD = 5.0
+#: The ``scenario`` values that draw a new seeded scenario at each reset.
+STREAMS = ("random", "stream")
 SELECTION = ("random", "round_robin")
 #: ``max_episode_steps`` of ``UAVPath-v0`` (the paper's 1000 iterations).
 MAX_EPISODE_STEPS = 1000
@@ -62,11 +69,12 @@ def _solution(pts: np.ndarray, res: np.ndarray, pen: np.ndarray) -> Solution:
 
 
 def _scenario_set(scenario: Any) -> ScenarioSet | None:
-    """The env's scenario set for its ``scenario`` argument (``None`` for ``"random"``).
+    """The env's scenario set for its ``scenario`` argument (``None`` for a stream).
 
     A :class:`Scenario`, a :class:`ScenarioSet`, a benchmark name, a scenario or
     scenario-set file, a list of scenarios, benchmark names or files, ``"random"``
-    or ``None`` (the shipped default); anything else raises ``ValueError``.
+    or ``"stream"`` (:data:`STREAMS`) or ``None`` (the shipped default); anything
+    else raises ``ValueError``.
     """
     if scenario is None:
         return ScenarioSet([default_scenario()], name="default")
@@ -74,7 +82,7 @@ def _scenario_set(scenario: Any) -> ScenarioSet | None:
         return ScenarioSet([scenario], name=scenario.name)
     if isinstance(scenario, ScenarioSet):
         return scenario
-    if isinstance(scenario, str) and scenario == "random":
+    if isinstance(scenario, str) and scenario in STREAMS:
         return None
     if isinstance(scenario, str) and scenario in benchmark_scenarios().names:
         return ScenarioSet([resolve_scenario(scenario)], name=scenario)
@@ -100,7 +108,7 @@ def _scenario_set(scenario: Any) -> ScenarioSet | None:
         return ScenarioSet(items)
     raise ValueError(
         f"scenario must be a Scenario, ScenarioSet, benchmark name, file "
-        f"path, 'random' or None, got {type(scenario).__name__}"
+        f"path, 'random', 'stream' or None, got {type(scenario).__name__}"
     )
 
 
@@ -177,7 +185,9 @@ class UAVPathEnv(gym.Env):
     improvement of the best total cost, ``1 - best_final / initial``.
     ``"current_improvement"``: the same for the current solution (may be
     negative under AM).  ``"log_best"``: ``log(best_before / best_after)``,
-    so the return is ``log(initial / best_final)``.
+    so the return is ``log(initial / best_final)``.  ``"new_best"``: the sparse
+    reward of DR-ALNS (Reijnen et al. 2024), ``NEW_BEST_REWARD`` (5) for a step
+    that improves the best total, else 0.
 
     ## Info
 
@@ -205,7 +215,12 @@ class UAVPathEnv(gym.Env):
 
     :param scenario: a :class:`Scenario`, a :class:`ScenarioSet`, a path to a
         scenario(-set) file, ``"random"`` (a new seeded random scenario each
-        episode) or ``None`` (the shipped default, benchmark A-smooth).
+        episode, :func:`uavpath_env.random_scenario` of either kind),
+        ``"stream"`` (the wider instance stream of
+        :func:`uavpath_env.generators.random_instance`: 96–160 nodes, 1–3
+        spheres or cylinders, varied heights and clearance bands; an infinite,
+        reproducible sequence: same seed, same scenarios) or ``None`` (the
+        shipped default, benchmark A-smooth).
     :param acceptance: ``"AM"``, ``"OI"``, ``"IE"`` (default) or ``"SA"``
         (simulated annealing, not one of the paper's three; :data:`ACCEPTANCE_PLUS`).
         SA's rule, with ``p`` the budget fraction spent once the candidate is
@@ -287,6 +302,7 @@ class UAVPathEnv(gym.Env):
         super().__init__()
         self._set: ScenarioSet | None = _scenario_set(scenario)
         self._random = self._set is None
+        self._stream = self._random and scenario == "stream"
         if acceptance not in ACCEPTANCE_PLUS:
             raise ValueError(f"acceptance must be one of {ACCEPTANCE_PLUS}, got {acceptance!r}")
         if reward not in REWARDS:
@@ -328,7 +344,7 @@ class UAVPathEnv(gym.Env):
     # ----------------------------------------------------------- properties
     @property
     def scenarios(self) -> ScenarioSet | None:
-        """The scenario set episodes are drawn from (``None`` for ``"random"``)."""
+        """The scenario set episodes are drawn from (``None`` for a stream)."""
         return self._set
 
     @property
@@ -366,7 +382,9 @@ class UAVPathEnv(gym.Env):
         sid = None if options is None else options.get("scenario_id")
         if self._random:
             if sid is not None:
-                raise ValueError("scenario_id cannot be used with scenario='random'")
+                raise ValueError(f"scenario_id cannot be used with scenario={self._kind()!r}")
+            if self._stream:
+                return random_instance(self.np_random)
             kind = "smooth" if self.np_random.random() < 0.5 else "rough"
             return random_scenario(self.np_random, kind=kind)
         assert self._set is not None
@@ -386,6 +404,9 @@ class UAVPathEnv(gym.Env):
             self._rr += 1
             return s
         return self._set[int(self.np_random.integers(len(self._set)))]
+
+    def _kind(self) -> str:
+        return "stream" if self._stream else "random"
 
     def _context(self, s: Scenario) -> HeuristicContext:
         ctx = self._contexts.get(id(s))
@@ -422,9 +443,7 @@ class UAVPathEnv(gym.Env):
         if options is not None and options.get("control_points") is not None:
             pts = np.array(as_control_points(options["control_points"]))
         else:
-            pts = initial_path(
-                s, int(n), self.np_random, repair=None if self.feasible_start else False
-            )
+            pts = self._initial_points(s, int(n))
         self.evaluations = 0
         self.steps = 0
         self._lookahead: dict[int, tuple[str, Solution | None]] = {}  # action -> (op, candidate)
@@ -447,6 +466,21 @@ class UAVPathEnv(gym.Env):
         self._gain_obs = np.zeros(N_HEURISTICS)  # the EMA clipped to [-1, 1]
         self._observe(-1, False, False, 0.0, False, False)
         return self._obs.copy(), self._info_reset()
+
+    def _initial_points(self, s: Scenario, n: int) -> np.ndarray:
+        """The episode's initial path ``(n, 3)`` (the paper's random one, §5.1.1)."""
+        return initial_path(s, n, self.np_random, repair=None if self.feasible_start else False)
+
+    def _reward(self, prev_best: float, best: float, prev_cur: float) -> float:
+        """The step's reward by ``reward`` (class docstring, *Rewards*)."""
+        name = self.reward_name
+        if name == "best_improvement":
+            return (prev_best - best) / self._scale
+        if name == "current_improvement":
+            return (prev_cur - self._current.cost.total) / self._scale  # type: ignore[union-attr]
+        if name == "log_best":
+            return math.log(max(prev_best, 1e-12) / max(best, 1e-12))
+        return NEW_BEST_REWARD if best < prev_best else 0.0
 
     def _evaluate(self, pts: np.ndarray) -> Solution:
         sol = self._ctx._solution(pts)
@@ -599,12 +633,7 @@ class UAVPathEnv(gym.Env):
         best = self._best.cost.total
         improved_best = best < prev_best
         self._stall = 0 if improved_best else self._stall + 1
-        if self.reward_name == "best_improvement":
-            reward = (prev_best - best) / self._scale
-        elif self.reward_name == "current_improvement":
-            reward = (prev_cur - self._current.cost.total) / self._scale
-        else:
-            reward = math.log(max(prev_best, 1e-12) / max(best, 1e-12))
+        reward = self._reward(prev_best, best, prev_cur)
         self._observe(a, acted, improved, delta, accepted, improved_best)
         left = self._budget_left()
         truncated = left is not None and left <= 0

@@ -18,7 +18,16 @@ from uavpath_env.scenario import Scenario, Threat
 from uavpath_env.terrain import SeedLike, Terrain, as_generator
 from uavpath_env.validation import check_choice
 
-__all__ = ["band_floor", "lift_to_band", "place_threats", "random_endpoints", "random_scenario"]
+__all__ = [
+    "INSTANCE_SIZES",
+    "INSTANCE_THREATS",
+    "band_floor",
+    "lift_to_band",
+    "place_threats",
+    "random_endpoints",
+    "random_instance",
+    "random_scenario",
+]
 
 
 def band_floor(terrain: Terrain, d_min: float, x: float, y: float) -> float:
@@ -232,3 +241,68 @@ def random_scenario(
         **overrides,
     )
     return base.with_(threats=place_threats(base, n_threats, rng, shape=threat_shape))
+
+
+#: The ranges :func:`random_instance` draws from (the instance stream of training).
+INSTANCE_SIZES = (96, 128, 160)
+INSTANCE_THREATS = (1, 2, 3)
+
+
+def random_instance(rng: SeedLike = None, name: str | None = None) -> Scenario:
+    """Draw one scenario of the training instance stream (issue 12).
+
+    Wider than :func:`random_scenario`'s defaults, so that a policy trained on
+    the stream meets the kinds of the held-out test set and more: the draws,
+    in order, from ``rng``:
+
+    1. the kind, smooth (hills) or rough (diamond-square), each 1/2;
+    2. the grid, 96, 128 or 160 nodes a side (uniform);
+    3. the terrain's parameter: 20–80 hills, or a roughness in [0.45, 0.75];
+    4. its highest point, uniform in [40, 100] m;
+    5. the threats: 1, 2 or 3 (uniform), spheres or cylinders (each 1/2);
+    6. the clearance band: ``d_min`` uniform in [3, 8] m, ``d_max = d_min +
+       U(25, 45)`` m;
+
+    then :func:`random_scenario`'s own draws (terrain seed, endpoints,
+    threats).  Same generator state, same scenario.
+
+    Parameters
+    ----------
+    rng : int, numpy.random.Generator or None
+        The seed or generator.
+    name : str, optional
+        Default ``stream-<kind>-<terrain seed>``.
+
+    Returns
+    -------
+    Scenario
+        The scenario, with the default weights and ``constraints``.
+    """
+    rng = as_generator(rng, "rng")
+    kind = "smooth" if rng.random() < 0.5 else "rough"
+    size = int(INSTANCE_SIZES[int(rng.integers(len(INSTANCE_SIZES)))])
+    param = float(rng.uniform(0.0, 1.0))
+    max_height = float(rng.uniform(40.0, 100.0))
+    n_threats = int(INSTANCE_THREATS[int(rng.integers(len(INSTANCE_THREATS)))])
+    shape = "sphere" if rng.random() < 0.5 else "cylinder"
+    d_min = float(rng.uniform(3.0, 8.0))
+    d_max = d_min + float(rng.uniform(25.0, 45.0))
+    tseed = int(rng.integers(0, 2**31 - 1))
+    if kind == "smooth":
+        n_hills = 20 + int(round(60 * param))
+        terrain = Terrain.hills(size, n_hills=n_hills, max_height=max_height, seed=tseed)
+    else:
+        roughness = 0.45 + 0.3 * param
+        terrain = Terrain.diamond_square(
+            size, roughness=roughness, max_height=max_height, seed=tseed
+        )
+    src, dst = random_endpoints(terrain, rng, d_min, d_max)
+    base = Scenario(
+        terrain=terrain,
+        source=src,
+        destination=dst,
+        name=name or f"stream-{kind}-{tseed}",
+        d_min=d_min,
+        d_max=d_max,
+    )
+    return base.with_(threats=place_threats(base, n_threats, rng, shape=shape))
