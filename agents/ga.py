@@ -40,6 +40,9 @@ Decisions where the paper is loose
   random-point variant of its mutation instead.  A budget smaller than the
   population evaluates only the first ``budget`` initial individuals
   (``generations == 0``).  Thus ``evaluations == budget`` always.
+  ``run_ga(..., generations=G)`` runs exactly ``G`` generations instead
+  (the paper's Table 2 protocol): ``population + 2 * G`` evaluations plus
+  the probes.
 - *Trace.*  ``trace[i]`` is the best fixed total over the first ``i + 1``
   evaluations (initial individuals in order, probes, offspring).
 - *Initial population* (§5.1.1): :func:`uavpath_env.paths.initial_path`,
@@ -70,13 +73,13 @@ from agents.ga_common import (
     NORMALIZATIONS,
     GAResult,
     Tracker,
-    check_budget,
     check_choice_of,
     check_int_at_least,
     check_n_points,
     check_rate,
     config_from,
     finish_result,
+    generation_capacity,
     make_rng,
     selection_cost,
 )
@@ -292,11 +295,12 @@ def run_ga(
     scenario: Scenario | str | None,
     seed: int | np.random.SeedSequence,
     *,
-    budget: int,
+    budget: int | None = None,
     config: GAConfig | None = None,
+    generations: int | None = None,
     **params: Any,
 ) -> GAResult:
-    """Run the paper's steady-state GA for ``budget`` cost evaluations.
+    """Run the paper's steady-state GA for ``budget`` cost evaluations or ``generations``.
 
     :param scenario: a :class:`Scenario`, a benchmark name (``"A-smooth"``,
         ...), a scenario file, or ``None`` (the default scenario).
@@ -304,12 +308,17 @@ def run_ga(
         random choice draws from ``numpy.random.default_rng(seed)``.
     :param budget: cost evaluations to spend (> 0); spent exactly.
     :param config: a :class:`GAConfig` (defaults when omitted).
+    :param generations: instead of ``budget``: run exactly this many
+        generations (> 0) after the full initial population, whatever they
+        cost: ``population + 2 * generations`` offspring evaluations plus one
+        counted probe per knowledge-based mutation (the paper's Table 2
+        protocol, "1000 generations" for every population size).
     :param params: :class:`GAConfig` fields overriding ``config``.
     :return: a :class:`GAResult`.
     :raises ValueError: for an invalid parameter, naming it.
     """
     cfg: GAConfig = config_from(GAConfig, config, params)
-    budget = check_budget(budget)
+    budget, n_gen = generation_capacity(budget, generations, cfg.population, 4)
     rng, int_seed = make_rng(seed)
     scen = resolve_scenario(scenario)
     t0 = time.perf_counter()
@@ -342,8 +351,8 @@ def run_ga(
     action_r = MUTATION_ACTIONS[(cfg.mutation, "random")]
     knowledge = cfg.mutation_point == "knowledge-based"
     k_tour = cfg.tournament
-    generations = 0
-    while tr.remaining > 0:
+    done = 0
+    while tr.more(done, n_gen):
         # 1. tournament selection
         i1 = rng.integers(0, P, k_tour)
         i2 = rng.integers(0, P, k_tour)
@@ -415,9 +424,10 @@ def run_ga(
             if cfg.normalization == "fixed"
             else selection_cost(raw, tot, w, cfg.normalization, feas, mode)
         )
-        generations += 1
+        done += 1
         pop_best.append(float(tot[elite]))
 
+    tr.settle(n_gen)  # fixed generations: the capacity held room for probes; keep what was used
     return finish_result(
-        "GA", scen, int_seed, tr, model.n_evaluations - start_evals, generations, t0, pop_best, cfg
+        "GA", scen, int_seed, tr, model.n_evaluations - start_evals, done, t0, pop_best, cfg
     )

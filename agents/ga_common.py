@@ -33,6 +33,7 @@ __all__ = [
     "config_from",
     "cost_row",
     "finish_result",
+    "generation_capacity",
     "make_rng",
     "selection_cost",
 ]
@@ -66,6 +67,29 @@ def check_n_points(value: Any) -> int | str:
 def check_budget(budget: Any) -> int:
     """A positive number of cost evaluations."""
     return check_positive_int(budget, "budget", expected="a positive integer (cost evaluations)")
+
+
+def generation_capacity(
+    budget: Any, generations: Any, population: int, per_generation: int
+) -> tuple[int, int | None]:
+    """The tracker's capacity and the generation count of a run.
+
+    Exactly one of ``budget`` (cost evaluations, spent exactly) and
+    ``generations`` must be given.  With ``generations`` the capacity is an
+    upper bound on what the run can spend, ``population + per_generation *
+    generations``; the run then settles the tracker at what it used
+    (:meth:`Tracker.settle`).  Returns ``(capacity, generations or None)``.
+    """
+    if generations is None:
+        if budget is None:
+            raise ValueError("budget must be given (cost evaluations), or generations")
+        return check_budget(budget), None
+    if budget is not None:
+        raise ValueError(
+            f"give budget or generations, not both (budget={budget!r}, generations={generations!r})"
+        )
+    g = check_positive_int(generations, "generations", expected="a positive integer")
+    return population + per_generation * g, g
 
 
 def make_rng(seed: Any) -> tuple[np.random.Generator, int | None]:
@@ -210,6 +234,23 @@ class Tracker:
         prev = self.trace[self.used - 1] if self.used else np.inf
         self.trace[self.used : self.used + k] = np.minimum.accumulate(np.minimum(tot, prev))
         self.used += k
+
+    def settle(self, generations: int | None = None) -> None:
+        """End a run of fixed ``generations``: the budget becomes what was used.
+
+        Does nothing for a run on an evaluation budget (``generations=None``).
+        """
+        if generations is not None:
+            self.budget = self.used
+            self.trace = self.trace[: self.used]
+
+    def more(self, done: int, generations: int | None) -> bool:
+        """Whether another generation runs: budget left, or fewer than ``generations`` done."""
+        return self.remaining > 0 if generations is None else done < generations
+
+    def progress(self, done: int, generations: int | None) -> float:
+        """Fraction of the run spent: of the budget, or of the ``generations``."""
+        return self.used / self.budget if generations is None else done / generations
 
     def check(self, model_count: int) -> tuple[np.ndarray, Cost]:
         """The best path and cost, after checking that the count is exact."""

@@ -62,13 +62,13 @@ from agents.ga_common import (
     NORMALIZATIONS,
     GAResult,
     Tracker,
-    check_budget,
     check_choice_of,
     check_int_at_least,
     check_n_points,
     check_rate,
     config_from,
     finish_result,
+    generation_capacity,
     make_rng,
     selection_cost,
 )
@@ -218,8 +218,9 @@ def run_reference_ga(
     scenario: Scenario | str | None,
     seed: int | np.random.SeedSequence,
     *,
-    budget: int,
+    budget: int | None = None,
     config: ReferenceGAConfig | None = None,
+    generations: int | None = None,
     **params: Any,
 ) -> GAResult:
     """Run the reference GA (Nikolos et al.) for ``budget`` cost evaluations.
@@ -229,12 +230,15 @@ def run_reference_ga(
     :param seed: non-negative integer or ``numpy.random.SeedSequence``.
     :param budget: cost evaluations to spend (> 0); spent exactly.
     :param config: a :class:`ReferenceGAConfig` (defaults when omitted).
+    :param generations: instead of ``budget``: run exactly this many generations
+        after the initial population (the non-uniform mutation then shrinks
+        with ``generation / generations``).
     :param params: :class:`ReferenceGAConfig` fields overriding ``config``.
     :return: a :class:`agents.ga.GAResult` with ``algorithm == "REF-GA"``.
     :raises ValueError: for an invalid parameter, naming it.
     """
     cfg: ReferenceGAConfig = config_from(ReferenceGAConfig, config, params)
-    budget = check_budget(budget)
+    budget, n_gen = generation_capacity(budget, generations, cfg.population, cfg.population)
     rng, int_seed = make_rng(seed)
     scen = resolve_scenario(scenario)
     t0 = time.perf_counter()
@@ -260,7 +264,7 @@ def run_reference_ga(
     p_hc = cfg.heuristic_crossover
     p_cx = p_hc + cfg.classical_crossover
     generations = 0
-    while tr.remaining > 0:
+    while tr.more(generations, n_gen):
         sel = selection_cost(raw, tot, w, cfg.normalization, feas, scen.constraints)
         keep = np.argsort(sel, kind="stable")[:n_keep]
         elite = int(np.argmin(tot))
@@ -268,7 +272,7 @@ def run_reference_ga(
             keep[-1] = elite
         cum = _roulette_weights(sel[keep], cfg.roulette)
         n_new = cfg.population - n_keep
-        progress = tr.used / budget
+        progress = tr.progress(generations, n_gen)
         kids: list[np.ndarray] = []
         kid_evaluate: list[bool] = []
         kid_parent: list[int] = []
@@ -345,6 +349,7 @@ def run_reference_ga(
         generations += 1
         pop_best.append(float(tot.min()))
 
+    tr.settle(n_gen)
     return finish_result(
         "REF-GA",
         scen,

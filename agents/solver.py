@@ -19,10 +19,21 @@ from agents.runner import RunResult
 from uavpath_env.scenario import Scenario
 from uavpath_env.validation import check_choice
 
-__all__ = ["BUDGET_MODES", "GA_AGENTS", "GeneticSolver", "Solver", "evaluation_budget"]
+__all__ = [
+    "BUDGET_MODES",
+    "GA_AGENTS",
+    "GA_BUDGET_MODES",
+    "GeneticSolver",
+    "Solver",
+    "evaluation_budget",
+]
 
 #: ``"evaluations"``: equal work in cost evaluations; ``"iterations"``: the paper's.
 BUDGET_MODES = ("evaluations", "iterations")
+#: The GAs also take ``"generations"``: exactly ``budget`` generations of their own,
+#: whatever they cost (``population + 2 * budget`` evaluations and the probes for the
+#: paper's GA; the paper's Table 2 protocol, where the population size is a factor).
+GA_BUDGET_MODES = (*BUDGET_MODES, "generations")
 #: The solvers that are not heuristic selectors.
 GA_AGENTS = ("GA", "REF-GA")
 
@@ -70,7 +81,10 @@ class GeneticSolver:
     (``GAConfig().population``, 200) plus ``budget`` steady-state generations
     of 2 evaluations each.  REF-GA (population 100, generational) is held to
     that count too, so the two compare at equal work, and so is a GA whose
-    ``population`` parameter is changed.
+    ``population`` parameter is changed.  ``budget_mode="generations"`` runs
+    exactly ``budget`` generations of the GA's own instead (its full
+    population first), so work grows with the population, as in the paper's
+    Table 2 design.
 
     :param algorithm: ``"GA"`` or ``"REF-GA"``.
     :param params: GA configuration fields (:class:`agents.ga.GAConfig` or
@@ -106,7 +120,11 @@ class GeneticSolver:
         kw = dict(self.params)
         if n_control_points != "auto":
             kw["n_control_points"] = n_control_points
-        r = fn(scenario, int(seed), budget=evaluation_budget(budget, budget_mode), **kw)
+        check_choice(budget_mode, "budget_mode", GA_BUDGET_MODES)
+        if budget_mode == "generations":
+            r = fn(scenario, int(seed), generations=budget, **kw)
+        else:
+            r = fn(scenario, int(seed), budget=evaluation_budget(budget, budget_mode), **kw)
         return RunResult(
             agent=self.name,
             scenario=r.scenario,

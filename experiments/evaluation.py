@@ -69,6 +69,8 @@ RESULT_COLUMNS = (
     + [f"f{q}" for q in range(1, 7)]
     + ["feasible", "evals_to_feasible", "evaluations", "steps", "n_control_points", "wall_seconds"]
 )
+#: Values of ``EvalConfig.budget_mode`` (``"generations"``: the GAs' own generations).
+EVAL_BUDGET_MODES = ("evaluations", "iterations", "generations")
 #: Values of ``EvalConfig.constraints``: keep each scenario's own, or set one mode for all.
 CONSTRAINT_CHOICES = ("", "feasibility_first", "weighted")
 
@@ -84,7 +86,9 @@ class EvalConfig:
     :param budget: cost evaluations per run (``budget_mode="evaluations"``), or
         iterations (env steps; GR spends 12 evaluations per iteration) with
         ``budget_mode="iterations"``.
-    :param budget_mode: ``"evaluations"`` (equal work) or ``"iterations"`` (the paper's).
+    :param budget_mode: ``"evaluations"`` (equal work), ``"iterations"`` (the
+        paper's) or ``"generations"`` (GA agents only: ``budget`` generations
+        of each GA's own, whatever its population; the paper's Table 2).
     :param n_control_points: initial control points or "auto".
     :param n_jobs: worker processes (0: one per core).
     :param out: output folder ("" -> ``reports/eval-<timestamp>``).
@@ -99,6 +103,9 @@ class EvalConfig:
         ``"ray"`` (Ray Core tasks, :mod:`experiments.ray_backend`; same results).
     :param ray_address: with ``backend="ray"``: ``""`` starts a local Ray instance
         with ``n_jobs`` CPUs, ``"auto"`` (or an address) joins a running cluster.
+    :param agent_params: configuration fields per GA agent, e.g.
+        ``{"GA": {"population": 100}}`` (:class:`agents.ga.GAConfig`); the
+        agent keeps its name in the results.
     """
 
     agents: list[str] = field(default_factory=lambda: ["PPO", "classic", "fixed", "ga"])
@@ -116,6 +123,7 @@ class EvalConfig:
     constraints: str = ""
     backend: str = "processes"
     ray_address: str = ""
+    agent_params: dict[str, dict[str, Any]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if self.seeds <= 0:
@@ -124,9 +132,10 @@ class EvalConfig:
             raise ValueError(f"seed_offset must be >= 0, got {self.seed_offset}")
         if self.budget <= 0:
             raise ValueError(f"budget must be > 0, got {self.budget}")
-        if self.budget_mode not in ("evaluations", "iterations"):
+        if self.budget_mode not in EVAL_BUDGET_MODES:
             raise ValueError(
-                f"budget_mode must be 'evaluations' or 'iterations', got {self.budget_mode!r}"
+                f"budget_mode must be one of {EVAL_BUDGET_MODES} ('generations': GAs only), "
+                f"got {self.budget_mode!r}"
             )
         if self.n_jobs < 0:
             raise ValueError(f"n_jobs must be >= 0, got {self.n_jobs}")
@@ -134,6 +143,14 @@ class EvalConfig:
             raise ValueError("agents must name at least one agent")
         if self.backend not in ("processes", "ray"):
             raise ValueError(f"backend must be 'processes' or 'ray', got {self.backend!r}")
+        if not isinstance(self.agent_params, dict) or any(
+            str(k).upper() not in GA_AGENTS or not isinstance(v, dict)
+            for k, v in self.agent_params.items()
+        ):
+            raise ValueError(
+                f"agent_params must map GA agents {list(GA_AGENTS)} to parameter mappings, "
+                f"got {self.agent_params!r}"
+            )
         if self.constraints not in CONSTRAINT_CHOICES:
             raise ValueError(
                 f"constraints must be one of {CONSTRAINT_CHOICES[1:]} (or empty: "
@@ -250,7 +267,7 @@ def run_job(
         scenario if scenario is not None else _scenario(sfile, sname, opts.get("constraints") or "")
     )
     ppo = spec.upper().startswith("PPO")
-    agent = _ppo(spec) if ppo else make_agent(spec)
+    agent = _ppo(spec) if ppo else make_agent(spec, **(opts.get("agent_params") or {}))
     t0 = time.perf_counter()
     r = agent.solve(
         scen,
@@ -382,6 +399,11 @@ def evaluate(cfg: EvalConfig, *, command: list[str] | None = None) -> EvalOutput
 
     t0 = time.time()
     agents = expand_agents(cfg.agents)
+    if cfg.budget_mode == "generations" and any(a not in GA_AGENTS for a in agents):
+        raise ValueError(
+            "budget_mode 'generations' is for the GAs only "
+            f"{list(GA_AGENTS)}, got agents {[a for a in agents if a not in GA_AGENTS]}"
+        )
     sfile = cfg.scenario_file()
     sset = load_scenario_set(sfile)  # validates the file (and raises on an empty set)
     out = Path(cfg.out) if cfg.out else _default_out()
@@ -410,8 +432,21 @@ def evaluate(cfg: EvalConfig, *, command: list[str] | None = None) -> EvalOutput
         "constraints": cfg.constraints,
     }
     seeds = range(cfg.seed_offset, cfg.seed_offset + cfg.seeds)
+    params = {str(k).upper(): dict(v) for k, v in cfg.agent_params.items()}
+    for name, p in params.items():  # checked before anything runs (ValueError naming a field)
+        from agents.ga import GAConfig
+        from agents.ga_common import config_from
+        from agents.reference_ga import ReferenceGAConfig
+
+        config_from(GAConfig if name == "GA" else ReferenceGAConfig, None, p)
     jobs = [
-        (a, str(Path(sfile).resolve()), s.name, seed, opts)
+        (
+            a,
+            str(Path(sfile).resolve()),
+            s.name,
+            seed,
+            {**opts, "agent_params": params[a]} if params.get(a) else opts,
+        )
         for a in agents
         for s in sset
         for seed in seeds

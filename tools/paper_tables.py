@@ -4,13 +4,23 @@ Run from the repository root (each step writes an ``eval.py`` report folder):
 
     .venv/bin/python tools/paper_tables.py table4 --out reports/table4
     .venv/bin/python tools/paper_tables.py table567 --out reports/table567
+    .venv/bin/python tools/paper_tables.py table3 --out reports/table3-weighted
+    .venv/bin/python tools/paper_tables.py table3 --constraints feasibility_first
+    .venv/bin/python tools/paper_tables.py table2 --out reports/table2
 
 ``table4``: the 21 selector x acceptance combinations on the four benchmark
 terrains, 30 seeds, 1,000 iterations each (the paper's protocol), next to the
 paper's normalized mean costs.  ``table567``: the paper's GA, SCF-IE, RCF-IE
 and the reference GA on the same terrains, 30 runs each at an equal budget
 of cost evaluations, with one-way ANOVA and Tukey HSD per terrain type.
+``table3``: the paper's full Table 3 factorial (terrain x weights x mission x
+21 hyper-heuristics x 30, 15,120 runs), Table 4 averaged over it and the
+ANOVA of the total (``experiments.designs``, ``experiments.design_report``).
+``table2``: the GA's 648 settings x 4 terrains x 30 at 1,000 generations
+(77,760 runs), the best settings beside the paper's and the ANOVA.  Both
+resume when run again with the same ``--out``, and take ``--backend ray``.
 ``--from-results results.csv`` formats an existing run instead of running.
+The Markdown is also written to ``<out>/<table>.md``.
 """
 
 from __future__ import annotations
@@ -18,58 +28,12 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import Any
 
-import numpy as np
+from experiments.design_report import PAPER_T4, T4_ORDER
 
-ORDER = [
-    "SR-OI",
-    "SR-AM",
-    "SR-IE",
-    "RD-OI",
-    "RD-AM",
-    "RD-IE",
-    "RPD-OI",
-    "RPD-AM",
-    "RPD-IE",
-    "GR-OI",
-    "GR-AM",
-    "GR-IE",
-    "SCF-OI",
-    "SCF-AM",
-    "SCF-IE",
-    "RCF-OI",
-    "RCF-AM",
-    "RCF-IE",
-    "OCF-OI",
-    "OCF-AM",
-    "OCF-IE",
-]
-# The paper's Table 4 (normalized average cost after 1000 iterations), columns A B C D.
-PAPER_T4 = np.array(
-    [
-        [0.050866, 0.113197, 0.051072, 0.066495],
-        [0.357393, 0.550951, 0.341367, 0.403325],
-        [0.047180, 0.168060, 0.113349, 0.113527],
-        [0.045310, 0.132330, 0.220417, 0.075613],
-        [0.345818, 0.546300, 0.379887, 0.437596],
-        [0.077422, 0.160925, 0.082062, 0.061243],
-        [0.056459, 0.094894, 0.124165, 0.061691],
-        [0.389912, 0.537905, 0.347339, 0.470409],
-        [0.072452, 0.139177, 0.108926, 0.116994],
-        [0.190661, 0.393703, 0.373611, 0.332378],
-        [0.244594, 0.297539, 0.362993, 0.245191],
-        [0.364430, 0.353737, 0.342888, 0.262177],
-        [0.077666, 0.227836, 0.190976, 0.092692],
-        [0.188607, 0.220226, 0.190458, 0.222814],
-        [0.039236, 0.188039, 0.243409, 0.131056],
-        [0.090062, 0.154903, 0.099861, 0.203870],
-        [0.388654, 0.310685, 0.460876, 0.389910],
-        [0.063940, 0.094581, 0.049109, 0.058953],
-        [0.115617, 0.213261, 0.220292, 0.190607],
-        [0.236298, 0.338874, 0.318568, 0.167330],
-        [0.098018, 0.198870, 0.186435, 0.228415],
-    ]
-)
+ORDER = list(T4_ORDER)
+__all__ = ["ORDER", "PAPER_T4", "TERRAINS", "main", "table4", "table567"]
 TERRAINS = ["A-smooth", "B-smooth", "C-rough", "D-rough"]
 
 
@@ -81,6 +45,7 @@ def _run(
     mode: str,
     jobs: int,
     constraints: str = "weighted",
+    agent_params: dict[str, dict[str, Any]] | None = None,
 ) -> Path:
     """Run the agents on the benchmark set; the paper's tables use the paper's cost
     (``constraints="weighted"``, set as an override: benchmark.yaml keeps the default)."""
@@ -97,6 +62,7 @@ def _run(
         out=out,
         title=f"paper tables: {' '.join(agents[:4])}...",
         constraints=constraints,
+        agent_params=agent_params or {},
     )
     return evaluate(cfg, command=sys.argv).results_csv
 
@@ -104,56 +70,10 @@ def _run(
 def table4(csv: Path) -> str:
     """Markdown: our mean final cost per terrain with rank, the paper's value beside it."""
     import pandas as pd
-    from scipy import stats
 
-    df = pd.read_csv(csv)
-    mean = df.pivot_table(index="agent", columns="scenario", values="total", aggfunc="mean")
-    mean = mean.reindex(index=ORDER, columns=TERRAINS)
-    rank = mean.rank()
-    paper = pd.DataFrame(PAPER_T4, index=ORDER, columns=TERRAINS)
-    prank = paper.rank()
-    lines = [
-        "| method | "
-        + " | ".join(f"{t} ours (rank) | {t[0]} paper (rank)" for t in TERRAINS)
-        + " |",
-        "|---" * (1 + 2 * len(TERRAINS)) + "|",
-    ]
-    for a in ORDER:
-        cells = [
-            f"{mean.loc[a, t]:.5f} ({int(rank.loc[a, t])}) | {paper.loc[a, t]:.4f} "
-            f"({int(prank.loc[a, t])})"
-            for t in TERRAINS
-        ]
-        lines.append(f"| {a} | " + " | ".join(cells) + " |")
-    rho = [stats.spearmanr(mean[t], paper[t]).statistic for t in TERRAINS]
-    lines.append("")
-    lines.append(
-        "Spearman rank correlation with the paper per terrain: "
-        + ", ".join(f"{t} {r:+.2f}" for t, r in zip(TERRAINS, rho))
-    )
-    by_acc = {
-        acc: float(mean.loc[[a for a in ORDER if a.endswith(acc)]].to_numpy().mean())
-        for acc in ("AM", "OI", "IE")
-    }
-    by_sel = {
-        sel: float(mean.loc[[a for a in ORDER if a.startswith(sel + "-")]].to_numpy().mean())
-        for sel in ("SR", "RD", "RPD", "GR", "SCF", "RCF", "OCF")
-    }
-    lines.append(
-        "Mean over selectors and terrains by acceptance: "
-        + ", ".join(f"{k} {v:.5f}" for k, v in by_acc.items())
-    )
-    ranked = sorted(by_sel.items(), key=lambda kv: kv[1])
-    lines.append(
-        "Mean over acceptances and terrains by selector: "
-        + ", ".join(f"{k} {v:.5f}" for k, v in ranked)
-    )
-    best = mean.mean(axis=1).sort_values()
-    lines.append(
-        "Best five overall (mean over terrains): "
-        + ", ".join(f"{a} {v:.5f}" for a, v in best.head(5).items())
-    )
-    return "\n".join(lines)
+    from experiments.design_report import table4_markdown
+
+    return table4_markdown(pd.read_csv(csv))
 
 
 def table567(csv: Path) -> str:
@@ -202,26 +122,31 @@ def table567(csv: Path) -> str:
     return "\n".join(out)
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("table", choices=["table4", "table567"])
-    ap.add_argument("--out", default="")
-    ap.add_argument("--seeds", type=int, default=30)
-    ap.add_argument(
-        "--budget",
-        type=int,
-        default=0,
-        help="table4: iterations (1000); table567: evaluations (5000)",
-    )
-    ap.add_argument("--jobs", type=int, default=0)
-    ap.add_argument("--from-results", default="")
-    ap.add_argument(
-        "--constraints",
-        default="weighted",
-        choices=["weighted", "feasibility_first"],
-        help="cost mode (SPEC §4); the paper's tables use its weighted sum",
-    )
-    args = ap.parse_args(argv)
+def _ga_params(text: str) -> dict[str, Any]:
+    """``"population=100,crossover=one-point"`` -> GAConfig fields (YAML-typed values)."""
+    import yaml
+
+    out: dict[str, Any] = {}
+    for item in filter(None, (t.strip() for t in text.split(","))):
+        if "=" not in item:
+            raise ValueError(f"--ga-params: expected key=value, got {item!r}")
+        k, v = item.split("=", 1)
+        out[k.strip()] = yaml.safe_load(v)
+    return out
+
+
+def _write(out: Path, name: str, text: str) -> None:
+    from uavpath_env.atomic import atomic_write_text
+
+    out.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(out / f"{name}.md", text + "\n")
+
+
+def _main(args: argparse.Namespace) -> int:
+    if args.table in ("table3", "table2") and not args.from_results:
+        from experiments.anova import require_statsmodels
+
+        require_statsmodels()  # before a long sweep, not after it
     if args.table == "table4":
         csv = (
             Path(args.from_results)
@@ -237,7 +162,8 @@ def main(argv: list[str] | None = None) -> int:
             )
         )
         print(table4(csv))
-    else:
+    elif args.table == "table567":
+        params = {"GA": _ga_params(args.ga_params)} if args.ga_params else {}
         csv = (
             Path(args.from_results)
             if args.from_results
@@ -249,10 +175,112 @@ def main(argv: list[str] | None = None) -> int:
                 "evaluations",
                 args.jobs,
                 args.constraints,
+                params,
             )
         )
         print(table567(csv))
+    elif args.table == "table3":
+        import pandas as pd
+
+        from experiments.design_report import table3_markdown
+        from experiments.designs import run_table3
+
+        out = Path(args.out or f"reports/table3-{args.constraints}")
+        csv = (
+            Path(args.from_results)
+            if args.from_results
+            else run_table3(
+                out,
+                seeds=args.seeds,
+                budget=args.budget or 1000,
+                constraints=args.constraints,
+                jobs=args.jobs,
+                backend=args.backend,
+                ray_address=args.ray_address,
+            )
+        )
+        text = table3_markdown(pd.read_csv(csv), args.constraints)
+        _write(out if not args.from_results else csv.parent, "table3", text)
+        print(text)
+    else:
+        import pandas as pd
+
+        from experiments.design_report import table2_markdown
+        from experiments.designs import run_table2
+
+        out = Path(args.out or "reports/table2")
+        csv = (
+            Path(args.from_results)
+            if args.from_results
+            else run_table2(
+                out,
+                seeds=args.seeds,
+                generations=args.budget or 1000,
+                constraints=args.constraints,
+                jobs=args.jobs,
+                backend=args.backend,
+                ray_address=args.ray_address,
+            )
+        )
+        text = table2_markdown(pd.read_csv(csv))
+        _write(out if not args.from_results else csv.parent, "table2", text)
+        print(text)
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Parse the command line and make one table; bad input: one line, exit 2."""
+    ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
+    ap.add_argument("table", choices=["table4", "table567", "table3", "table2"])
+    ap.add_argument("--out", default="")
+    ap.add_argument("--seeds", type=int, default=30)
+    ap.add_argument(
+        "--budget",
+        type=int,
+        default=0,
+        help="table4/table3: iterations (1000); table567: evaluations (5000); "
+        "table2: generations (1000)",
+    )
+    ap.add_argument("--jobs", type=int, default=0)
+    ap.add_argument("--from-results", default="")
+    ap.add_argument(
+        "--constraints",
+        default="weighted",
+        choices=["weighted", "feasibility_first"],
+        help="cost mode (SPEC §4); the paper's tables use its weighted sum",
+    )
+    ap.add_argument(
+        "--backend",
+        default="processes",
+        choices=["processes", "ray"],
+        help="table3/table2: a local process pool or Ray",
+    )
+    ap.add_argument("--ray-address", default="", help="with --backend ray: '' local, 'auto' ...")
+    ap.add_argument(
+        "--ga-params",
+        default="",
+        help="table567: the paper's GA with these settings, e.g. "
+        "'population=100,crossover=one-point,mutation_point=random'",
+    )
+    args = ap.parse_args(argv)
+    if args.seeds <= 0 or args.budget < 0 or args.jobs < 0:
+        print("error: --seeds must be > 0, --budget and --jobs >= 0", file=sys.stderr)
+        return 2
+    if args.from_results and not Path(args.from_results).is_file():
+        print(f"error: --from-results: no such file {args.from_results}", file=sys.stderr)
+        return 2
+    try:
+        return _main(args)
+    except KeyboardInterrupt:
+        print("interrupted: run the same command again to resume", file=sys.stderr)
+        return 130
+    except Exception as exc:  # noqa: BLE001 - one line, exit 2 (UAVPATH_DEBUG=1: traceback)
+        import os
+
+        if os.environ.get("UAVPATH_DEBUG"):
+            raise
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":
