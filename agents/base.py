@@ -166,11 +166,13 @@ class Selector:
     def observe(self, info: Mapping[str, Any]) -> None:
         """Feed back the ``info`` of the step just taken.
 
-        Reads ``"action"``, ``"improved"``, ``"delta"`` and
+        Reads ``"action"`` (a tuple's first component), ``"improved"``, ``"delta"`` and
         ``"step_evaluations"`` (missing keys: the predicted action, not
         improved, 0.0 and 1).
         """
-        action = int(info.get("action", -1 if self._pending is None else self._pending))
+        raw = info.get("action", -1 if self._pending is None else self._pending)
+        # a MultiDiscrete action (UAVPathWide-v0): its move, the first component
+        action = int(raw) if np.ndim(raw) == 0 else int(np.asarray(raw).reshape(-1)[0])
         spent = max(1, int(info.get("step_evaluations", 1)))
         self.n_steps += 1
         self.clock += spent

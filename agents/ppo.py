@@ -17,6 +17,7 @@ __all__ = [
     "policy_probabilities",
     "resolve_policy",
     "resolve_policy_dir",
+    "sample_action",
 ]
 
 #: The policy shipped with the package: the ``best/`` model of ``python train.py
@@ -88,17 +89,66 @@ def _find_config(folder: Path) -> dict[str, Any]:
     return {}
 
 
+def _nvec(space: Any) -> np.ndarray:
+    """Sizes of an action space's components: ``[n]`` (Discrete) or ``nvec`` (MultiDiscrete)."""
+    nvec = getattr(space, "nvec", None)
+    return np.atleast_1d(np.asarray(space.n if nvec is None else nvec, dtype=np.int64))
+
+
+def _renormalize(p: np.ndarray, nvec: np.ndarray, mask: np.ndarray | None) -> np.ndarray:
+    """Mask ``p`` and normalize each component's block to sum 1 (a block masked out stays)."""
+    if mask is not None:
+        p = np.where(mask, p, 0.0)
+    out = np.empty_like(p)
+    lo = 0
+    for n in nvec:
+        blk = p[lo : lo + n]
+        tot = blk.sum()
+        out[lo : lo + n] = blk / tot if tot > 0 else 1.0 / n
+        lo += n
+    return out
+
+
 def policy_probabilities(model: Any, obs: np.ndarray, mask: np.ndarray | None = None) -> np.ndarray:
-    """``(12,)`` float64 action probabilities of an SB3 model for one (normalized) observation."""
+    """Action probabilities of an SB3 model for one (normalized) observation, float64.
+
+    ``(12,)`` for ``UAVPath-v0`` (Discrete); for a ``MultiDiscrete`` action
+    (``UAVPathWide-v0``) the components' distributions one after the other,
+    ``(sum(nvec),)``, each summing to 1.  ``mask`` (same shape) zeroes actions
+    before renormalizing.
+    """
     import torch
 
     with torch.no_grad():
         obs_t, _ = model.policy.obs_to_tensor(np.asarray(obs, dtype=np.float32).reshape(1, -1))
         dist = model.policy.get_distribution(obs_t)
-        p = dist.distribution.probs.cpu().numpy().reshape(-1).astype(np.float64)
-    if mask is not None and np.any(mask):
-        p = np.where(mask, p, 0.0)
-    return p / p.sum()
+        parts = dist.distribution if isinstance(dist.distribution, list) else [dist.distribution]
+        p = np.concatenate([d.probs.cpu().numpy().reshape(-1) for d in parts]).astype(np.float64)
+    return _renormalize(p, _nvec(model.action_space), mask)
+
+
+def sample_action(p: np.ndarray, nvec: np.ndarray, rng: np.random.Generator) -> Any:
+    """Draw an action from :func:`policy_probabilities`' ``p`` with ``rng``.
+
+    An ``int`` for one component (``nvec = [12]``, one ``rng.choice``), else an
+    ``(len(nvec),)`` int64 array (one ``rng.choice`` per component, in order).
+    """
+    if len(nvec) == 1:
+        return int(rng.choice(int(nvec[0]), p=p))
+    out = np.empty(len(nvec), dtype=np.int64)
+    lo = 0
+    for i, n in enumerate(nvec):
+        out[i] = rng.choice(int(n), p=p[lo : lo + n])
+        lo += n
+    return out
+
+
+def argmax_action(p: np.ndarray, nvec: np.ndarray) -> Any:
+    """The most probable action per component (``int`` for one component)."""
+    if len(nvec) == 1:
+        return int(np.argmax(p))
+    bounds = np.concatenate([[0], np.cumsum(nvec)])
+    return np.array([int(np.argmax(p[a:b])) for a, b in zip(bounds[:-1], bounds[1:], strict=True)])
 
 
 class PPOSelector(Selector):
@@ -115,8 +165,14 @@ class PPOSelector(Selector):
     The observation statistics saved with the model (``vecnormalize.pkl``
     beside the model file) are applied frozen; they must be there unless
     the run's ``config.yaml`` says ``normalize: false``.  A model whose
-    observation or action space differs from ``UAVPath-v0``'s, missing or
+    observation or action space differs from its env's, missing or
     unreadable statistics, or a malformed ``config.yaml`` raise ``ValueError``.
+
+    A policy trained on ``UAVPathWide-v0`` (``env: UAVPathWide-v0`` in its
+    ``config.yaml``, with its ``wide`` options) runs on that env:
+    :meth:`make_env` builds it for :func:`agents.run_agent`, and
+    :meth:`predict` returns the ``(3,)`` (move, acceptance, intensity) action,
+    each component sampled in turn with the selector's generator.
     """
 
     selector = "PPO"
@@ -139,6 +195,13 @@ class PPOSelector(Selector):
         self.deterministic = deterministic
         self.label = label
         self.config = cfg
+        self.env_id = str(cfg.get("env", "UAVPath-v0"))
+        if self.env_id not in ("UAVPath-v0", "UAVPathWide-v0"):
+            raise ValueError(f"policy config in {folder}: unknown env {self.env_id!r}")
+        wide = cfg.get("wide") or {}
+        if not isinstance(wide, dict):
+            raise ValueError(f"policy config in {folder}: wide must be a mapping, got {wide!r}")
+        self.wide_options: dict[str, Any] = dict(wide) if self.env_id == "UAVPathWide-v0" else {}
         self._load()
 
     @property
@@ -150,10 +213,10 @@ class PPOSelector(Selector):
         import torch
         from stable_baselines3 import PPO
 
-        from uavpath_env.observation import OBS_HIGH as _OBS_HI
-        from uavpath_env.observation import OBS_LOW as _OBS_LO
-
         torch.set_num_threads(1)
+        probe = self.make_env(None)
+        _OBS_LO, _OBS_HI = probe.observation_space.low, probe.observation_space.high
+        want_nvec = _nvec(probe.action_space)
         algo: Any = PPO
         if self.masks:
             from sb3_contrib import MaskablePPO
@@ -170,13 +233,18 @@ class PPOSelector(Selector):
             raise ValueError(
                 f"incompatible model {self.model_file}: observation space "
                 f"{type(space).__name__}{getattr(space, 'shape', '')} differs "
-                f"from UAVPath-v0's Box({_OBS_LO.shape[0]},)"
+                f"from {self.env_id}'s Box({_OBS_LO.shape[0]},)"
             )
-        if getattr(self.model.action_space, "n", None) != 12:
+        try:
+            nvec = _nvec(self.model.action_space)
+        except AttributeError:
+            nvec = np.zeros(0, dtype=np.int64)
+        if nvec.shape != want_nvec.shape or not (nvec == want_nvec).all():
             raise ValueError(
                 f"incompatible model {self.model_file}: action space "
-                f"{self.model.action_space} is not Discrete(12)"
+                f"{self.model.action_space} is not {probe.action_space}"
             )
+        self.nvec = nvec
         if not all(bool(torch.isfinite(t).all()) for t in self.model.policy.state_dict().values()):
             raise ValueError(f"PPO model {self.model_file} has non-finite (NaN or inf) weights")
         self._extract_numpy_net()
@@ -207,12 +275,31 @@ class PPOSelector(Selector):
             or not (np.isfinite(mean).all() and np.isfinite(var).all() and (var >= 0).all())
         ):
             raise ValueError(
-                f"observation statistics {vn} do not fit UAVPath-v0 (mean/var of "
+                f"observation statistics {vn} do not fit {self.env_id} (mean/var of "
                 f"shape {mean.shape}, expected {_OBS_LO.shape}, finite)"
             )
         self.obs_rms = obs_rms
         self.clip_obs = clip_obs
         self.epsilon = epsilon
+
+    def make_env(self, scenario: Any, **kwargs: Any) -> Any:
+        """The env this policy was trained on, over ``scenario`` (``kwargs``: env arguments).
+
+        ``UAVPath-v0``'s :class:`~uavpath_env.env.UAVPathEnv`, or
+        ``UAVPathWide-v0``'s :class:`~uavpath_env.wide_env.UAVPathWideEnv`
+        with the run's ``wide`` options; the policy's acceptance unless given.
+        """
+        kwargs.setdefault("acceptance", self.acceptance)
+        if self.env_id == "UAVPathWide-v0":
+            from uavpath_env.wide_env import UAVPathWideEnv
+
+            try:
+                return UAVPathWideEnv(scenario, **self.wide_options, **kwargs)
+            except TypeError as exc:
+                raise ValueError(f"policy config in {self.folder}: wide: {exc}") from exc
+        from uavpath_env.env import UAVPathEnv
+
+        return UAVPathEnv(scenario, **kwargs)
 
     def normalize(self, observation: np.ndarray) -> np.ndarray:
         """Apply the frozen observation statistics."""
@@ -241,9 +328,14 @@ class PPOSelector(Selector):
         obs = self.normalize(observation)
         mask = self.env.action_masks() if (self.masks and self.env is not None) else None
         if det:
-            action = int(np.argmax(self._probs(obs, mask)))
+            action = argmax_action(self._probs(obs, mask), self.nvec)
         else:
             action = self._sample(obs, mask)
+        if len(self.nvec) > 1:
+            self._pending = int(action[0])
+            if np.ndim(observation) == 2:
+                return np.asarray(action, dtype=np.int64).reshape(1, -1), None
+            return action, None
         chosen = int(np.asarray(action).reshape(-1)[0])
         self._pending = chosen
         if np.ndim(observation) == 2:
@@ -251,7 +343,7 @@ class PPOSelector(Selector):
         return chosen, None
 
     def action_probabilities(self, observation: Any, mask: np.ndarray | None = None) -> np.ndarray:
-        """``(12,)`` float64 action probabilities of the policy for a raw observation."""
+        """Action probabilities for a raw observation (:func:`policy_probabilities`' layout)."""
         return self._probs(self.normalize(observation), mask)
 
     def _probs(self, obs: np.ndarray, mask: np.ndarray | None) -> np.ndarray:
@@ -262,10 +354,19 @@ class PPOSelector(Selector):
             h = np.tanh(W @ h + b)
         W, b = self._numpy_net[-1]
         logits = W @ h + b
-        if mask is not None and np.any(mask):
-            logits = np.where(mask, logits, -np.inf)
-        p = np.exp(logits - logits.max())
-        return p / p.sum()
+        if len(self.nvec) == 1:
+            if mask is not None and np.any(mask):
+                logits = np.where(mask, logits, -np.inf)
+            p = np.exp(logits - logits.max())
+            return p / p.sum()
+        out = np.empty_like(logits)
+        lo = 0
+        for n in self.nvec:
+            z = logits[lo : lo + n]
+            e = np.exp(z - z.max())
+            out[lo : lo + n] = e / e.sum()
+            lo += n
+        return _renormalize(out, self.nvec, mask)
 
     def _extract_numpy_net(self) -> None:
         """The actor MLP as numpy arrays (~50x faster than torch for one observation).
@@ -299,10 +400,12 @@ class PPOSelector(Selector):
                 self._numpy_net = None
                 return
 
-    def _sample(self, obs: np.ndarray, mask: np.ndarray | None) -> int:
+    def _sample(self, obs: np.ndarray, mask: np.ndarray | None) -> Any:
         # drawn with the selector's own seeded generator, not torch's
         p = self._probs(obs, mask)
-        return int(self.rng.choice(p.size, p=p))
+        if len(self.nvec) == 1:
+            return int(self.rng.choice(p.size, p=p))
+        return sample_action(p, self.nvec, self.rng)
 
     def _select(self) -> int:  # pragma: no cover - predict is overridden
         raise RuntimeError("PPOSelector chooses from the observation; call predict(obs)")

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from gymnasium.spaces import Discrete
 
 from agents.base import Selector
 from uavpath_env.cost import Cost, CostModel
@@ -91,8 +92,10 @@ def run_agent(
     """Run one episode of ``agent`` on ``scenario``.
 
     The env is a bare :class:`UAVPathEnv` (no ``TimeLimit``) with the
-    agent's acceptance; the loop stops after ``max_steps`` steps or when the
-    env truncates (``budget`` evaluations spent).
+    agent's acceptance, or the env of the agent's ``make_env(scenario,
+    **kwargs)`` where it has one (a PPO policy trained on ``UAVPathWide-v0``);
+    the loop stops after ``max_steps`` steps or when the env truncates
+    (``budget`` evaluations spent).
 
     :param agent: a name for :func:`agents.make_agent` or a :class:`Selector`
         (reset and bound here).
@@ -101,7 +104,8 @@ def run_agent(
     :param budget: cost evaluations (``None``: only ``max_steps``).
     :param max_steps: most steps (the paper's 1000 iterations).
     :param n_control_points: initial control points or ``"auto"`` (5 smooth, 7 rough).
-    :param record_actions: keep the action of every step.
+    :param record_actions: keep the action of every step (a ``MultiDiscrete``
+        action as its flat index, ``numpy.ravel_multi_index``).
     :param env_options: further :class:`UAVPathEnv` keyword arguments (for
         example ``feasible_moves=False``, an ablation switch).
     :param on_step: called with each step's ``info`` (a progress bar, a log).
@@ -124,14 +128,16 @@ def run_agent(
     env_seed = int(env_ss.generate_state(1, dtype=np.uint32)[0])
 
     t0 = time.perf_counter()
-    env = UAVPathEnv(
-        scen,
-        acceptance=agent.acceptance,
-        budget=budget,
-        n_control_points=n_control_points,
-        max_steps=int(max_steps),
+    kwargs: dict[str, Any] = {
+        "acceptance": agent.acceptance,
+        "budget": budget,
+        "n_control_points": n_control_points,
+        "max_steps": int(max_steps),
         **(env_options or {}),
-    )
+    }
+    make_env = getattr(agent, "make_env", None)  # a policy of another env (UAVPathWide-v0)
+    env = make_env(scen, **kwargs) if make_env is not None else UAVPathEnv(scen, **kwargs)
+    multi = not isinstance(env.action_space, Discrete)
     obs, _ = env.reset(seed=env_seed)
     agent.reset(np.random.default_rng(agent_ss))
     agent.bind(env)
@@ -140,11 +146,16 @@ def run_agent(
     try:
         for _ in range(int(max_steps)):
             action, _ = agent.predict(obs)
-            obs, _, terminated, truncated, info = env.step(int(action))
+            obs, _, terminated, truncated, info = env.step(action if multi else int(action))
             agent.observe(info)
             steps += 1
             if record_actions:
-                actions.append(int(info["action"]))
+                a = info["action"]
+                actions.append(
+                    int(np.ravel_multi_index(a, env.action_space.nvec))  # type: ignore[union-attr]
+                    if multi
+                    else int(a)
+                )
             if on_step is not None:
                 on_step(info)
             if terminated or truncated:

@@ -20,12 +20,21 @@ from uavpath_env.datasets import data_path
 from uavpath_env.validation import check_int, check_number, is_int
 
 __all__ = [
+    "ENVS",
     "PPOConfig",
     "RESUME_OVERRIDABLE",
     "TrainConfig",
     "TrainResult",
+    "WideConfig",
+    "env_kwargs",
+    "make_env",
     "resume_conflicts",
 ]
+
+#: The envs a run can train on: the paper's design and the widened action set.
+ENVS = ("UAVPath-v0", "UAVPathWide-v0")
+#: ``scenarios`` value that trains on the instance stream instead of a set file.
+STREAM = "stream"
 
 #: The fields a resume may change (the rest describe the model, the env or the
 #: validation scores ``best/`` is compared on, and must stay as saved).
@@ -80,10 +89,37 @@ class PPOConfig:
 
 
 @dataclass
+class WideConfig:
+    """Options of ``UAVPathWide-v0`` (:class:`uavpath_env.wide_env.UAVPathWideEnv`).
+
+    Used only with ``env: UAVPathWide-v0``; each switch is one lever of the
+    README's ablation.
+    """
+
+    refine: bool = True
+    acceptance_control: bool = True
+    intensity_control: bool = True
+    extra_obs: bool = True
+    start: str = "random"
+
+    def __post_init__(self) -> None:
+        from uavpath_env.validation import check_bool, check_choice
+        from uavpath_env.wide_env import STARTS
+
+        for name in ("refine", "acceptance_control", "intensity_control", "extra_obs"):
+            check_bool(getattr(self, name), f"wide.{name}")
+        check_choice(self.start, "wide.start", STARTS)
+
+
+@dataclass
 class TrainConfig:
     """Everything a training run needs; saved as ``config.yaml`` in the run directory.
 
-    :param scenarios: training scenario-set file (default: the shipped train set).
+    :param scenarios: training scenario-set file (default: the shipped train set),
+        or ``"stream"``: a new seeded random scenario at every reset
+        (:func:`uavpath_env.generators.random_instance`).
+    :param env: ``"UAVPath-v0"`` (Discrete(12)) or ``"UAVPathWide-v0"``
+        (:data:`ENVS`; options in ``wide``).
     :param validation: validation scenario-set file (``""``: the shipped
         validation set; ``"none"``: no validation).
     :param total_timesteps: environment steps to train for.
@@ -102,9 +138,11 @@ class TrainConfig:
     :param run_dir: run directory ("" -> ``runs/<env>_<algo>_seed<seed>_<timestamp>``).
     :param progress: show a progress bar.
     :param ppo: PPO hyperparameters.
+    :param wide: ``UAVPathWide-v0``'s options (:class:`WideConfig`).
     """
 
     scenarios: str = ""
+    env: str = "UAVPath-v0"
     validation: str = ""
     total_timesteps: int = 50_000
     n_envs: int = 4
@@ -122,6 +160,7 @@ class TrainConfig:
     run_dir: str = ""
     progress: bool = True
     ppo: PPOConfig = field(default_factory=PPOConfig)
+    wide: WideConfig = field(default_factory=WideConfig)
 
     def __post_init__(self) -> None:
         for name in ("total_timesteps", "n_envs", "budget", "eval_episodes", "checkpoint_freq"):
@@ -144,9 +183,13 @@ class TrainConfig:
             raise ValueError(f"acceptance must be one of {ACCEPTANCE}, got {self.acceptance!r}")
         if self.reward not in REWARDS:
             raise ValueError(f"reward must be one of {REWARDS}, got {self.reward!r}")
+        if self.env not in ENVS:
+            raise ValueError(f"env must be one of {ENVS}, got {self.env!r}")
 
-    def scenario_file(self) -> Path:
-        """The training set file."""
+    def scenario_file(self) -> Path | str:
+        """The training set file, or ``"stream"`` (:data:`STREAM`)."""
+        if self.scenarios == STREAM:
+            return STREAM
         return Path(self.scenarios) if self.scenarios else data_path("scenarios", "train.yaml")
 
     def validation_file(self) -> Path | None:
@@ -189,3 +232,35 @@ def resume_conflicts(saved: TrainConfig, cfg: TrainConfig) -> list[str]:
         for k in sorted(a.keys() | b.keys())
         if k not in RESUME_OVERRIDABLE and k != "run_dir" and a.get(k) != b.get(k)
     ]
+
+
+def env_kwargs(cfg: TrainConfig) -> dict[str, Any]:
+    """The env keyword arguments a run's config gives (acceptance, reward, ...; wide options)."""
+    kw: dict[str, Any] = {
+        "acceptance": cfg.acceptance,
+        "reward": cfg.reward,
+        "budget": cfg.budget,
+        "n_control_points": cfg.n_control_points,
+    }
+    if cfg.env == "UAVPathWide-v0":
+        kw.update(to_mapping(cfg.wide))
+    return kw
+
+
+def make_env(
+    env_id: str, scenario: Any, options: dict[str, Any] | None = None, **kwargs: Any
+) -> Any:
+    """An unwrapped env of ``env_id`` (:data:`ENVS`) on ``scenario``.
+
+    ``options`` are the wide env's (:class:`WideConfig` fields; ignored for
+    ``UAVPath-v0``), ``kwargs`` every other env argument.
+    """
+    if env_id == "UAVPathWide-v0":
+        from uavpath_env.wide_env import UAVPathWideEnv
+
+        return UAVPathWideEnv(scenario, **(options or {}), **kwargs)
+    if env_id != "UAVPath-v0":
+        raise ValueError(f"env must be one of {ENVS}, got {env_id!r}")
+    from uavpath_env.env import UAVPathEnv
+
+    return UAVPathEnv(scenario, **kwargs)

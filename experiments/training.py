@@ -63,9 +63,13 @@ from experiments.rundir import (
 from experiments.rundir import save_checkpoint as save_checkpoint
 from experiments.train_config import (
     RESUME_OVERRIDABLE,
+    STREAM,
     PPOConfig,
     TrainConfig,
     TrainResult,
+    WideConfig,
+    env_kwargs,
+    make_env,
     resume_conflicts,
 )
 from uavpath_env.atomic import atomic_write_text, check_output_dir, prepare_output_dir
@@ -75,6 +79,7 @@ __all__ = [
     "RESUME_OVERRIDABLE",
     "TrainConfig",
     "TrainResult",
+    "WideConfig",
     "make_training_envs",
     "new_model",
     "resume_conflicts",
@@ -93,20 +98,25 @@ def make_training_envs(
     n_control_points: int | str = "auto",
     subprocess: bool = False,
     selection: str = "random",
+    env_id: str = "UAVPath-v0",
+    env_options: dict[str, Any] | None = None,
 ) -> Any:
     """``n_envs`` UAVPath envs (Monitor-wrapped) over a scenario set, seeded ``seed + i``.
 
-    ``scenario_file`` is a scenario-set file or a loaded :class:`ScenarioSet`.
+    ``scenario_file`` is a scenario-set file, a loaded :class:`ScenarioSet` or
+    ``"stream"`` (a new seeded random scenario each reset:
+    :func:`uavpath_env.generators.random_instance`; env ``i``'s stream is
+    seeded ``seed + i``).  ``env_id`` is one of
+    :data:`experiments.train_config.ENVS`, ``env_options`` the wide env's options.
     """
     from stable_baselines3.common.monitor import Monitor
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
-    from uavpath_env.env import UAVPathEnv
     from uavpath_env.scenario import ScenarioSet, load_scenario_set
 
-    sset = (
+    sset: Any = (
         scenario_file
-        if isinstance(scenario_file, ScenarioSet)
+        if isinstance(scenario_file, ScenarioSet) or scenario_file == STREAM
         else load_scenario_set(scenario_file)
     )
 
@@ -114,8 +124,10 @@ def make_training_envs(
         def make() -> Any:
             import gymnasium as gym
 
-            base = UAVPathEnv(
+            base = make_env(
+                env_id,
                 sset,
+                env_options,
                 acceptance=acceptance,
                 reward=reward,
                 budget=budget,
@@ -142,19 +154,14 @@ def validate(model: Any, cfg: TrainConfig, val_file: Any) -> float:
     statistics; env seeds ``10_000 + i``; actions sampled from the policy
     with ``numpy.random.default_rng(i)`` (as :class:`agents.ppo.PPOSelector` does).
     """
-    from agents.ppo import policy_probabilities
-    from uavpath_env.env import UAVPathEnv
+    from agents.ppo import policy_probabilities, sample_action
     from uavpath_env.scenario import ScenarioSet, load_scenario_set
 
     sset = val_file if isinstance(val_file, ScenarioSet) else load_scenario_set(val_file)
     venv = model.get_env()
-    env = UAVPathEnv(
-        sset,
-        acceptance=cfg.acceptance,
-        reward=cfg.reward,
-        budget=cfg.budget,
-        n_control_points=cfg.n_control_points,
-    )
+    env = make_env(cfg.env, sset, **env_kwargs(cfg))
+    space = env.action_space
+    nvec = np.atleast_1d(space.nvec if hasattr(space, "nvec") else space.n)
     finals = []
     for i in range(cfg.eval_episodes):
         rng = np.random.default_rng(i)
@@ -165,7 +172,7 @@ def validate(model: Any, cfg: TrainConfig, val_file: Any) -> float:
             p = policy_probabilities(model, o, env.action_masks() if cfg.masks else None)
             if not np.isfinite(p).all():
                 raise Diverged(f"non-finite policy at step {model.num_timesteps}")
-            obs, _, term, trunc, _ = env.step(int(rng.choice(p.size, p=p)))
+            obs, _, term, trunc, _ = env.step(sample_action(p, nvec, rng))
             done = term or trunc or env.steps >= 20 * cfg.budget
         finals.append(env.best_cost)
     return float(np.mean(finals))
@@ -218,7 +225,7 @@ def _load_sets(cfg: TrainConfig) -> tuple[Any, Any]:
 
     train_file, val_file = cfg.scenario_file(), cfg.validation_file()
     try:
-        tset = load_scenario_set(train_file)
+        tset = train_file if train_file == STREAM else load_scenario_set(train_file)
     except ValueError as exc:
         raise ValueError(f"scenarios: {exc}") from exc
     vset = None
@@ -282,16 +289,8 @@ def _prepare_model(
     The validation env's arguments are checked too, and the run directory is
     prepared last; on any error the envs are closed.
     """
-    from uavpath_env.env import UAVPathEnv
-
     if vset is not None:  # the validation env's arguments, checked now
-        UAVPathEnv(
-            vset,
-            acceptance=cfg.acceptance,
-            reward=cfg.reward,
-            budget=cfg.budget,
-            n_control_points=cfg.n_control_points,
-        ).close()
+        make_env(cfg.env, vset, **env_kwargs(cfg)).close()
     venv = make_training_envs(
         tset,
         cfg.n_envs,
@@ -301,6 +300,8 @@ def _prepare_model(
         budget=cfg.budget,
         n_control_points=cfg.n_control_points,
         subprocess=cfg.subprocess,
+        env_id=cfg.env,
+        env_options=to_mapping(cfg.wide) if cfg.env == "UAVPathWide-v0" else None,
     )
     try:
         if has_ckpt:
