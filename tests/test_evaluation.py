@@ -341,3 +341,31 @@ def test_ppo_model_zip_with_another_name(ppo_run, tmp_path):
     shutil.copy2(ppo_run / "vecnormalize.pkl", tmp_path / "vecnormalize.pkl")
     sel = PPOSelector(tmp_path / "renamed.zip")
     assert sel.model.num_timesteps == 256 and sel.obs_rms is not None
+
+
+def test_generations_budget_mode_is_for_gas(one, tmp_path):
+    with pytest.raises(ValueError, match="budget_mode"):
+        EvalConfig(budget_mode="gens")
+    with pytest.raises(ValueError, match="generations"):
+        evaluate(cfg(one, tmp_path / "g", agents=["SR-IE", "GA"], budget_mode="generations"))
+    out = evaluate(
+        cfg(
+            one,
+            tmp_path / "g2",
+            agents=["GA"],
+            budget=5,
+            budget_mode="generations",
+            seeds=1,
+            report=False,
+            agent_params={"GA": {"population": 8, "mutation_point": "random"}},
+        )
+    )
+    row = out.results.iloc[0]
+    assert row["steps"] == 5 and row["evaluations"] == 8 + 2 * 5
+
+
+def test_agent_params_checked_before_running(one, tmp_path):
+    with pytest.raises(ValueError, match="agent_params"):
+        EvalConfig(agent_params={"SR-IE": {}})
+    with pytest.raises(ValueError, match="populaton"):
+        evaluate(cfg(one, tmp_path / "p", agents=["GA"], agent_params={"GA": {"populaton": 3}}))

@@ -297,3 +297,60 @@ def test_run_validation(scen, algo):
         run(scen, 0, budget=10, populaton=5)
     with pytest.raises(ValueError, match="population"):
         run(scen, 0, budget=10, population=1)
+
+
+# ------------------------------------------------------------ generations budget
+@pytest.mark.parametrize("pop", [10, 30])
+def test_generations_budget_random_points_is_exact(scen, pop):
+    """Random mutation points: no probes, so population + 2 x generations evaluations."""
+    r = run_ga(scen, 3, generations=40, population=pop, mutation_point="random")
+    assert r.generations == 40
+    assert r.evaluations == pop + 2 * 40 == r.trace.shape[0]
+    assert r.trace[-1] == r.best_total
+
+
+def test_generations_budget_counts_the_probes(scen, monkeypatch):
+    """Knowledge-based mutation: population + 2 x generations + one counted probe each."""
+    calls = []
+    real = HeuristicContext.solution
+
+    def counting(self, points):
+        calls.append(1)
+        return real(self, points)
+
+    monkeypatch.setattr(HeuristicContext, "solution", counting)
+    r = run_ga(scen, 5, generations=60, population=12, mutation_rate=0.5)
+    assert len(calls) > 0
+    assert r.evaluations == 12 + 2 * 60 + len(calls) == r.trace.shape[0]
+    assert np.all(np.diff(r.trace) <= 0)
+
+
+def test_generations_budget_reference_ga(scen):
+    r = run_reference_ga(scen, 0, generations=4, population=20)
+    assert r.generations == 4 and r.evaluations == r.trace.shape[0]
+    assert 20 <= r.evaluations <= 20 + 4 * 20
+
+
+def test_generations_budget_validation(scen):
+    for run in (run_ga, run_reference_ga):
+        with pytest.raises(ValueError, match="generations"):
+            run(scen, 0, generations=0)
+        with pytest.raises(ValueError, match="not both"):
+            run(scen, 0, budget=100, generations=5)
+        with pytest.raises(ValueError, match="budget"):
+            run(scen, 0)
+
+
+def test_evaluation_budget_unchanged_by_generations_option(scen):
+    """The evaluations mode spends its budget exactly, as before."""
+    r = run_ga(scen, 1, budget=300, population=20)
+    assert r.evaluations == 300
+
+
+def test_solver_generations_mode(scen):
+    from agents.registry import make_agent
+
+    r = make_agent("GA", population=16).solve(scen, 2, budget=25, budget_mode="generations")
+    assert r.steps == 25 and r.evaluations >= 16 + 50
+    with pytest.raises(ValueError, match="budget_mode"):
+        make_agent("GA").solve(scen, 2, budget=25, budget_mode="gens")

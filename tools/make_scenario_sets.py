@@ -10,6 +10,14 @@ Every scenario is drawn with a fixed seed, so the files come out identical.
   diamond-square of roughness 0.7, a 96 x 96 one of roughness 0.5, hills on
   a 100 x 100 grid with 80 hills, hills with cylinder (no-fly) threats,
   a rough terrain with three threats — and the real Christmas Island model.
+
+Beside them, the line-of-sight sets (the paper's second mission, Obj2):
+``benchmark_los.yaml``, ``train_los.yaml``, ``validation_los.yaml`` and
+``test_los.yaml`` hold every scenario of the set of the same stem as its
+line-of-sight variant (:func:`uavpath_env.missions.los_variant`): name
+``<name>-los``, the paper's line-of-sight weights ``(0.30, 0.10, 0.30, 0.15,
+0.10, 0.05)`` and an observer on the ground station at the source, 2 m above
+the terrain.  The other sets are left as they are.
 """
 
 from __future__ import annotations
@@ -18,8 +26,24 @@ import numpy as np
 
 import uavpath_env as ue
 from uavpath_env.generators import lift_to_band, place_threats
-from uavpath_env.scenario import ScenarioSet
+from uavpath_env.missions import los_variant
+from uavpath_env.scenario import ScenarioSet, load_scenario_set
 from uavpath_env.scenario_io import read_mapping
+
+#: The sets that get a line-of-sight variant file ``<stem>_los.yaml``.
+LOS_SETS = ("benchmark", "train", "validation", "test")
+
+
+def write_los_sets(root: object) -> None:
+    """Write ``<stem>_los.yaml`` beside each of :data:`LOS_SETS` (read from its file)."""
+    from pathlib import Path
+
+    root = Path(str(root))
+    for stem in LOS_SETS:
+        base = load_scenario_set(root / f"{stem}.yaml")
+        ScenarioSet([los_variant(s) for s in base], name=f"{stem}_los").to_file(
+            root / f"{stem}_los.yaml"
+        )
 
 
 def generated(
@@ -64,7 +88,8 @@ def main() -> None:
     ]
     christmas = ue.Scenario.from_file(root / "christmas.yaml")
     ScenarioSet(test + [christmas], name="test").to_file(root / "test.yaml")
-    for split in ("train", "validation", "test"):
+    write_los_sets(root)
+    for split in ("train", "validation", "test", *(f"{s}_los" for s in LOS_SETS)):
         data = read_mapping(root / f"{split}.yaml")
         print(split, len(data["scenarios"]), "scenarios")
 

@@ -142,6 +142,25 @@ def _write(out: Path, name: str, text: str) -> None:
     atomic_write_text(out / f"{name}.md", text + "\n")
 
 
+def _timing(csv: Path, name: str) -> None:
+    """Print the sweep's wall time and load (from its run.json), one line to stderr."""
+    import json
+    import os
+
+    try:
+        meta = json.loads((csv.parent / "run.json").read_text())
+        wall = float(meta["wall_seconds"])
+        runs = int(meta["runs"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return
+    load = ", ".join(f"{v:.2f}" for v in os.getloadavg())
+    print(
+        f"{name}: {runs} runs in {wall:.0f} s ({runs / max(wall, 1e-9):.1f} runs/s; "
+        f"{os.cpu_count()} CPUs, load average now {load})",
+        file=sys.stderr,
+    )
+
+
 def _main(args: argparse.Namespace) -> int:
     if args.table in ("table3", "table2") and not args.from_results:
         from experiments.anova import require_statsmodels
@@ -199,6 +218,7 @@ def _main(args: argparse.Namespace) -> int:
                 ray_address=args.ray_address,
             )
         )
+        _timing(csv, "table3")
         text = table3_markdown(pd.read_csv(csv), args.constraints)
         _write(out if not args.from_results else csv.parent, "table3", text)
         print(text)
@@ -222,6 +242,7 @@ def _main(args: argparse.Namespace) -> int:
                 ray_address=args.ray_address,
             )
         )
+        _timing(csv, "table2")
         text = table2_markdown(pd.read_csv(csv))
         _write(out if not args.from_results else csv.parent, "table2", text)
         print(text)

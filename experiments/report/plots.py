@@ -326,7 +326,10 @@ def best_path_plot(
 
     Both panels mark the cost samples that violate C1–C4 with red crosses
     (:func:`uavpath_env.render.violations`); the title says feasible or
-    infeasible and which constraints fail.
+    infeasible and which constraints fail.  On a line-of-sight scenario
+    (``w6 > 0``) the plan view also marks the samples the observer cannot see
+    (black open squares) and those it can (green dots); the title counts the
+    hidden samples (the observer is the map's large open circle).
 
     Parameters
     ----------
@@ -363,9 +366,34 @@ def best_path_plot(
     ax_plan, ax_prof = fig.subplots(1, 2, width_ratios=(1.0, 1.15))
     plot_scenario(scenario_obj, pts, ax=ax_plan, title="plan view")
     plot_clearance(scenario_obj, pts, ax=ax_prof, title="clearance along the path")
+    los = _mark_line_of_sight(ax_plan, scenario_obj, viol.detail)
     fig.suptitle(
-        f"{name}: best path \u2014 {agent}, seed {seed}, {', '.join(parts)}\n{viol.summary}",
+        f"{name}: best path \u2014 {agent}, seed {seed}, {', '.join(parts)}\n{viol.summary}" + los,
         color="black" if viol.feasible else "#b2182b",
     )
     fig.canvas.draw()  # let constrained layout settle the legend under the map
     return _save(fig, Path(path)), viol
+
+
+def _mark_line_of_sight(ax: Any, scenario_obj: Any, detail: Any) -> str:
+    """On a line-of-sight scenario, mark hidden and visible samples; the title's note."""
+    w = np.asarray(getattr(scenario_obj, "weights", np.zeros(6)), dtype=float)
+    if w.shape != (6,) or not w[5] > 0:
+        return ""
+    samples = np.asarray(detail.samples, dtype=float)
+    hidden = np.asarray(detail.sample_terms, dtype=float)[:, 5] > 0
+    ax.scatter(samples[~hidden, 0], samples[~hidden, 1], s=14, c="#1a9850", marker="o", zorder=6)
+    ax.scatter(
+        samples[hidden, 0],
+        samples[hidden, 1],
+        s=40,
+        facecolors="none",
+        edgecolors="black",
+        linewidths=1.2,
+        marker="s",
+        zorder=6,
+    )
+    return (
+        f"\nline of sight: {int(hidden.sum())} of {hidden.size} samples hidden from the "
+        "observer (large circle): black squares hidden, green dots visible"
+    )

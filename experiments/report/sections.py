@@ -315,6 +315,70 @@ def _overall_blocks(r: _Report) -> list[Block]:
     return B
 
 
+def _is_los(scenario: Any) -> bool:
+    """A line-of-sight scenario (the paper's Obj2): ``w6 > 0``."""
+    w = np.asarray(getattr(scenario, "weights", np.zeros(6)), dtype=float)
+    return bool(w.shape == (6,) and w[5] > 0)
+
+
+def _mission_blocks(r: _Report) -> list[Block]:
+    """Results per mission, where the scenarios include line-of-sight ones (``w6 > 0``)."""
+    missions = {s: ("line of sight" if _is_los(r.lookup[s]) else "shortest path") for s in r.lookup}
+    if "line of sight" not in missions.values():
+        return []
+    df = r.df[r.df["scenario"].isin(list(missions))].copy()
+    if df.empty:
+        return []
+    df["mission"] = df["scenario"].map(missions)
+    has_feas = "feasible" in df.columns
+    has_obj = "objective" in df.columns
+    has_f6 = "f6" in df.columns
+    B = [Block("h", "Per mission", 2)]
+    B.append(
+        Block(
+            "p",
+            "Shortest path (w6 = 0) and line of sight (w6 > 0: term f6 counts the "
+            "samples hidden from the observer). Per agent and mission: mean rank "
+            "within each (scenario, seed) block, feasible rate, mean J of the "
+            "feasible runs, mean hidden samples (f6) and runs.",
+        )
+    )
+    df["_rank"] = df.groupby(["scenario", "seed"])["total"].rank()
+    rows = []
+    for (mission, agent), g in df.groupby(["mission", "agent"], sort=True):
+        feas = g["feasible"].astype(bool) if has_feas else None
+        rows.append(
+            [
+                str(mission),
+                r.name(str(agent)),
+                format_number(g["_rank"].mean(), 3),
+                format_percent(feas.mean()) if feas is not None else "n/a",
+                format_number(g.loc[feas, "objective"].mean())
+                if feas is not None and has_obj and feas.any()
+                else "n/a",
+                format_number(g["f6"].mean(), 3) if has_f6 else "n/a",
+                str(len(g)),
+            ]
+        )
+    B.append(
+        Block(
+            "table",
+            header=[
+                "mission",
+                "agent",
+                "mean rank",
+                "feasible",
+                "mean J (feasible)",
+                "hidden samples",
+                "runs",
+            ],
+            rows=rows,
+            align="llrrrrr",
+        )
+    )
+    return B
+
+
 def _infeasibility_blocks(r: _Report) -> list[Block]:
     B = [Block("h", "Why infeasible", 2)]
     B.append(
@@ -450,7 +514,12 @@ def _best_path_blocks(r: _Report, scen: str, slug: str) -> list[Block]:
         Block(
             "img",
             f"{scen}: best path ({agent}, seed {seed}), "
-            f"{viol.summary}; red crosses: violating samples",
+            f"{viol.summary}; red crosses: violating samples"
+            + (
+                "; black squares / green dots: samples hidden from / visible to the observer"
+                if _is_los(r.lookup[scen])
+                else ""
+            ),
             header=[f"plots/{pp.name}"],
         )
     ]
@@ -502,6 +571,7 @@ def _sections(r: _Report, title: str) -> list[Block]:
         *_title_blocks(r, title),
         *_config_blocks(r.cfg),
         *_overall_blocks(r),
+        *_mission_blocks(r),
         *_infeasibility_blocks(r),
         *_scenarios_blocks(r),
         *significance_blocks(r.st, r.scen_order, r.mode, r.overall.set_index("agent")),
