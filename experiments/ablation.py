@@ -62,6 +62,7 @@ class AblationConfig:
 
     :param variants: names of :data:`VARIANTS` (default: all).
     :param seeds: training seeds per variant.
+    :param more_seeds: further training seeds for some variants (e.g. ``{"full": [2]}``).
     :param steps: PPO steps per training.
     :param eval_freq: steps between in-run validations (``best/`` selection).
     :param budget: cost evaluations per episode, in training and evaluation.
@@ -75,6 +76,7 @@ class AblationConfig:
 
     variants: list[str] = field(default_factory=lambda: list(VARIANTS))
     seeds: list[int] = field(default_factory=lambda: [0, 1, 2])
+    more_seeds: dict[str, list[int]] = field(default_factory=dict)
     steps: int = 200_000
     eval_freq: int = 50_000
     budget: int = 1000
@@ -91,6 +93,12 @@ class AblationConfig:
             raise ValueError(f"variants: unknown {bad or '(none)'}; valid: {list(VARIANTS)}")
         if not self.seeds or any(not isinstance(s, int) or s < 0 for s in self.seeds):
             raise ValueError(f"seeds must be non-negative integers, got {self.seeds!r}")
+        for v, extra in self.more_seeds.items():
+            if v not in self.variants or any(not isinstance(s, int) or s < 0 for s in extra):
+                raise ValueError(
+                    f"more_seeds: {v!r}: must name a variant of this run and list "
+                    f"non-negative integers, got {extra!r}"
+                )
         for name in ("steps", "eval_freq", "budget", "eval_seeds", "workers"):
             v = getattr(self, name)
             if not isinstance(v, int) or isinstance(v, bool) or v <= 0:
@@ -154,7 +162,11 @@ def run_ablation(cfg: AblationConfig, *, command: list[str] | None = None) -> Pa
 
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
-    jobs = [(v, s, train_config(cfg, v, s)) for v in cfg.variants for s in cfg.seeds]
+    jobs = [
+        (v, s, train_config(cfg, v, s))
+        for v in cfg.variants
+        for s in sorted(set(cfg.seeds) | set(cfg.more_seeds.get(v, [])))
+    ]
     todo = [i for i, (_, _, tc) in enumerate(jobs) if not _finished(tc)]
     walls: dict[str, float] = {}
     meta_path = out / "ablation.json"
@@ -248,7 +260,8 @@ def ablation_table(df: Any, labels: dict[str, tuple[str, int]], walls: dict[str,
 def _markdown(table: Any, cfg: AblationConfig) -> str:
     lines = [
         f"Validation set, {cfg.eval_seeds} seeds, {cfg.budget} evaluations; "
-        f"trainings of {cfg.steps:,} steps, seeds {cfg.seeds}; ranks within "
+        f"trainings of {cfg.steps:,} steps, seeds {cfg.seeds} (more: {cfg.more_seeds or 'none'}); "
+        "ranks within "
         "(scenario, seed) blocks of all runs.",
         "",
         "| variant | training seeds | mean rank | sd over seeds | feasible | mean J (feasible) "

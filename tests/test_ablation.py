@@ -1,0 +1,106 @@
+"""experiments.ablation: the table against a naive computation, config checks, end to end."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from experiments.ablation import VARIANTS, AblationConfig, ablation_table, train_config
+
+
+def _naive_mean_rank(df, agents):
+    """Ranks by hand: for each block sort the totals, average ties."""
+    ranks = {a: [] for a in set(df.agent)}
+    for _, g in df.groupby(["scenario", "seed"]):
+        t = g.total.to_numpy()
+        for a, x in zip(g.agent, t, strict=True):
+            ranks[a].append(float(np.sum(t < x) + (np.sum(t == x) + 1) / 2))
+    return {k: float(np.mean(sum((ranks[a] for a in v), []))) for k, v in agents.items()}
+
+
+def test_table_matches_a_naive_ranking():
+    rng = np.random.default_rng(0)
+    agents = ["PPO[a-s0]", "PPO[a-s1]", "PPO[b-s0]", "GR-AM"]
+    rows = []
+    for sc in ("x", "y"):
+        for seed in range(4):
+            for a in agents:
+                tot = float(rng.choice([0.01, 0.02, 1.5]) + rng.random() * 1e-3)
+                rows.append((a, sc, seed, tot, tot < 1.0, tot % 1.0))
+    df = pd.DataFrame(rows, columns=["agent", "scenario", "seed", "total", "feasible", "objective"])
+    df.loc[3, "total"] = df.loc[2, "total"]  # a tie
+    labels = {"PPO[a-s0]": ("a", 0), "PPO[a-s1]": ("a", 1), "PPO[b-s0]": ("b", 0)}
+    t = ablation_table(df, labels, {"a-s0": 60.0, "a-s1": 120.0, "b-s0": 30.0}).set_index("variant")
+    want = _naive_mean_rank(df, {"a": agents[:2], "b": [agents[2]], "GR-AM": [agents[3]]})
+    for v, r in want.items():
+        assert t.loc[v, "mean_rank"] == pytest.approx(r)
+    assert t.loc["a", "seeds"] == 2 and t.loc["GR-AM", "seeds"] == 0
+    assert t.loc["a", "train_minutes"] == pytest.approx(1.5)
+    fa = df[df.agent.isin(agents[:2])]
+    assert t.loc["a", "feasible"] == pytest.approx(fa.feasible.mean())
+    assert t.loc["a", "mean_J"] == pytest.approx(fa[fa.feasible].objective.mean())
+    assert list(t.mean_rank) == sorted(t.mean_rank)
+
+
+def test_variant_configs_change_one_lever():
+    cfg = AblationConfig(steps=1000, eval_freq=500)
+    full = train_config(cfg, "full", 0)
+    assert full.env == "UAVPathWide-v0" and full.scenarios == "stream"
+    assert full.total_timesteps == 1000 and full.run_dir.endswith("runs/full-s0")
+    assert not train_config(cfg, "no-refine", 1).wide.refine
+    assert train_config(cfg, "no-stream", 0).scenarios == ""
+    assert train_config(cfg, "UAVPath-v0", 0).env == "UAVPath-v0"
+    assert train_config(cfg, "reward-new_best", 0).reward == "new_best"
+    assert set(VARIANTS) >= {"full", "no-acceptance", "no-intensity", "no-extra-obs"}
+
+
+@pytest.mark.parametrize(
+    "bad,field",
+    [
+        ({"variants": ["nope"]}, "variants"),
+        ({"seeds": [-1]}, "seeds"),
+        ({"steps": 0}, "steps"),
+        ({"more_seeds": {"nope": [1]}}, "more_seeds"),
+    ],
+)
+def test_bad_config_names_the_field(bad, field):
+    with pytest.raises(ValueError, match=field):
+        AblationConfig(**bad)
+
+
+def test_cli_bad_input_exits_2(capsys):
+    import importlib.util
+    from pathlib import Path
+
+    spec = importlib.util.spec_from_file_location(
+        "ablation_tool", Path(__file__).resolve().parents[1] / "tools" / "ablation.py"
+    )
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    assert mod.main(["variants=[bogus]"]) == 2
+    err = capsys.readouterr().err
+    assert "variants" in err and "Traceback" not in err
+
+
+@pytest.mark.slow
+def test_tiny_ablation_end_to_end_and_resume(tmp_path):
+    from experiments.ablation import run_ablation
+
+    cfg = AblationConfig(
+        variants=["full", "UAVPath-v0"],
+        seeds=[0],
+        steps=256,
+        eval_freq=256,
+        budget=60,
+        eval_seeds=1,
+        references=["SR-IE"],
+        workers=1,
+        out=str(tmp_path / "abl"),
+        train={"n_envs": 1, "eval_episodes": 1, "ppo": {"n_steps": 128, "batch_size": 64}},
+    )
+    md = run_ablation(cfg)
+    table = pd.read_csv(tmp_path / "abl" / "ablation.csv")
+    assert set(table.variant) == {"full", "UAVPath-v0", "SR-IE"}
+    assert "| full |" in md.read_text()
+    stamp = (tmp_path / "abl" / "runs" / "full-s0" / "model.zip").stat().st_mtime_ns
+    run_ablation(cfg)  # finished trainings are kept
+    assert (tmp_path / "abl" / "runs" / "full-s0" / "model.zip").stat().st_mtime_ns == stamp
