@@ -13,6 +13,8 @@ from agents.base import Selector
 
 __all__ = [
     "DEFAULT_POLICY",
+    "POLICY_12",
+    "SHIPPED_POLICIES",
     "PPOSelector",
     "policy_probabilities",
     "resolve_policy",
@@ -23,7 +25,12 @@ __all__ = [
 #: The policy shipped with the package: the ``best/`` model of ``python train.py
 #: total_timesteps=800000 reward=log_best eval_freq=50000 checkpoint_freq=50000``
 #: (its ``README.md`` gives the recipe; ``config.yaml`` and ``run.json`` are that run's).
-DEFAULT_POLICY = Path(__file__).resolve().parent / "policies" / "ppo-default"
+POLICIES_DIR = Path(__file__).resolve().parent / "policies"
+DEFAULT_POLICY = POLICIES_DIR / "ppo-default"
+#: The shipped 12-action policy (``UAVPath-v0``, the paper's design), agent ``"PPO-12"``.
+POLICY_12 = POLICIES_DIR / "ppo-12"
+#: Agent names of the shipped policies.
+SHIPPED_POLICIES = {"PPO": DEFAULT_POLICY, "PPO-12": POLICY_12}
 
 
 def resolve_policy(path: str | os.PathLike[str] | None) -> Path:

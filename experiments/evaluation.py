@@ -22,7 +22,8 @@ evaluating process dies.
 
 Agent names: the 21 classic ``"SCF-IE"``-style names, ``"FIXED-K1"`` ..
 ``"FIXED-R6"``, ``"GA"`` (the paper's GA), ``"REF-GA"``, ``"PPO"`` (the
-shipped policy) or ``"PPO:<run dir or model.zip>"``; the groups
+shipped policy), ``"PPO-12"`` (the shipped 12-action ``UAVPath-v0`` policy)
+or ``"PPO:<run dir or model.zip>"``; the groups
 ``"classic"`` (21), ``"fixed"`` (12) and ``"ga"`` (both GAs; this group only
 in lower case, since ``"GA"`` is the paper's GA alone) expand.
 """
@@ -191,8 +192,8 @@ def expand_agents(names: list[str]) -> list[str]:
             out.extend(GA_AGENTS)
         elif name.upper() in GA_AGENTS:
             out.append(name.upper())
-        elif name.upper() == "PPO" or name.upper().startswith("PPO:"):
-            spec = "PPO" if ":" not in name else "PPO:" + name.split(":", 1)[1]
+        elif name.upper() in ("PPO", "PPO-12") or name.upper().startswith("PPO:"):
+            spec = name.upper() if ":" not in name else "PPO:" + name.split(":", 1)[1]
             _ppo(spec)  # loads and checks the model now, before any run starts
             out.append(spec)
         else:
@@ -202,7 +203,8 @@ def expand_agents(names: list[str]) -> list[str]:
                 raise ValueError(
                     f"unknown agent {name!r}: {exc}; also valid: groups 'classic', "
                     f"'classic+', 'blackbox', 'fixed', 'ga', the GAs {list(GA_AGENTS)}, "
-                    "'PPO' (the shipped policy) and 'PPO:<run dir or model.zip>'"
+                    "'PPO' (the shipped policy), 'PPO-12' (the shipped 12-action one) "
+                    "and 'PPO:<run dir or model.zip>'"
                 ) from exc
             out.append(name.upper())
     seen: set[str] = set()
@@ -244,9 +246,9 @@ def _scenario(path: str, name: str, constraints: str) -> Scenario:
 
 @lru_cache(maxsize=8)
 def _ppo(spec: str) -> Any:
-    from agents.ppo import PPOSelector
+    from agents.ppo import SHIPPED_POLICIES, PPOSelector
 
-    path = None if ":" not in spec else spec.split(":", 1)[1]
+    path = SHIPPED_POLICIES[spec.upper()] if ":" not in spec else spec.split(":", 1)[1]
     return PPOSelector(path, label=agent_label(spec))
 
 
