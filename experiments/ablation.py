@@ -1,7 +1,8 @@
 """The learned-selector ablation of issue 12: which lever of ``UAVPathWide-v0`` helps.
 
 Each *variant* is a training configuration: the full design (``UAVPathWide-v0``
-on the instance stream, ``log_best`` reward, every lever on) with one lever
+on the instance stream, ``log_best`` reward, every lever on, episodes starting
+from the straight line as the ``CMA-ES`` agent's do) with one lever
 changed, plus the paper's ``UAVPath-v0`` design (:data:`VARIANTS`).  Every
 variant is trained with each of ``seeds`` (short runs, ``steps`` PPO steps;
 the ``best/`` checkpoint by the in-run validation score), then all models
@@ -39,6 +40,7 @@ BASE: dict[str, Any] = {
     "env": "UAVPathWide-v0",
     "scenarios": "stream",
     "reward": "log_best",
+    "wide": {"start": "line"},
     "eval_episodes": 8,
     "progress": False,
 }
@@ -51,7 +53,7 @@ VARIANTS: dict[str, dict[str, Any]] = {
     "no-stream": {"scenarios": ""},
     "reward-new_best": {"reward": "new_best"},
     "no-extra-obs": {"wide": {"extra_obs": False}},
-    "start-line": {"wide": {"start": "line"}},
+    "start-random": {"wide": {"start": "random"}},
     "UAVPath-v0": {"env": "UAVPath-v0", "wide": {}},
 }
 

@@ -1,11 +1,13 @@
 """The main job (``make run``): train a short PPO run, then compare it at equal work.
 
-1. trains PPO on the shipped training set (``TrainConfig`` defaults with
-   ``total_timesteps`` from ``--timesteps``) into ``runs/main``;
-2. evaluates that policy, the shipped policy, the 21 classic combinations,
-   the 12 fixed-heuristic baselines and both GAs on the held-out test set,
-   ``--seeds`` seeds each at ``--budget`` cost evaluations, writing the report
-   to ``reports/main``.
+1. trains PPO with the shipped policy's recipe (its ``config.yaml``: env,
+   its options, training scenarios, reward, PPO settings; :func:`shipped_recipe`)
+   for ``--timesteps`` steps into ``runs/main``;
+2. evaluates that policy, the shipped policies (``PPO``, ``PPO-12``), the 21
+   classic combinations, the 12 fixed-heuristic baselines, both GAs and the
+   black-box optimizers (CMA-ES, DE) on the held-out test set, ``--seeds``
+   seeds each at ``--budget`` cost evaluations, writing the report to
+   ``reports/main``.
 
 ``python -m experiments.mainjob --help`` lists the options; invalid input exits 2.
 """
@@ -16,15 +18,40 @@ import argparse
 import shutil
 import time
 from pathlib import Path
+from typing import Any
 
 from experiments.cli import OneLineParser, guarded
 
-__all__ = ["main"]
+__all__ = ["RECIPE_KEYS", "main", "shipped_recipe"]
+
+#: The fields of the shipped policy's config that make its recipe.
+RECIPE_KEYS = (
+    "env",
+    "wide",
+    "scenarios",
+    "reward",
+    "acceptance",
+    "masks",
+    "normalize",
+    "n_envs",
+    "ppo",
+)
+
+
+def shipped_recipe() -> dict[str, Any]:
+    """The training recipe of the shipped default policy (``RECIPE_KEYS`` of its config)."""
+    import yaml
+
+    from agents.ppo import DEFAULT_POLICY
+
+    data = yaml.safe_load((DEFAULT_POLICY / "config.yaml").read_text(encoding="utf-8")) or {}
+    return {k: data[k] for k in RECIPE_KEYS if k in data}
 
 
 @guarded
 def main(argv: list[str]) -> int:
     """Train a short PPO run and compare it with every classic selector."""
+    from experiments.config import from_mapping
     from experiments.evaluation import EvalConfig, evaluate
     from experiments.training import TrainConfig, train
 
@@ -40,13 +67,16 @@ def main(argv: list[str]) -> int:
     args = ap.parse_args(argv)
     t0 = time.time()
     run_dir = Path(args.runs)
-    cfg = TrainConfig(
-        total_timesteps=args.timesteps,
-        budget=args.budget,
-        run_dir=str(run_dir),
-        eval_freq=max(args.timesteps // 3, 1),
-        checkpoint_freq=10_000,
-        reward="log_best",
+    cfg = from_mapping(
+        TrainConfig,
+        {
+            **shipped_recipe(),
+            "total_timesteps": args.timesteps,
+            "budget": args.budget,
+            "run_dir": str(run_dir),
+            "eval_freq": max(args.timesteps // 3, 1),
+            "checkpoint_freq": 10_000,
+        },
     )  # validates before anything is removed
     EvalConfig(seeds=args.seeds, budget=args.budget, n_jobs=args.jobs)
     from uavpath_env.atomic import check_output_dir
@@ -58,7 +88,7 @@ def main(argv: list[str]) -> int:
     res = train(cfg, command=["python", "-m", "experiments.mainjob", *argv])
     print(f"trained {res.timesteps} steps in {res.wall_seconds:.0f} s -> {res.run_dir}")
     ecfg = EvalConfig(
-        agents=[f"PPO:{res.run_dir}", "PPO", "classic", "fixed", "ga"],
+        agents=[f"PPO:{res.run_dir}", "PPO", "PPO-12", "classic", "fixed", "ga", "blackbox"],
         seeds=args.seeds,
         budget=args.budget,
         n_jobs=args.jobs,

@@ -47,6 +47,7 @@ def test_variant_configs_change_one_lever():
     assert full.env == "UAVPathWide-v0" and full.scenarios == "stream"
     assert full.total_timesteps == 1000 and full.run_dir.endswith("runs/full-s0")
     assert not train_config(cfg, "no-refine", 1).wide.refine
+    assert full.wide.start == "line" and train_config(cfg, "start-random", 0).wide.start == "random"
     assert train_config(cfg, "no-stream", 0).scenarios == ""
     assert train_config(cfg, "UAVPath-v0", 0).env == "UAVPath-v0"
     assert train_config(cfg, "reward-new_best", 0).reward == "new_best"
