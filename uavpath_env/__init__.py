@@ -2,7 +2,9 @@
 
 The problem model (terrain, scenarios, B-spline paths, the cost of SPEC §4)
 and, on top of it, the ``UAVPath-v0`` Gymnasium environment whose actions are
-the paper's twelve low-level heuristics.
+the paper's twelve low-level heuristics, and ``UAVPathWide-v0``
+(:mod:`uavpath_env.wide_env`), whose agent also picks the acceptance, the
+intensity and a CMA-ES refinement move.
 """
 
 from uavpath_env.cost import (
