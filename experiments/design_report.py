@@ -176,6 +176,7 @@ def table3_markdown(df: Any, constraints: str = "weighted") -> str:
 
 def _table3_anova_weighted(d: Any) -> list[str]:
     paper3 = fit(d, "total ~ C(terrain) + C(weights) + C(mission)")
+    cells = fit(d, "total ~ C(terrain) * C(weights) * C(mission)")
     main5 = fit(d, f"total ~ {_MAIN5}")
     two = fit(d, f"total ~ ({_MAIN5}) ** 2")
     return [
@@ -184,6 +185,7 @@ def _table3_anova_weighted(d: Any) -> list[str]:
         "| model | model df | R² | adjusted R² | predicted R² (PRESS) |",
         "|---|---|---|---|---|",
         _summary_line("paper's main effects: terrain + weights + mission", paper3),
+        _summary_line("terrain x weights x mission, all interactions (the 24 cells)", cells),
         _summary_line("all five main effects", main5),
         _summary_line("five main effects and all two-way interactions", two),
         "",
