@@ -16,8 +16,10 @@ crossover (one-point, knowledge-based, random) x mutation rate (0.05, 0.10,
 mutation point (random, knowledge-based) = 648 settings (:data:`GA_SETTINGS`),
 x the four benchmark terrains x 30 replications, 1,000 generations each
 (``run_ga(..., generations=1000)``): 77,760 GA runs.  One task is a
-(setting, terrain) pair with all its replications (30 runs, ~2 s), so the
-per-run overhead stays small; finished tasks are appended to
+(setting, terrain) pair with a block of 10 replications (~0.6 s), so the
+per-run overhead stays small, and all settings get replications 0-9 before
+any gets 10-19 (a sweep stopped early is still a full factorial); finished
+tasks are appended to
 ``results.partial.csv`` (flushed per task) and a rerun with the same ``out``
 skips them (:class:`TaskStore`).
 """
@@ -186,6 +188,12 @@ def design_factors(df: Any) -> Any:
 
 
 # ------------------------------------------------------------------ Table 2
+#: Replications per Table 2 task: the sweep runs replications 0-9 of every
+#: setting first, then 10-19, ..., so a sweep stopped early is still a full
+#: factorial (with fewer replications).
+SEED_BLOCK = 10
+
+
 def table2_jobs(
     sfile: str,
     *,
@@ -194,15 +202,21 @@ def table2_jobs(
     terrains: Sequence[str] = TERRAINS,
     settings: Sequence[int] | None = None,
     constraints: str = "weighted",
+    seed_block: int = SEED_BLOCK,
 ) -> list[tuple[Any, ...]]:
-    """One job per (setting, terrain): ``(sfile, terrain, setting, seeds, generations, mode)``.
+    """One job per (seed block, setting, terrain).
 
-    Ordered by terrain within setting, heaviest (population 200) settings
-    first for the pool's load balance.
+    A job is ``(sfile, terrain, setting, seeds, generations, constraints)``
+    with ``seeds`` a block of ``seed_block`` consecutive replications; jobs
+    are in block order (see :data:`SEED_BLOCK`).
     """
     idx = list(range(len(GA_SETTINGS))) if settings is None else list(settings)
+    blocks = [tuple(range(k, min(k + seed_block, seeds))) for k in range(0, seeds, seed_block)]
     return [
-        (sfile, t, i, tuple(range(seeds)), generations, constraints) for i in idx for t in terrains
+        (sfile, t, i, block, generations, constraints)
+        for block in blocks
+        for i in idx
+        for t in terrains
     ]
 
 
@@ -239,7 +253,8 @@ def _table2_task(job: tuple[Any, ...], shared: Any = None) -> list[dict[str, Any
 
 
 def _table2_weight(job: tuple[Any, ...]) -> float:
-    return float(GA_SETTINGS[int(job[2])]["population"])
+    """Earlier seed blocks first; within a block the heaviest (population 200) first."""
+    return -1000.0 * int(job[3][0]) + float(GA_SETTINGS[int(job[2])]["population"])
 
 
 class TaskStore:
