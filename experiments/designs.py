@@ -404,10 +404,9 @@ def run_table2(
     for i, rows in kept.items():
         results[i] = rows
     todo = [i for i in range(len(job_list)) if results[i] is None]
-    n_runs = len(job_list) * seeds
     bar = tqdm(
-        total=n_runs,
-        initial=(len(job_list) - len(todo)) * seeds,
+        total=sum(len(j[3]) for j in job_list),
+        initial=sum(len(job_list[i][3]) for i in kept),
         desc="table2",
         unit="run",
         disable=not progress,
