@@ -1,19 +1,20 @@
-scenarios: ''
+scenarios: stream
+env: UAVPathWide-v0
 validation: ''
-total_timesteps: 800000
+total_timesteps: 100000
 n_envs: 4
 subprocess: false
-seed: 0
+seed: 2
 masks: false
 acceptance: IE
 reward: log_best
 budget: 1000
 n_control_points: auto
 normalize: true
-eval_freq: 50000
-eval_episodes: 12
-checkpoint_freq: 50000
-run_dir: /tmp/runs/ff800
+eval_freq: 25000
+eval_episodes: 8
+checkpoint_freq: 25000
+run_dir: reports/ablation/runs/full-s2
 progress: false
 ppo:
   learning_rate: 0.0003
@@ -29,3 +30,9 @@ ppo:
   net_arch:
   - 64
   - 64
+wide:
+  refine: true
+  acceptance_control: true
+  intensity_control: true
+  extra_obs: true
+  start: line
