@@ -163,20 +163,24 @@ def test_sigkill_leaves_no_worker_and_rerun_continues(one, tmp_path):
 
 def test_worker_exits_when_its_parent_dies(tmp_path):
     """The mechanism itself: a process running watch_parent() exits once its parent is gone."""
+    ready = tmp_path / "ready"
     code = (
         "import os, subprocess, sys, time\n"
         "child = subprocess.Popen([sys.executable, '-c', 'from experiments.jobstore import "
-        "watch_parent; import time; watch_parent(0.1); time.sleep(60)'])\n"
+        "watch_parent; import pathlib, sys, time; watch_parent(0.1); "
+        "pathlib.Path(sys.argv[1]).touch(); time.sleep(60)', sys.argv[1]])\n"
         "print(child.pid, flush=True)\n"
         "time.sleep(60)\n"
     )
     parent = subprocess.Popen(
-        [sys.executable, "-c", code], cwd=ROOT, stdout=subprocess.PIPE, text=True
+        [sys.executable, "-c", code, str(ready)], cwd=ROOT, stdout=subprocess.PIPE, text=True
     )
     try:
         child = int(parent.stdout.readline())
-        time.sleep(1.0)
-        assert alive({child})
+        deadline = time.time() + 60  # the child watches its parent once its imports are done
+        while not ready.exists() and time.time() < deadline:
+            time.sleep(0.05)
+        assert ready.exists() and alive({child})
         os.kill(parent.pid, signal.SIGKILL)
         parent.wait(timeout=10)
         deadline = time.time() + 5
