@@ -6,7 +6,8 @@ paper's AM, OI, IE and simulated annealing SA), or ``FIXED-<heuristic>`` with
 an optional ``-<acceptance>`` (IE by default), or one of the GAs
 :data:`agents.solver.GA_AGENTS` (``"GA"``, ``"REF-GA"``), or one of the
 black-box optimizers :data:`agents.blackbox.BLACKBOX_AGENTS` (``"CMA-ES"``,
-``"DE"``).
+``"DE"``), or ``"REFINE"`` (:class:`agents.refine.RefineOnly`: always the
+refinement move of ``UAVPathWide-v0``; ``"REFINE-random"`` from the random start).
 
 Groups: :data:`CLASSIC_AGENTS` (the paper's 21, Table 4 order),
 :data:`CLASSIC_PLUS_AGENTS` (the seven selectors with SA), :data:`FIXED_AGENTS`.
@@ -111,6 +112,11 @@ def make_agent(
         return GeneticSolver(name.strip().upper(), **params)
     if isinstance(name, str) and name.strip().upper() in BLACKBOX_AGENTS:
         return BlackBoxSolver(name.strip().upper(), **params)
+    if isinstance(name, str) and name.strip().upper() in ("REFINE", "REFINE-RANDOM"):
+        from agents.refine import RefineOnly
+
+        start = "random" if name.strip().upper().endswith("RANDOM") else "line"
+        return RefineOnly(start, rng=rng, **params)
     selector, acceptance = parse_agent_name(name)
     # Selector validates against the paper's three; SA (not one of them) is set after.
     built = acceptance if acceptance in ACCEPTANCE else "IE"

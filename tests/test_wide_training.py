@@ -116,3 +116,18 @@ def test_eval_runs_a_wide_policy(wide_run, tmp_path):
 def test_bad_train_config_names_the_field(bad, field):
     with pytest.raises(ValueError, match=field):
         from_mapping(TrainConfig, bad)
+
+
+def test_refine_only_agent_is_the_refine_loop():
+    from agents.registry import make_agent
+    from uavpath_env.wide_env import REFINE, UAVPathWideEnv
+
+    a = make_agent("refine")
+    assert a.name == "REFINE" and make_agent("REFINE-random").name == "REFINE-random"
+    r = a.solve("C-rough", 2, budget=300)
+    env = UAVPathWideEnv("C-rough", budget=300, start="line")
+    env_seed = int(np.random.SeedSequence(2).spawn(2)[0].generate_state(1, dtype=np.uint32)[0])
+    env.reset(seed=env_seed)
+    while not env.step([REFINE, 0, 0])[3]:
+        pass
+    assert r.evaluations == 300 and np.array_equal(r.trace, np.array(env.trace))
