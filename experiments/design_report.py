@@ -174,13 +174,14 @@ def table3_markdown(df: Any, constraints: str = "weighted") -> str:
     return "\n".join(out)
 
 
-def _table3_anova_weighted(d: Any) -> list[str]:
-    paper3 = fit(d, "total ~ C(terrain) + C(weights) + C(mission)")
-    cells = fit(d, "total ~ C(terrain) * C(weights) * C(mission)")
-    main5 = fit(d, f"total ~ {_MAIN5}")
-    two = fit(d, f"total ~ ({_MAIN5}) ** 2")
+def _anova_models(d: Any, value: str, what: str) -> list[str]:
+    """The four models' fit summary, then the main-effects and two-way ANOVA tables."""
+    paper3 = fit(d, f"{value} ~ C(terrain) + C(weights) + C(mission)")
+    cells = fit(d, f"{value} ~ C(terrain) * C(weights) * C(mission)")
+    main5 = fit(d, f"{value} ~ {_MAIN5}")
+    two = fit(d, f"{value} ~ ({_MAIN5}) ** 2")
     return [
-        "### ANOVA of the total cost",
+        f"### ANOVA of {what}",
         "",
         "| model | model df | R² | adjusted R² | predicted R² (PRESS) |",
         "|---|---|---|---|---|",
@@ -197,6 +198,10 @@ def _table3_anova_weighted(d: Any) -> list[str]:
         anova_markdown(two, "Main effects and two-way interactions"),
         "",
     ]
+
+
+def _table3_anova_weighted(d: Any) -> list[str]:
+    return _anova_models(d, "total", "the total cost")
 
 
 def _logit_lines(d: Any) -> list[str]:
@@ -236,14 +241,12 @@ def _table3_feasibility(d: Any) -> list[str]:
         out += _logit_lines(d)
     feas = d[d["feasible"].astype(bool)]
     if len(feas) > 50 and feas[_T3_FACTORS].nunique().min() > 1:
-        main5 = fit(feas, f"objective ~ {_MAIN5}")
         out += [
-            f"### ANOVA of J (the objective) over the {len(feas)} feasible runs",
+            f"### J (the objective) over the {len(feas)} feasible runs: level means",
             "",
             _level_means(feas, _T3_FACTORS, "objective"),
             "",
-            anova_markdown(main5, "J over feasible runs, five main effects"),
-            "",
+            *_anova_models(feas, "objective", f"J over the {len(feas)} feasible runs"),
         ]
     else:
         out += ["Too few feasible runs (or a factor with one level) for an ANOVA of J.", ""]
