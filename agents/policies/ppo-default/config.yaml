@@ -4,7 +4,7 @@ validation: ''
 total_timesteps: 100000
 n_envs: 4
 subprocess: false
-seed: 2
+seed: 0
 masks: false
 acceptance: IE
 reward: log_best
@@ -14,7 +14,7 @@ normalize: true
 eval_freq: 25000
 eval_episodes: 8
 checkpoint_freq: 25000
-run_dir: reports/ablation/runs/full-s2
+run_dir: reports/ablation/runs/full-s0
 progress: false
 ppo:
   learning_rate: 0.0003
