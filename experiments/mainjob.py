@@ -58,7 +58,7 @@ def main(argv: list[str]) -> int:
     ap: argparse.ArgumentParser = OneLineParser(
         prog="python -m experiments.mainjob", description=__doc__.splitlines()[0]
     )
-    ap.add_argument("--timesteps", type=int, default=100_000, help="PPO training steps")
+    ap.add_argument("--timesteps", type=int, default=30_000, help="PPO training steps")
     ap.add_argument("--seeds", type=int, default=5, help="runs per agent and scenario")
     ap.add_argument("--budget", type=int, default=1000, help="cost evaluations per run")
     ap.add_argument("--jobs", type=int, default=0, help="worker processes (0: all cores)")
