@@ -49,14 +49,17 @@ def main() -> None:
         )
         step = max(1, len(GA_SETTINGS) // max(1, args.table2_settings))
         settings = list(range(0, len(GA_SETTINGS), step))[: args.table2_settings]
+        import pandas as pd
+
         t0 = time.perf_counter()
-        run_table2(Path(tmp) / "t2", seeds=1, settings=settings, jobs=jobs, progress=False)
+        csv = run_table2(Path(tmp) / "t2", seeds=1, settings=settings, jobs=jobs, progress=False)
         dt = time.perf_counter() - t0
         n = len(settings) * 4
+        busy = float(pd.read_csv(csv)["wall_seconds"].sum()) / jobs  # without pool start-up
         print(
-            f"table2: {n} GA runs ({len(settings)} settings x 4 terrains) in {dt:.1f} s = "
-            f"{n / dt:.1f} runs/s -> 77,760 runs in {77760 / (n / dt) / 60:.1f} min "
-            f"(load after: {_load()})"
+            f"table2: {n} GA runs ({len(settings)} settings x 4 terrains) in {dt:.1f} s wall "
+            f"(pool start-up included), {busy:.1f} s of runs per worker -> 77,760 runs in "
+            f"{77760 * busy / n / 60:.1f} min (load after: {_load()})"
         )
 
 
