@@ -13,7 +13,7 @@ help:
 	@echo "make venv       create $(VENV) and install the project (torch CPU build first)"
 	@echo "make run        the main job"
 	@echo "make test       lint and type check, then pytest (without the slow tests)"
-	@echo "make test-slow  only the slow end-to-end training tests (pytest -m slow)"
+	@echo "make test-slow  only the slow end-to-end tests: training, ablation, paper designs (pytest -m slow)"
 	@echo "make lint       ruff check and ruff format --check"
 	@echo "make format     ruff format (rewrites files)"
 	@echo "make type       mypy (configured in pyproject.toml)"
