@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from experiments.config import from_mapping, to_mapping
+from experiments.config import from_mapping, merge_mappings, to_mapping
 from uavpath_env.atomic import atomic_write_text
 
 __all__ = ["AblationConfig", "BASE", "VARIANTS", "ablation_table", "run_ablation"]
@@ -107,18 +107,11 @@ class AblationConfig:
                 raise ValueError(f"{name} must be a positive integer, got {v!r}")
 
 
-def _merge(a: dict[str, Any], b: dict[str, Any]) -> dict[str, Any]:
-    out = dict(a)
-    for k, v in b.items():
-        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
-    return out
-
-
 def train_config(cfg: AblationConfig, variant: str, seed: int) -> Any:
     """The :class:`~experiments.train_config.TrainConfig` of one (variant, seed) training."""
     from experiments.train_config import TrainConfig
 
-    data = _merge(_merge(BASE, cfg.train), VARIANTS[variant])
+    data = merge_mappings(merge_mappings(BASE, cfg.train), VARIANTS[variant])
     data.update(
         seed=seed,
         total_timesteps=cfg.steps,

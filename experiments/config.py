@@ -19,7 +19,7 @@ from typing import Any, TypeVar
 
 import yaml
 
-__all__ = ["from_mapping", "load_config", "parse_overrides", "to_mapping"]
+__all__ = ["from_mapping", "load_config", "merge_mappings", "parse_overrides", "to_mapping"]
 
 T = TypeVar("T")
 
@@ -199,11 +199,12 @@ def parse_overrides(items: Sequence[str], *, keep_text: bool = False) -> dict[st
     return out
 
 
-def _merge(base: dict[str, Any], extra: Mapping[str, Any]) -> dict[str, Any]:
+def merge_mappings(base: Mapping[str, Any], extra: Mapping[str, Any]) -> dict[str, Any]:
+    """``base`` updated by ``extra``, nested mappings merged key by key (neither is changed)."""
     out = dict(base)
     for k, v in extra.items():
         if isinstance(v, Mapping) and isinstance(out.get(k), Mapping):
-            out[k] = _merge(dict(out[k]), v)
+            out[k] = merge_mappings(out[k], v)
         else:
             out[k] = v
     return out
@@ -227,6 +228,6 @@ def load_config(
         unknown = set(loaded) - set(data)
         if unknown:
             raise ValueError(f"unknown config keys {sorted(unknown)} in {p}; valid: {sorted(data)}")
-        data = _merge(data, loaded)
-    data = _merge(data, parse_overrides(overrides, keep_text=True))
+        data = merge_mappings(data, loaded)
+    data = merge_mappings(data, parse_overrides(overrides, keep_text=True))
     return from_mapping(cls, data)

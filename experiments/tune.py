@@ -54,7 +54,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from experiments.config import from_mapping, load_config, to_mapping
+from experiments.config import from_mapping, load_config, merge_mappings, to_mapping
 from uavpath_env.atomic import atomic_write_text
 
 __all__ = ["ASHAConfig", "SweepConfig", "SweepResult", "run_sweep", "search_space", "sweep_main"]
@@ -148,13 +148,6 @@ def _nest(flat: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
-    out = dict(base)
-    for k, v in over.items():
-        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
-    return out
-
-
 def _flat(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
     out: dict[str, Any] = {}
     for k, v in d.items():
@@ -217,7 +210,7 @@ def search_space(cfg: SweepConfig) -> dict[str, Any]:
         kind, args = _spec(key, value)
         for v in _examples(kind, args):
             try:
-                from_mapping(TrainConfig, _merge(cfg.base, _nest({key: v})))
+                from_mapping(TrainConfig, merge_mappings(cfg.base, _nest({key: v})))
             except ValueError as exc:
                 raise ValueError(f"space.{key}={v!r}: {exc}") from exc
         flat[key] = {
@@ -275,7 +268,7 @@ def _trial(config: dict[str, Any]) -> None:
         )
 
     command = ["train.py", f"sweep={config['__file__']}", f"trial={trial_id}"]
-    mapping = _merge(base, params)
+    mapping = merge_mappings(base, params)
     mapping.update(run_dir=str(run_dir), progress=False)
     if (run_dir / "config.yaml").is_file():  # a restored sweep: continue this trial's run
         cfg = load_config(
