@@ -471,6 +471,32 @@ class UAVPathEnv(gym.Env):
         """The episode's initial path ``(n, 3)`` (the paper's random one, §5.1.1)."""
         return initial_path(s, n, self.np_random, repair=None if self.feasible_start else False)
 
+    def _accept_fixed(self, delta: float) -> bool:
+        """Whether the env's ``acceptance`` keeps a candidate ``delta`` above the current.
+
+        AM: always; OI: ``delta < 0``; IE: ``delta <= 0``; SA: :meth:`_sa_accept`.
+        """
+        acc = self.acceptance
+        if acc == "SA":
+            return self._sa_accept(delta)
+        return True if acc == "AM" else (delta < 0.0 if acc == "OI" else delta <= 0.0)
+
+    def _close_step(self, prev_best: float, prev_cur: float, step_evals: int) -> tuple[float, bool]:
+        """End a step's bookkeeping: the trace, the stall count; the reward and a new best.
+
+        The trace gets the best total after each of the step's ``step_evals``
+        evaluations (a candidate becomes the best only when the step applies
+        it, after the step's last evaluation).
+        """
+        if step_evals:
+            if step_evals > 1:
+                self.trace.extend([prev_best] * (step_evals - 1))
+            self.trace.append(self._best.cost.total)
+        best = self._best.cost.total
+        improved_best = best < prev_best
+        self._stall = 0 if improved_best else self._stall + 1
+        return self._reward(prev_best, best, prev_cur), improved_best
+
     def _reward(self, prev_best: float, best: float, prev_cur: float) -> float:
         """The step's reward by ``reward`` (class docstring, *Rewards*)."""
         name = self.reward_name
@@ -613,27 +639,15 @@ class UAVPathEnv(gym.Env):
             ct = cand.cost.total if cand is not None else float(res[12])
             delta = ct - prev_cur
             improved = delta < 0.0
-            acc = self.acceptance
-            if acc == "SA":
-                accepted = self._sa_accept(delta)
-            else:
-                accepted = True if acc == "AM" else (improved if acc == "OI" else delta <= 0.0)
+            accepted = self._accept_fixed(delta)
             if accepted:
                 if cand is None:
                     cand = _solution(pts, res, pen)
                 self._current = cand
                 if ct < prev_best:
                     self._new_best(cand, self.evaluations)
-        # trace: best total after each evaluation of this step (a looked-ahead candidate
-        # becomes the best only when the step applies it, after the step's last evaluation)
-        if step_evals:
-            if step_evals > 1:
-                self.trace.extend([prev_best] * (step_evals - 1))
-            self.trace.append(self._best.cost.total)
+        reward, improved_best = self._close_step(prev_best, prev_cur, step_evals)
         best = self._best.cost.total
-        improved_best = best < prev_best
-        self._stall = 0 if improved_best else self._stall + 1
-        reward = self._reward(prev_best, best, prev_cur)
         self._observe(a, acted, improved, delta, accepted, improved_best)
         left = self._budget_left()
         truncated = left is not None and left <= 0

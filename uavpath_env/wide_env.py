@@ -210,10 +210,8 @@ class UAVPathWideEnv(UAVPathEnv):
         a = np.asarray(action)
         if a.shape == (1, 3):
             a = a.reshape(3)
-        ok = (
-            a.shape == (3,)
-            and a.dtype.kind in "iu"
-            or (a.shape == (3,) and a.dtype.kind == "O" and all(is_int(v) for v in a))
+        ok = a.shape == (3,) and (
+            a.dtype.kind in "iu" or (a.dtype.kind == "O" and all(is_int(v) for v in a))
         )
         if not ok or not all(0 <= int(v) < int(m) for v, m in zip(a, self.nvec, strict=True)):
             raise ValueError(
@@ -252,14 +250,7 @@ class UAVPathWideEnv(UAVPathEnv):
                     self._es_anchor = cand  # the strategy goes on from its own candidate
                 if ct < prev_best:
                     self._new_best(cand, self.evaluations)
-        if step_evals:
-            if step_evals > 1:
-                self.trace.extend([prev_best] * (step_evals - 1))
-            self.trace.append(self._best.cost.total)
-        best = self._best.cost.total
-        improved_best = best < prev_best
-        self._stall = 0 if improved_best else self._stall + 1
-        reward = self._reward(prev_best, best, prev_cur)
+        reward, improved_best = self._close_step(prev_best, prev_cur, step_evals)
         if move == REFINE and acted:
             self._r_succ += _EMA * ((1.0 if improved else 0.0) - self._r_succ)
             self._r_gain += _EMA * (-delta / self._scale - self._r_gain)
@@ -290,10 +281,7 @@ class UAVPathWideEnv(UAVPathEnv):
 
     def _accept(self, delta: float, level: int, prev_cur: float) -> bool:
         if not self.acceptance_control:
-            acc = self.acceptance
-            if acc == "SA":
-                return self._sa_accept(delta)
-            return True if acc == "AM" else (delta < 0.0 if acc == "OI" else delta <= 0.0)
+            return self._accept_fixed(delta)
         if delta <= 0.0:
             return True
         tau = SA_TAU[level]
