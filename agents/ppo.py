@@ -10,9 +10,11 @@ from typing import Any
 import numpy as np
 
 from agents.base import Selector
+from uavpath_env.wide_env import ENV_IDS, make_env
 
 __all__ = [
     "DEFAULT_POLICY",
+    "action_nvec",
     "POLICY_12",
     "SHIPPED_POLICIES",
     "PPOSelector",
@@ -96,7 +98,7 @@ def _find_config(folder: Path) -> dict[str, Any]:
     return {}
 
 
-def _nvec(space: Any) -> np.ndarray:
+def action_nvec(space: Any) -> np.ndarray:
     """Sizes of an action space's components: ``[n]`` (Discrete) or ``nvec`` (MultiDiscrete)."""
     nvec = getattr(space, "nvec", None)
     return np.atleast_1d(np.asarray(space.n if nvec is None else nvec, dtype=np.int64))
@@ -131,7 +133,7 @@ def policy_probabilities(model: Any, obs: np.ndarray, mask: np.ndarray | None = 
         dist = model.policy.get_distribution(obs_t)
         parts = dist.distribution if isinstance(dist.distribution, list) else [dist.distribution]
         p = np.concatenate([d.probs.cpu().numpy().reshape(-1) for d in parts]).astype(np.float64)
-    return _renormalize(p, _nvec(model.action_space), mask)
+    return _renormalize(p, action_nvec(model.action_space), mask)
 
 
 def sample_action(p: np.ndarray, nvec: np.ndarray, rng: np.random.Generator) -> Any:
@@ -203,7 +205,7 @@ class PPOSelector(Selector):
         self.label = label
         self.config = cfg
         self.env_id = str(cfg.get("env", "UAVPath-v0"))
-        if self.env_id not in ("UAVPath-v0", "UAVPathWide-v0"):
+        if self.env_id not in ENV_IDS:
             raise ValueError(f"policy config in {folder}: unknown env {self.env_id!r}")
         wide = cfg.get("wide") or {}
         if not isinstance(wide, dict):
@@ -223,7 +225,7 @@ class PPOSelector(Selector):
         torch.set_num_threads(1)
         probe = self.make_env(None)
         _OBS_LO, _OBS_HI = probe.observation_space.low, probe.observation_space.high
-        want_nvec = _nvec(probe.action_space)
+        want_nvec = action_nvec(probe.action_space)
         algo: Any = PPO
         if self.masks:
             from sb3_contrib import MaskablePPO
@@ -243,7 +245,7 @@ class PPOSelector(Selector):
                 f"from {self.env_id}'s Box({_OBS_LO.shape[0]},)"
             )
         try:
-            nvec = _nvec(self.model.action_space)
+            nvec = action_nvec(self.model.action_space)
         except AttributeError:
             nvec = np.zeros(0, dtype=np.int64)
         if nvec.shape != want_nvec.shape or not (nvec == want_nvec).all():
@@ -297,16 +299,10 @@ class PPOSelector(Selector):
         with the run's ``wide`` options; the policy's acceptance unless given.
         """
         kwargs.setdefault("acceptance", self.acceptance)
-        if self.env_id == "UAVPathWide-v0":
-            from uavpath_env.wide_env import UAVPathWideEnv
-
-            try:
-                return UAVPathWideEnv(scenario, **self.wide_options, **kwargs)
-            except TypeError as exc:
-                raise ValueError(f"policy config in {self.folder}: wide: {exc}") from exc
-        from uavpath_env.env import UAVPathEnv
-
-        return UAVPathEnv(scenario, **kwargs)
+        try:
+            return make_env(self.env_id, scenario, self.wide_options, **kwargs)
+        except TypeError as exc:
+            raise ValueError(f"policy config in {self.folder}: wide: {exc}") from exc
 
     def normalize(self, observation: np.ndarray) -> np.ndarray:
         """Apply the frozen observation statistics."""
@@ -409,10 +405,7 @@ class PPOSelector(Selector):
 
     def _sample(self, obs: np.ndarray, mask: np.ndarray | None) -> Any:
         # drawn with the selector's own seeded generator, not torch's
-        p = self._probs(obs, mask)
-        if len(self.nvec) == 1:
-            return int(self.rng.choice(p.size, p=p))
-        return sample_action(p, self.nvec, self.rng)
+        return sample_action(self._probs(obs, mask), self.nvec, self.rng)
 
     def _select(self) -> int:  # pragma: no cover - predict is overridden
         raise RuntimeError("PPOSelector chooses from the observation; call predict(obs)")

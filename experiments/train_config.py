@@ -18,6 +18,7 @@ from typing import Any
 from experiments.config import to_mapping
 from uavpath_env.datasets import data_path
 from uavpath_env.validation import check_int, check_number, is_int
+from uavpath_env.wide_env import ENV_IDS, make_env
 
 __all__ = [
     "ENVS",
@@ -32,7 +33,7 @@ __all__ = [
 ]
 
 #: The envs a run can train on: the paper's design and the widened action set.
-ENVS = ("UAVPath-v0", "UAVPathWide-v0")
+ENVS = ENV_IDS
 #: ``scenarios`` value that trains on the instance stream instead of a set file.
 STREAM = "stream"
 
@@ -245,22 +246,3 @@ def env_kwargs(cfg: TrainConfig) -> dict[str, Any]:
     if cfg.env == "UAVPathWide-v0":
         kw.update(to_mapping(cfg.wide))
     return kw
-
-
-def make_env(
-    env_id: str, scenario: Any, options: dict[str, Any] | None = None, **kwargs: Any
-) -> Any:
-    """An unwrapped env of ``env_id`` (:data:`ENVS`) on ``scenario``.
-
-    ``options`` are the wide env's (:class:`WideConfig` fields; ignored for
-    ``UAVPath-v0``), ``kwargs`` every other env argument.
-    """
-    if env_id == "UAVPathWide-v0":
-        from uavpath_env.wide_env import UAVPathWideEnv
-
-        return UAVPathWideEnv(scenario, **(options or {}), **kwargs)
-    if env_id != "UAVPath-v0":
-        raise ValueError(f"env must be one of {ENVS}, got {env_id!r}")
-    from uavpath_env.env import UAVPathEnv
-
-    return UAVPathEnv(scenario, **kwargs)

@@ -154,14 +154,13 @@ def validate(model: Any, cfg: TrainConfig, val_file: Any) -> float:
     statistics; env seeds ``10_000 + i``; actions sampled from the policy
     with ``numpy.random.default_rng(i)`` (as :class:`agents.ppo.PPOSelector` does).
     """
-    from agents.ppo import policy_probabilities, sample_action
+    from agents.ppo import action_nvec, policy_probabilities, sample_action
     from uavpath_env.scenario import ScenarioSet, load_scenario_set
 
     sset = val_file if isinstance(val_file, ScenarioSet) else load_scenario_set(val_file)
     venv = model.get_env()
     env = make_env(cfg.env, sset, **env_kwargs(cfg))
-    space = env.action_space
-    nvec = np.atleast_1d(space.nvec if hasattr(space, "nvec") else space.n)
+    nvec = action_nvec(env.action_space)
     finals = []
     for i in range(cfg.eval_episodes):
         rng = np.random.default_rng(i)

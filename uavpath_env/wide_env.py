@@ -80,6 +80,7 @@ from uavpath_env.validation import check_bool, check_choice, is_int
 
 __all__ = [
     "ACCEPT_LEVELS",
+    "ENV_IDS",
     "EXTRA_OBS_NAMES",
     "INTENSITIES",
     "REFINE",
@@ -89,8 +90,11 @@ __all__ = [
     "STARTS",
     "UAVPathWideEnv",
     "WIDE_OBS_NAMES",
+    "make_env",
 ]
 
+#: The env ids :func:`make_env` builds: the paper's design and the widened action set.
+ENV_IDS = ("UAVPath-v0", "UAVPathWide-v0")
 #: Move index of the continuous refinement.
 REFINE = N_HEURISTICS
 #: The acceptance levels of the second action component.
@@ -383,3 +387,19 @@ class UAVPathWideEnv(UAVPathEnv):
             x[11] = min(float(self._es.sigma) / REFINE_SIGMA0, 1.0)
             x[12] = 1.0 if self._es_anchor is self._current else 0.0
         return o.copy()
+
+
+def make_env(
+    env_id: str, scenario: Any, options: dict[str, Any] | None = None, **kwargs: Any
+) -> UAVPathEnv:
+    """An unwrapped env of ``env_id`` (:data:`ENV_IDS`) on ``scenario``.
+
+    ``options`` are :class:`UAVPathWideEnv`'s own arguments (``refine``,
+    ``start``, ...; ignored for ``UAVPath-v0``), ``kwargs`` every other env
+    argument.  An unknown ``env_id`` raises ``ValueError``.
+    """
+    if env_id == "UAVPathWide-v0":
+        return UAVPathWideEnv(scenario, **(options or {}), **kwargs)
+    if env_id != "UAVPath-v0":
+        raise ValueError(f"env must be one of {ENV_IDS}, got {env_id!r}")
+    return UAVPathEnv(scenario, **kwargs)
