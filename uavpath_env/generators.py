@@ -230,17 +230,25 @@ def random_scenario(
         terrain = Terrain.hills(size, n_hills=40, max_height=max_height, seed=tseed)
     else:
         terrain = Terrain.diamond_square(size, roughness=0.6, max_height=max_height, seed=tseed)
+    return _scenario_on(
+        terrain, rng, name or f"random-{kind}-{tseed}", n_threats, threat_shape, **overrides
+    )
+
+
+def _scenario_on(
+    terrain: Terrain,
+    rng: np.random.Generator,
+    name: str,
+    n_threats: int,
+    shape: str,
+    **fields: Any,
+) -> Scenario:
+    """Endpoints (:func:`random_endpoints`), the scenario, then its threats, drawn from ``rng``."""
     src, dst = random_endpoints(
-        terrain, rng, float(overrides.get("d_min", 5.0)), float(overrides.get("d_max", 40.0))
+        terrain, rng, float(fields.get("d_min", 5.0)), float(fields.get("d_max", 40.0))
     )
-    base = Scenario(
-        terrain=terrain,
-        source=src,
-        destination=dst,
-        name=name or f"random-{kind}-{tseed}",
-        **overrides,
-    )
-    return base.with_(threats=place_threats(base, n_threats, rng, shape=threat_shape))
+    base = Scenario(terrain=terrain, source=src, destination=dst, name=name, **fields)
+    return base.with_(threats=place_threats(base, n_threats, rng, shape=shape))
 
 
 #: The ranges :func:`random_instance` draws from (the instance stream of training).
@@ -296,13 +304,6 @@ def random_instance(rng: SeedLike = None, name: str | None = None) -> Scenario:
         terrain = Terrain.diamond_square(
             size, roughness=roughness, max_height=max_height, seed=tseed
         )
-    src, dst = random_endpoints(terrain, rng, d_min, d_max)
-    base = Scenario(
-        terrain=terrain,
-        source=src,
-        destination=dst,
-        name=name or f"stream-{kind}-{tseed}",
-        d_min=d_min,
-        d_max=d_max,
+    return _scenario_on(
+        terrain, rng, name or f"stream-{kind}-{tseed}", n_threats, shape, d_min=d_min, d_max=d_max
     )
-    return base.with_(threats=place_threats(base, n_threats, rng, shape=shape))
