@@ -271,7 +271,6 @@ class TaskStore:
         self.path = Path(path)
         self.columns = list(columns)
         self._fh: Any = None
-        self._writer: Any = None
 
     def load(self, jobs: Sequence[tuple[Any, ...]]) -> dict[int, list[dict[str, Any]]]:
         """The stored rows of every complete task among ``jobs``, by job index."""
@@ -308,7 +307,6 @@ class TaskStore:
                 w.writerow({**r, "task": key})
         atomic_write_text(self.path, buf.getvalue())
         self._fh = open(self.path, "a", newline="", encoding="utf-8")
-        self._writer = csv.DictWriter(self._fh, fieldnames=fields)
 
     def add(self, job: tuple[Any, ...], rows: list[dict[str, Any]]) -> None:
         """Append one finished task's rows and flush."""
@@ -324,7 +322,7 @@ class TaskStore:
         """Close the file (the rows stay)."""
         if self._fh is not None:
             self._fh.close()
-            self._fh = self._writer = None
+            self._fh = None
 
 
 def run_table2(
