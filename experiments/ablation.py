@@ -25,6 +25,7 @@ Outputs in ``out``: ``runs/<variant>-s<seed>/`` (training runs),
 from __future__ import annotations
 
 import json
+import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -264,8 +265,8 @@ def _markdown(table: Any, cfg: AblationConfig) -> str:
         "| --- | --- | --- | --- | --- | --- | --- |",
     ]
     for r in table.itertuples():
-        sd = "" if r.rank_sd_seeds != r.rank_sd_seeds else f"{r.rank_sd_seeds:.2f}"
-        mins = "" if r.train_minutes != r.train_minutes else f"{r.train_minutes:.1f}"
+        sd = "" if math.isnan(r.rank_sd_seeds) else f"{r.rank_sd_seeds:.2f}"
+        mins = "" if math.isnan(r.train_minutes) else f"{r.train_minutes:.1f}"
         seeds = str(r.seeds) if r.seeds else "(reference)"
         lines.append(
             f"| {r.variant} | {seeds} | {r.mean_rank:.2f} | {sd} | {100 * r.feasible:.0f} % "
