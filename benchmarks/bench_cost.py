@@ -7,8 +7,12 @@ the numpy baseline runs with one BLAS thread):
   threat, w6 > 0);
 - ``evaluate_batch``: 2,000 paths per call;
 
-each next to ``numpy_cost`` below, a direct vectorised transcription of
-SPEC §4, which also checks that both agree.
+in the paper's ``weighted`` model next to ``numpy_cost`` below, a direct
+vectorised transcription of SPEC §4 for that model, which also checks that
+both agree; and in the default ``feasibility_first`` (C1, C2, C4 at the
+constraint samples, a cell apart along the curve), with the mean number of
+constraint samples ``M`` beside it.  ``bench_constraints.py`` compares the two
+modes at an equal sample count.
 
 Run: ``make bench`` or ``.venv/bin/python benchmarks/bench_cost.py``.
 """
@@ -131,38 +135,41 @@ def main(argv: list[str] | None = None) -> None:
     V = s.visibility
     # the paper's random initial paths (the same draws and points in every version of
     # this benchmark, so that figures of two commits compare the same work)
-    gen = s.with_(constraints="weighted") if hasattr(s, "constraints") else s
+    gen = s.with_(constraints="weighted")
     P = ue.initial_path(gen, 7, rng)
     Ps = np.stack([ue.initial_path(gen, 7, rng) for _ in range(args.batch)])
-    ref = numpy_cost(s, Ps, V)
-    got = model.evaluate_batch(Ps).total
+    mw = ue.CostModel(gen)
+    ref = numpy_cost(gen, Ps, V)
+    got = mw.evaluate_batch(Ps).total
     err = float(np.max(np.abs(ref - got)))
     assert err < 1e-9, f"numpy and kernel disagree by {err}"
 
     loop = 2000
-    one_kernel = _rate(lambda: [model.evaluate(P) for _ in range(loop)], loop, args.seconds)
+    one_w = _rate(lambda: [mw.evaluate(P) for _ in range(loop)], loop, args.seconds)
     P1 = P[None]
-    one_numpy = _rate(lambda: [numpy_cost(s, P1, V) for _ in range(200)], 200, args.seconds)
+    one_numpy = _rate(lambda: [numpy_cost(gen, P1, V) for _ in range(200)], 200, args.seconds)
+    batch_w = _rate(lambda: mw.evaluate_batch(Ps), len(Ps), args.seconds)
+    batch_numpy = _rate(lambda: numpy_cost(gen, Ps, V), len(Ps), args.seconds)
+    one_kernel = _rate(lambda: [model.evaluate(P) for _ in range(loop)], loop, args.seconds)
+    batch = model.evaluate_batch(Ps)
     batch_kernel = _rate(lambda: model.evaluate_batch(Ps), len(Ps), args.seconds)
-    batch_numpy = _rate(lambda: numpy_cost(s, Ps, V), len(Ps), args.seconds)
+    mean_M = float(np.mean(batch.constraint_samples))
 
     print("cost model throughput (7 control points, 50 samples, 1 threat, w6 > 0; one core)")
-    print(f"  max |numpy - kernel| over {len(Ps)} paths: {err:.1e}")
+    print(f"  max |numpy - kernel| (weighted) over {len(Ps)} paths: {err:.1e}")
+    print(
+        f"  evaluate weighted, one path per call : {one_w:12,.0f} evals/s   "
+        f"numpy {one_numpy:10,.0f} evals/s   ratio {one_w / one_numpy:6.1f}x"
+    )
+    print(
+        f"  evaluate_batch weighted ({len(Ps)} paths) : {batch_w:12,.0f} paths/s   "
+        f"numpy {batch_numpy:10,.0f} paths/s   ratio {batch_w / batch_numpy:6.1f}x"
+    )
     print(
         f"  evaluate, one path per call : {one_kernel:12,.0f} evals/s   "
-        f"numpy {one_numpy:10,.0f} evals/s   ratio {one_kernel / one_numpy:6.1f}x"
+        f"(feasibility_first, mean M {mean_M:.0f} constraint samples)"
     )
-    print(
-        f"  evaluate_batch ({len(Ps)} paths) : {batch_kernel:12,.0f} paths/s   "
-        f"numpy {batch_numpy:10,.0f} paths/s   ratio {batch_kernel / batch_numpy:6.1f}x"
-    )
-    print("targets: one path >= 50,000/s and >= 20x numpy; batch >= 200,000 paths/s")
-    if hasattr(s, "constraints"):  # the paper's weighted sum, the same paths
-        mw = ue.CostModel(s.with_(constraints="weighted"))
-        one_w = _rate(lambda: [mw.evaluate(P) for _ in range(loop)], loop, args.seconds)
-        batch_w = _rate(lambda: mw.evaluate_batch(Ps), len(Ps), args.seconds)
-        print(f"  evaluate weighted, one path per call : {one_w:12,.0f} evals/s")
-        print(f"  evaluate_batch weighted ({len(Ps)} paths) : {batch_w:12,.0f} paths/s")
+    print(f"  evaluate_batch ({len(Ps)} paths) : {batch_kernel:12,.0f} paths/s")
 
 
 if __name__ == "__main__":

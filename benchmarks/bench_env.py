@@ -67,7 +67,7 @@ def evaluation_share(n: int, seed: int = 0) -> tuple[float, float]:
     name = "propose_evaluate" if hasattr(env_mod, "propose_evaluate") else "_apply_evaluated"
     move = getattr(env_mod, name)
     setattr(env_mod, name, timed(move))
-    model._evaluate_penalty = timed(model._evaluate_penalty)  # type: ignore[method-assign]
+    model._evaluate_segments = timed(model._evaluate_segments)  # type: ignore[method-assign]
     try:
         rng = np.random.default_rng(seed)
         evals0 = model.n_evaluations
@@ -146,7 +146,7 @@ def main(argv: list[str] | None = None) -> None:
         f"{100 * share:5.1f} %  "
         f"({epstep:.2f} evaluations per step)"
     )
-    print("  target: >= 10,000 steps/s")
+    print("  target: >= 15,000 steps/s (gymnasium.make, default scenario)")
     if not args.skip_protocol:
         wall, evals = protocol(args.seeds, args.jobs, args.results)
         runs = 21 * 4 * args.seeds

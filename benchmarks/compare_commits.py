@@ -1,10 +1,11 @@
 """Speed of this tree against an earlier commit, measured in the same run.
 
 Checks the earlier commit out in a temporary git worktree and runs
-``bench_cost.py`` and ``bench_env.py --skip-protocol`` of *each* tree on its
-own code, alternately (old, new, old, new, ...), so that both see the same
-machine load; prints every figure's median over the rounds and the ratio
-new / old.  Run from the repository root::
+``bench_cost.py``, ``bench_env.py --skip-protocol`` and
+``bench_constraints.py`` of *each* tree on its own code (a script the old
+tree lacks is run on the new one only), alternately (old, new, old, new,
+...), so that both see the same machine load; prints every figure's median
+over the rounds and the ratio new / old.  Run from the repository root::
 
     .venv/bin/python benchmarks/compare_commits.py b8b8a2a --rounds 3
 """
@@ -29,10 +30,18 @@ BENCHES = (
         ["--skip-protocol", "--steps", "20000"],
         r"^\s*(gymnasium\.make[^:]*|bare UAVPathEnv[^:]*?)\s*:\s*([\d,]+) steps/s",
     ),
+    (
+        "bench_constraints.py",
+        ["--seconds", "1"],
+        r"^\s*(\w+ (?:feasibility_first|weighted, n_samples = +\d+)|env [^:]*)"
+        r":\s*([\d,.]+) (?:evals|steps)/s",
+    ),
 )
 
 
 def run(tree: Path, script: str, extra: list[str]) -> dict[str, float]:
+    if not (tree / "benchmarks" / script).is_file():
+        return {}
     env = dict(os.environ, PYTHONPATH=str(tree))
     out = subprocess.run(
         [sys.executable, str(tree / "benchmarks" / script), *extra],
@@ -77,10 +86,26 @@ def main(argv: list[str] | None = None) -> None:
                 capture_output=True,
             )
     print(f"median over {args.rounds} alternating rounds: {args.old} (old) vs this tree (new)")
+    med: dict[tuple[str, str], float] = {}
     for (script, k), d in figs.items():
         o = statistics.median(d.get("old", [float("nan")]))
         n = statistics.median(d.get("new", [float("nan")]))
+        med[(script, k)] = n
         print(f"  {script:13s} {k:50s} old {o:12,.0f}  new {n:12,.0f}  new/old {n / o:6.3f}")
+    # this tree: feasibility_first against weighted at an equal sample count (time ratio)
+    for (script, k), ff in med.items():
+        if script == "bench_constraints.py" and k.endswith(" feasibility_first"):
+            label = k.split()[0]
+            w = [
+                v
+                for (sc, kk), v in med.items()
+                if sc == script and kk.startswith(f"{label} weighted")
+            ]
+            if w:
+                print(
+                    f"  {label}: time per evaluation, feasibility_first / weighted at an equal "
+                    f"sample count: {w[0] / ff:5.2f} (target <= 1.25)"
+                )
 
 
 if __name__ == "__main__":

@@ -125,10 +125,19 @@ def summary(result: Any, detail: Any, wall: float, files: Any) -> list[str]:
         lines.append(f"  first feasible after {result.evals_to_feasible:,} evaluations")
     for v in describe_violations(detail):
         lines.append(f"  fails {v['text']}")
+    flown = files.flown
+    if flown is not None:
+        if flown.certified:
+            lines.append(f"  flown check: {flown.describe()}")
+        else:
+            lines.append(
+                f"  WARNING: {'feasible in the model but ' if c.feasible else ''}"
+                f"flown check {flown.describe()}"
+            )
     lines.append(
         f"  total {c.total:.6g}  (objective J {c.objective:.6g}, violation V "
         f"{c.violation:.6g});  length {c.raw[4]:.1f} m, {int(c.raw[5])} of "
-        f"{len(detail.samples)} samples hidden from the observer"
+        f"{len(detail.model_index)} model samples hidden from the observer"
     )
     for key, why in files.skipped.items():
         lines.append(f"  no {key}: {why}")

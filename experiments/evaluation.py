@@ -68,7 +68,8 @@ RESULT_COLUMNS = (
     ["agent", "scenario", "seed", "total", "violation", "objective"]
     + [f"n{q}" for q in range(1, 7)]
     + [f"f{q}" for q in range(1, 7)]
-    + ["feasible", "evals_to_feasible", "evaluations", "steps", "n_control_points", "wall_seconds"]
+    + ["feasible", "evals_to_feasible", "evaluations", "steps", "n_control_points"]
+    + ["constraint_samples", "wall_seconds"]
 )
 #: Values of ``EvalConfig.budget_mode`` (``"generations"``: the GAs' own generations).
 EVAL_BUDGET_MODES = ("evaluations", "iterations", "generations")

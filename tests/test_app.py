@@ -52,7 +52,9 @@ def test_plan_writes_every_file_and_the_summary(tmp_path, capsys):
     state = "FEASIBLE" if cost["feasible"] else "INFEASIBLE"
     assert text.splitlines()[0].startswith(f"GR-AM on C-rough, seed 3: {state}")
     rows = list(csv.DictReader(open(out / "waypoints.csv")))
-    assert len(rows) == scen.n_samples
+    assert len(rows) == ue.CostModel(scen).constraint_count(
+        json.loads((out / "path.json").read_text())["control_points"]
+    )
 
 
 def ue_run(agent: str, scen, seed: int, budget: int):

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 import reference as ref  # tests/ is on pytest's pythonpath (pyproject.toml)
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 import uavpath_env as ue
@@ -198,7 +198,13 @@ def test_visibility_raster_matches_reference(seed):
 def test_evaluate_matches_reference_property(seed, n, border):
     params, P = random_case(seed, n, border=border)
     sc, rs = make_pair(params)
-    assert_cost_matches(ue.CostModel(sc).evaluate(P), ref.evaluate(rs, P))
+    r = ref.evaluate(rs, P)
+    # a sample on a rounding tie of the f2 neighbourhood (x / cell = k + 1/2, which a path
+    # along the border hits) takes its node row from the last bit of x: two correct
+    # evaluations of one B-spline need not share it
+    f = np.asarray(r.samples)[:, :2] / params["cell"]
+    assume(not np.any(np.abs(np.abs(f - np.floor(f)) - 0.5) < 1e-9))
+    assert_cost_matches(ue.CostModel(sc).evaluate(P), r)
 
 
 def test_threat_mix_and_w6_against_reference():
@@ -251,11 +257,14 @@ def test_evaluate_detailed_matches_reference(n, seed):
     det = cm.evaluate_detailed(P)
     r = ref.evaluate(rs, P)
     m = params["m"]
+    M = det.cost.constraint_samples
+    assert M == (m if sc.constraints == "weighted" else len(r.samples))
     assert_cost_matches(det.cost, r)
     np.testing.assert_allclose(np.asarray(det.samples), r.samples, **TOL)
     np.testing.assert_allclose(np.asarray(det.clearance), r.clearance, **TOL)
+    np.testing.assert_allclose(det.model_samples, ue.curve(P, m), rtol=1e-12, atol=1e-9)
     terms = np.asarray(det.sample_terms)
-    assert terms.shape == (m, 6)
+    assert terms.shape == (M, 6)
     np.testing.assert_allclose(terms, r.sample_terms, **TOL)
     assert np.all(terms[:, 4] == 0)
     np.testing.assert_allclose(np.asarray(det.sample_penalty), r.sample_penalty, **TOL)
@@ -683,10 +692,10 @@ def test_curvature_hand_case():
     assert cb.raw[2] > 0 and cs.raw[2] == pytest.approx(0.0, abs=1e-12)
     # the middle sample of the quadratic is (7.5, 2.5); its neighbours are at u = 3/8 and 5/8
     det = cm.evaluate_detailed(bent)
-    samples = np.asarray(det.samples)
+    samples = det.model_samples
     a, b = samples[3] - samples[4], samples[5] - samples[4]
     theta = math.degrees(math.acos(a @ b / (np.linalg.norm(a) * np.linalg.norm(b))))
-    assert np.asarray(det.sample_terms)[4, 2] == pytest.approx(
+    assert np.asarray(det.sample_terms)[det.model_index[4], 2] == pytest.approx(
         max(0.0, (170.0 - theta) / 170.0) / 7, rel=1e-9
     )
     assert_cost_matches(cb, ref.evaluate(rs, bent))
@@ -711,7 +720,7 @@ def test_low_degree_samples(n, m):
     else:
         expected = (1 - u) ** 2 * P[0] + 2 * u * (1 - u) * P[1] + u**2 * P[2]
     det = ue.CostModel(sc).evaluate_detailed(P)
-    np.testing.assert_allclose(np.asarray(det.samples), expected, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(det.model_samples, expected, rtol=0, atol=1e-12)
     assert np.asarray(det.segment_cost).shape == (n - 1,)
     assert_cost_matches(det.cost, ref.evaluate(rs, P))
     if n == 2:  # degree 1: a straight segment has no curvature and length L0
@@ -770,7 +779,10 @@ def test_normalized_in_unit_interval_and_total_is_weighted_sum(seed, n, border, 
     c = ue.CostModel(sc).evaluate(P)
     nz = np.asarray(c.normalized)
     assert nz.shape == (6,)
-    assert np.all(nz >= 0.0) and np.all(nz <= 1.0), nz
+    # terms 1, 2, 4 count constraint samples over the scenario's M0 (SPEC §4): at most M / M0
+    top = np.ones(6)
+    top[[0, 1, 3]] = c.constraint_samples / sc.m0
+    assert np.all(nz >= 0.0) and np.all(nz <= top * (1 + 1e-12)), (nz, top)
     assert np.all(np.asarray(c.raw) >= 0.0)
     w = np.asarray(params["weights"])
     V, J = float(w[:4] @ nz[:4]), float(w[4:] @ nz[4:])
@@ -972,4 +984,4 @@ def test_curvature_skips_no_angle_that_counts(seed, theta_min, n, zigzag):
     P[1:-1, 2] += rng.uniform(0.0, 10.0, n - 2)
     P[:, :2] = np.clip(P[:, :2], 0.0, 31.0)
     d = ue.CostModel(s).evaluate_detailed(P)
-    assert d.cost.raw[2] == _f3_all_angles(d.samples, theta_min)
+    assert d.cost.raw[2] == _f3_all_angles(d.model_samples, theta_min)

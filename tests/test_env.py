@@ -240,7 +240,9 @@ def test_observation_entries():
     while True:
         a = int(rng.integers(N_HEURISTICS))
         obs, _, _, trunc, info = env.step(a)
-        np.testing.assert_allclose(obs[0:6], info["normalized"], rtol=1e-6, atol=1e-7)
+        # terms 1, 2, 4 may exceed 1 in feasibility_first (over M0); the observation clips at 1
+        want = np.minimum(info["normalized"], 1.0)
+        np.testing.assert_allclose(obs[0:6], want, rtol=1e-6, atol=1e-7)
         onehot = obs[idx["last_K1"] : idx["last_K1"] + 12]
         assert onehot.sum() == 1.0 and onehot[a] == 1.0
         assert obs[idx["accepted"]] == float(info["accepted"])
@@ -279,8 +281,8 @@ def reference_observation(env: UAVPathEnv, stats: dict, info: dict | None) -> np
         used = env.steps / env.max_steps
     onehot = [1.0 if h == last else 0.0 for h in range(12)]
     vals = [
-        *cur.normalized,
-        *best.normalized,
+        *(min(v, 1.0) for v in cur.normalized),
+        *(min(v, 1.0) for v in best.normalized),
         min(cur.total / scale, 2.0),
         min(best.total / scale, 1.0),
         min(max(delta / scale, -1.0), 1.0),

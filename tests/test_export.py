@@ -66,12 +66,18 @@ def test_path_json_contents(christmas, christmas_plan):
         "violation",
         "objective",
         "feasible",
+        "constraint_samples",
         *(f"f{q}" for q in range(1, 7)),
         *(f"n{q}" for q in range(1, 7)),
     }
     np.testing.assert_array_equal(rec["control_points"], P)
     np.testing.assert_array_equal(rec["samples"], d.samples)
-    np.testing.assert_allclose(rec["samples"], ue.curve(P, s.n_samples), atol=1e-9)
+    np.testing.assert_allclose(rec["samples"], d.samples, atol=1e-9)
+    model = np.asarray(rec["samples"])[rec["model_index"]]
+    np.testing.assert_allclose(model, ue.curve(P, s.n_samples), atol=1e-9)
+    assert rec["flown_check"] == json.loads(
+        json.dumps(ue.CostModel(s).flown_check(P).to_dict(), allow_nan=False)
+    )
     np.testing.assert_array_equal(rec["clearance"], d.clearance)
     np.testing.assert_array_equal(rec["ground"], s.terrain.height(d.samples[:, 0], d.samples[:, 1]))
     mask = d.sample_terms[:, :4] > 0
@@ -117,7 +123,7 @@ def test_local_frame_plan(local, tmp_path):
     s2, P2, stored = export.read_path_json(tmp_path / "path.json")
     assert ue.CostModel(s2).evaluate(P2).total == stored["total"]
     rows = list(csv.DictReader(io.StringIO((tmp_path / "waypoints.csv").read_text())))
-    assert "easting" not in rows[0] and len(rows) == s.n_samples
+    assert "easting" not in rows[0] and len(rows) == ue.CostModel(s).constraint_count(P)
 
 
 def test_undescribable_scenario(local, tmp_path):
@@ -146,7 +152,7 @@ def test_waypoints_csv_georeferenced(christmas, christmas_plan):
     out, _ = christmas_plan
     d = ue.CostModel(s).evaluate_detailed(P)
     rows = list(csv.DictReader(io.StringIO((out / "waypoints.csv").read_text())))
-    assert len(rows) == s.n_samples
+    assert len(rows) == ue.CostModel(s).constraint_count(P)
     assert list(rows[0]) == [
         "index",
         "distance",
@@ -178,9 +184,10 @@ def test_geojson_rfc7946_on_christmas_island(christmas, christmas_plan):
     fc = json.loads((out / "path.geojson").read_text())
     assert fc["type"] == "FeatureCollection"
     line = fc["features"][0]["geometry"]
-    assert line["type"] == "LineString" and len(line["coordinates"]) == s.n_samples
+    M = ue.CostModel(s).constraint_count(P)
+    assert line["type"] == "LineString" and len(line["coordinates"]) == M
     ll = np.array(line["coordinates"])
-    assert ll.shape == (s.n_samples, 3)
+    assert ll.shape == (M, 3)
     assert ((ll[:, 0] > 105.5) & (ll[:, 0] < 105.75)).all()  # longitude first
     assert ((ll[:, 1] > -10.6) & (ll[:, 1] < -10.4)).all()
     d = ue.CostModel(s).evaluate_detailed(P)
@@ -214,7 +221,7 @@ def test_kml(christmas, altitude, tmp_path):
         [[float(v) for v in c.split(",")] for c in ls.find(f"{KML}coordinates").text.split()]
     )
     d = ue.CostModel(s).evaluate_detailed(P)
-    assert pts.shape == (s.n_samples, 3)
+    assert pts.shape == (ue.CostModel(s).constraint_count(P), 3)
     np.testing.assert_allclose(pts[:, :2], geo.to_wgs84(s.terrain, d.samples)[:, :2], atol=1e-12)
     np.testing.assert_allclose(
         pts[:, 2], d.clearance if altitude == "terrain" else d.samples[:, 2], atol=1e-9
@@ -230,7 +237,7 @@ def test_qgc_plan(christmas, altitude, tmp_path):
     assert plan["fileType"] == "Plan" and plan["version"] == 1
     m = plan["mission"]
     items = m["items"]
-    assert len(items) == s.n_samples + 1
+    assert len(items) == ue.CostModel(s).constraint_count(P) + 1
     assert [it["doJumpId"] for it in items] == list(range(1, len(items) + 1))
     assert items[0]["command"] == 22 and items[0]["frame"] == 3  # takeoff, relative
     d = ue.CostModel(s).evaluate_detailed(P)

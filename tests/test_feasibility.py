@@ -312,7 +312,7 @@ def test_placement_draws_the_same_numbers_in_both_modes(seed, action, n):
         sol = ctx.solution(
             ue.initial_path(s.with_(constraints="weighted"), n, np.random.default_rng(seed))
         )
-        if mode == "feasibility_first" and not sol.penalty.any():
+        if mode == "feasibility_first" and not sol.segment_cost.any():
             return
         rng = np.random.default_rng(seed + 1)
         apply_heuristic(action, sol, ctx, rng)
@@ -326,7 +326,7 @@ def test_knowledge_based_point_is_drawn_uniformly_when_every_point_costs_zero():
     P = np.array([[10, 10, 30], [30, 30, 30], [50, 50, 30], [70, 70, 30], [90, 90, 30]], float)
     ctx = HeuristicContext(s)
     sol = ctx.solution(P)
-    assert sol.cost.feasible and not sol.penalty.any()
+    assert sol.cost.feasible and not sol.segment_cost.any()
     counts = np.zeros(5, int)
     for seed in range(600):
         rng = np.random.default_rng(seed)

@@ -677,7 +677,7 @@ def testpropose_evaluate_matches_apply_then_evaluate(i, n, action, path_seed, se
     np.testing.assert_array_equal(got.raw, ref.cost.raw)
     np.testing.assert_array_equal(got.normalized, ref.cost.normalized)
     assert got.total == ref.cost.total and got.feasible == ref.cost.feasible
-    np.testing.assert_array_equal(pen, ref.penalty)
+    np.testing.assert_array_equal(pen, ref.segment_cost)
     assert r1.random() == r2.random()
 
 
@@ -696,17 +696,16 @@ def test_random_heuristics_read_only_the_points(action):
             assert m1 == m2
 
 
-def test_solution_of_another_sample_count_is_refused():
-    """A knowledge-based move needs the penalty of this scenario's samples (no silent misread)."""
+def test_solution_with_segment_costs_of_another_path_is_refused():
+    """A knowledge-based move needs one cost per segment of these points (no silent misread)."""
     from uavpath_env.heuristics import Solution, propose_evaluate
 
     ctx, sol = solution(0, 6, 1)
-    m = ctx.scenario.n_samples
-    for pen in (np.zeros(m + 150), np.zeros(m - 1), None):
-        bad = Solution(sol.points, sol.cost, pen)  # type: ignore[arg-type]
+    for seg in (np.zeros(150), np.zeros(4), np.zeros(6), None):
+        bad = Solution(sol.points, sol.cost, seg)  # type: ignore[arg-type]
         for fn in (apply_heuristic, propose_evaluate):
-            with pytest.raises(ValueError, match="penalty"):
+            with pytest.raises(ValueError, match="segment_cost must have shape"):
                 fn(K1, bad, ctx, np.random.default_rng(0))
     apply_heuristic(
-        R1, Solution(sol.points, sol.cost, np.zeros(m + 150)), ctx, np.random.default_rng(0)
+        R1, Solution(sol.points, sol.cost, np.zeros(150)), ctx, np.random.default_rng(0)
     )  # random moves do not read it

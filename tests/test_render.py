@@ -139,7 +139,7 @@ def test_render_rgb_deterministic_and_path_visible(scenario, high_path):
 def test_clearance_marks_every_collision(scenario, underground_path):
     detail = ue.CostModel(scenario).evaluate_detailed(underground_path)
     n_hit = int(np.count_nonzero(detail.clearance <= 0))
-    assert 0 < n_hit < scenario.n_samples
+    assert 0 < n_hit < detail.cost.constraint_samples == len(detail.clearance)
     fig = render.plot_clearance(scenario, underground_path)
     ax = fig.axes[0]
     offsets = np.asarray(_by_gid(ax, "collisions").get_offsets())
@@ -271,7 +271,9 @@ def test_feasible_path_has_no_marks():
     plan = render.plot_scenario(s, p).axes[0]
     assert len(_by_gid(plan, "violations").get_offsets()) == 0
     labels = [t.get_text() for t in plan.get_legend().get_texts()]
-    assert f"{render.VIOLATION_LABEL}: 0 of 30" in labels
+    M = ue.CostModel(s).evaluate(p).constraint_samples
+    assert M > 30  # the constraint samples, a cell apart along the curve
+    assert f"{render.VIOLATION_LABEL}: 0 of {M}" in labels
     prof = render.plot_clearance(s, p).axes[0]
     assert len(_by_gid(prof, "violations").get_offsets()) == 0
     assert prof.get_title().endswith("\nfeasible")

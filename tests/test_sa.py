@@ -126,20 +126,22 @@ def test_sa_without_budget_counts_steps():
     assert np.all(np.diff(r.trace) <= 0)
 
 
-# AM/OI/IE runs pinned from the commit before SA was added (7eb9240), budget 400, seed 3:
-# best total, sum of the trace, evaluations, steps, evals_to_feasible.
+# AM/OI/IE runs in the paper's weighted model, pinned from d3a2881 (the commit before the
+# constraint samples of SPEC §4, which leave the weighted model bit for bit as it was),
+# budget 400, seed 3: best total, sum of the trace, evaluations, steps, evals_to_feasible.
 PINS = [
-    ("SR-AM", "A-smooth", 0.044615458752761655, 261.69572970550183, 400, 399, 209),
-    ("GR-OI", "C-rough", 0.0034836956668615085, 16.795271921002442, 400, 34, 13),
-    ("SCF-IE", "B-smooth", 0.014259046655800068, 23.981346374538596, 400, 399, 15),
-    ("RPD-AM", "D-rough", 0.00653839459976775, 9.317118184599476, 400, 399, 2),
-    ("OCF-OI", "A-smooth", 0.024317846028098722, 35.90151167598464, 400, 399, 23),
+    ("SR-AM", "A-smooth", 0.009872213576060714, 4.793134462773456, 400, 399, None),
+    ("GR-OI", "C-rough", 0.00488284533711989, 3.9063506467278413, 400, 34, 1),
+    ("SCF-IE", "B-smooth", 0.015455457497991444, 6.86879132774715, 400, 399, 40),
+    ("RPD-AM", "D-rough", 0.004863140640323523, 3.3203975804969623, 400, 399, 20),
+    ("OCF-OI", "A-smooth", 0.00749274101073826, 4.221444303063658, 400, 399, 163),
 ]
 
 
 @pytest.mark.parametrize("name,scen,best,tsum,evals,steps,etf", PINS)
 def test_paper_acceptances_bit_for_bit(name, scen, best, tsum, evals, steps, etf):
-    r = run_agent(name, scen, 3, budget=400)
+    s = ue.benchmark_scenarios().get(scen).with_(constraints="weighted")
+    r = run_agent(name, s, 3, budget=400)
     assert r.best_total == best
     assert float(np.sum(r.trace)) == tsum
     assert (r.evaluations, r.steps, r.evals_to_feasible) == (evals, steps, etf)

@@ -7,6 +7,7 @@ the paper's twelve low-level heuristics, and ``UAVPathWide-v0``
 intensity and a CMA-ES refinement move.
 """
 
+from uavpath_env.certificate import FlownCheck
 from uavpath_env.cost import (
     TERM_NAMES,
     BatchCost,
@@ -61,6 +62,7 @@ __all__ = [
     "Cost",
     "CostDetail",
     "CostModel",
+    "FlownCheck",
     "Scenario",
     "ScenarioSet",
     "Terrain",

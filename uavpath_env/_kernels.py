@@ -5,7 +5,7 @@ finiteness are checked once by :mod:`uavpath_env.terrain`,
 :mod:`uavpath_env.scenario`, :mod:`uavpath_env.cost` and
 :mod:`uavpath_env.heuristics`.  The cost kernels write into preallocated
 outputs; :func:`propose` and :func:`propose_evaluate` return the new control
-points (and penalties) as new arrays.
+points (and segment costs) as new arrays.
 
 Layout of a result row ``res`` (float64, length :data:`RES_LEN`):
 
@@ -19,16 +19,28 @@ index      content
 13         1.0 when feasible (f1 = f2 = f3 = f4 = 0), else 0.0
 14         violation ``V = w1 n1 + w2 n2 + w3 n3 + w4 n4``
 15         objective ``J = w5 n5 + w6 n6``
+16         ``M``, the number of constraint samples (``m`` in ``weighted``)
 =========  ===============================================
 
-``mode`` (an argument of the cost kernels, the last entry of ``prm``) is
-:data:`MODE_WEIGHTED` or :data:`MODE_FEASIBILITY_FIRST` (SPEC §4).  It also
-sets each sample's weighted §5 penalty: all of terms 1–4 and 6 in
-``weighted``; terms 1–4 while the path is infeasible and term 6 once it is
-feasible in ``feasibility_first``.
+``mode`` (an argument of the cost kernels) is :data:`MODE_WEIGHTED` or
+:data:`MODE_FEASIBILITY_FIRST` (SPEC §4).  In ``weighted`` C1, C2, C4 are
+tested at the ``m`` model samples (the paper's model, bit for bit); in
+``feasibility_first`` at the constraint samples of
+:mod:`uavpath_env._csamples` (``resolution`` apart along the curve, terms 1,
+2, 4 divided by ``M0``), the clearance neighbourhood holding the ground point
+below each sample too.  The mode also sets each sample's weighted §5
+penalty: all of terms 1–4 and 6 in ``weighted``; terms 1–4 while the path is
+infeasible and term 6 once it is feasible in ``feasibility_first``.  The cost
+kernels write each segment's §5 cost (the sum of its samples' penalties,
+constraint samples and model samples alike by their ``u``) into ``segc``
+``(>= n - 1,)``.
 
-Per-sample output ``terms`` (m, 6): the share of sample ``i`` in each
-normalized term (unweighted); column 4 (length) is always 0.
+The optional per-sample record ``store`` (``(>= M, STORE_COLS)``; zero rows
+to skip it) receives one row per constraint sample: ``x, y, z`` (metres),
+``u``, the clearance ``z - h``, the shares of the six normalized terms
+(unweighted; column 4, length, is 0; terms 3 and 6 sit on the model
+samples), the weighted penalty and the segment; ``midx`` ``(m,)`` the row
+of each model sample.
 """
 
 from __future__ import annotations
@@ -38,43 +50,22 @@ import math
 import numba as nb
 import numpy as np
 
-RES_LEN = 16
+from uavpath_env._csamples import curvature, interval_counts, knot, poly_point, span_of, span_poly
+from uavpath_env._geometry import bilinear1 as _bilinear1
+from uavpath_env._geometry import rint as _rint
+
+RES_LEN = 17
 #: Codes of the ``constraints`` modes (SPEC §4 total cost).
 MODE_WEIGHTED, MODE_FEASIBILITY_FIRST = 0, 1
 
 # Threat rows: (cx, cy, cz, radius, is_cylinder)
 THREAT_COLS = 5
 
+#: Columns of the per-sample record ``store``.
+ST_X, ST_U, ST_D, ST_TERMS, ST_PEN, ST_SEG = 0, 3, 4, 5, 11, 12
+STORE_COLS = 13
+
 _jit = nb.njit(cache=True, nogil=True)
-
-
-@_jit
-def _bilinear1(H, cell, x, y):
-    ny, nx = H.shape
-    fx = x / cell
-    fy = y / cell
-    if fx < 0.0:
-        fx = 0.0
-    elif fx > nx - 1:
-        fx = float(nx - 1)
-    if fy < 0.0:
-        fy = 0.0
-    elif fy > ny - 1:
-        fy = float(ny - 1)
-    i0 = int(math.floor(fx))
-    j0 = int(math.floor(fy))
-    if i0 > nx - 2:
-        i0 = nx - 2
-    if j0 > ny - 2:
-        j0 = ny - 2
-    tx = fx - i0
-    ty = fy - j0
-    return (
-        (1.0 - tx) * (1.0 - ty) * H[j0, i0]
-        + tx * (1.0 - ty) * H[j0, i0 + 1]
-        + (1.0 - tx) * ty * H[j0 + 1, i0]
-        + tx * ty * H[j0 + 1, i0 + 1]
-    )
 
 
 @_jit
@@ -82,19 +73,6 @@ def bilinear(H, cell, xs, ys, out):
     """Bilinear, border-clamped interpolation of grid ``H`` at ``(xs, ys)``."""
     for k in range(xs.shape[0]):
         out[k] = _bilinear1(H, cell, xs[k], ys[k])
-
-
-@_jit
-def _rint(v):
-    """Round half to even, as ``numpy.rint``."""
-    f = math.floor(v)
-    d = v - f
-    if d > 0.5:
-        return int(f) + 1
-    if d < 0.5:
-        return int(f)
-    fi = int(f)
-    return fi + 1 if fi % 2 != 0 else fi
 
 
 @_jit
@@ -166,12 +144,14 @@ def _p4(threats, x, y, z):
 
 
 @_jit
-def point_terms(pts, H, cell, d_min, d_max, threats, out):
+def point_terms(pts, H, cell, d_min, d_max, threats, ground, out):
     """Constraint tests of single points ``pts`` (k, 3) as curve samples (SPEC §4).
 
     Writes ``out`` (k, 4): clearance ``z - h``, the f2,1 and f2,2 summands
-    and the f4 summand.  A point passes its own sample's tests iff
-    ``clearance > 0`` and the three summands are 0.
+    and the f4 summand.  With ``ground`` (``feasibility_first``) the f2,1
+    neighbourhood holds the ground point below the sample too.  A point
+    passes its own sample's tests iff ``clearance > 0`` and the three
+    summands are 0.
     """
     for k in range(pts.shape[0]):
         x = pts[k, 0]
@@ -179,16 +159,31 @@ def point_terms(pts, H, cell, d_min, d_max, threats, out):
         z = pts[k, 2]
         d = z - _bilinear1(H, cell, x, y)
         out[k, 0] = d
-        out[k, 1] = _p21(H, cell, d_min, x, y, z)
+        p21 = _p21(H, cell, d_min, x, y, z)
+        if ground and d < d_min:
+            g = (d_min - d) / d_min
+            if g > p21:
+                p21 = g
+        out[k, 1] = p21
         p22 = (d - d_max) / d_max
         out[k, 2] = p22 if p22 > 0.0 else 0.0
         out[k, 3] = _p4(threats, x, y, z)
+
+
+@_jit
+def _segment_of(xi, u, s):
+    """The segment of a sample at ``u``: from ``s`` up, the last with ``xi[s] <= u`` (<= n - 2)."""
+    n2 = xi.shape[0] - 2
+    while s < n2 and xi[s + 1] <= u:
+        s += 1
+    return s
 
 
 # C901: a hot compiled loop, kept whole (splitting it risks the bit-for-bit results).
 @_jit
 def _terms(  # noqa: C901
     S,
+    xi,
     H,
     cell,
     d_min,
@@ -199,15 +194,18 @@ def _terms(  # noqa: C901
     V,
     use_los,
     L0,
-    mode,
     terms,
     samp,
+    segc,
+    store,
+    midx,
     res,
 ):
-    """Cost terms of one sampled curve ``S`` (m, 3); see the module docstring.
+    """Cost terms of one sampled curve ``S`` (m, 3) in ``weighted`` mode (the paper's model).
 
     ``samp`` (m, 2) receives each sample's clearance ``z - h`` (column 0) and
-    its weighted §5 penalty (column 1; length excluded; by ``mode``).
+    its weighted §5 penalty (column 1; length excluded); ``segc`` the segment
+    costs; ``store`` and ``midx`` the per-sample record when it has rows.
     """
     m = S.shape[0]
     ny, nx = H.shape
@@ -216,7 +214,6 @@ def _terms(  # noqa: C901
     f1 = 0.0
     f21 = 0.0
     f22 = 0.0
-    f3 = 0.0
     f4 = 0.0
     f5 = 0.0
     f6 = 0.0
@@ -304,56 +301,42 @@ def _terms(  # noqa: C901
             f5 += math.sqrt(ex * ex + ey * ey + ez * ez)
         terms[i, 0] = c1 * inv_m
         terms[i, 1] = q2 * inv_m
-        terms[i, 2] = 0.0
         terms[i, 3] = q4 * inv_m
         terms[i, 4] = 0.0
         terms[i, 5] = hid * inv_m
-    # f3: curvature at interior samples.  An angle whose cosine is clearly below
-    # cos(theta_min) is wider than theta_min and adds nothing: acos is skipped
-    # (the margin, 1e-9 in cosine, is far above the rounding of acos and degrees,
-    # so the result is the same to the last bit).
-    cos_wide = math.cos(math.radians(theta_min)) - 1e-9
-    for i in range(1, m - 1):
-        ax = S[i - 1, 0] - S[i, 0]
-        ay = S[i - 1, 1] - S[i, 1]
-        az = S[i - 1, 2] - S[i, 2]
-        bx = S[i + 1, 0] - S[i, 0]
-        by = S[i + 1, 1] - S[i, 1]
-        bz = S[i + 1, 2] - S[i, 2]
-        na = math.sqrt(ax * ax + ay * ay + az * az)
-        nb_ = math.sqrt(bx * bx + by * by + bz * bz)
-        if na == 0.0 or nb_ == 0.0:
-            theta = 180.0
-        else:
-            cs = (ax * bx + ay * by + az * bz) / (na * nb_)
-            if cs <= cos_wide:
-                continue
-            if cs > 1.0:
-                cs = 1.0
-            elif cs < -1.0:
-                cs = -1.0
-            theta = math.degrees(math.acos(cs))
-        p3 = (theta_min - theta) / theta_min
-        if p3 > 0.0:
-            f3 += p3
-            terms[i, 2] = p3 * inv_m2
+    # f3: curvature at interior samples (p3 into samp's penalty column for now)
+    f3 = curvature(S, theta_min, samp[:, 1])
+    for i in range(m):
+        terms[i, 2] = samp[i, 1] * inv_m2
     feasible = f1 == 0.0 and clear_ok and f3 == 0.0 and f4 == 0.0
     w0, w1, w2, w3, w5 = weights[0], weights[1], weights[2], weights[3], weights[5]
-    if mode == MODE_WEIGHTED:
-        for i in range(m):
-            samp[i, 1] = (
-                w0 * terms[i, 0]
-                + w1 * terms[i, 1]
-                + w2 * terms[i, 2]
-                + w3 * terms[i, 3]
-                + w5 * terms[i, 5]
-            )
-    elif feasible:
-        for i in range(m):
-            samp[i, 1] = w5 * terms[i, 5]
-    else:
-        for i in range(m):
-            samp[i, 1] = w0 * terms[i, 0] + w1 * terms[i, 1] + w2 * terms[i, 2] + w3 * terms[i, 3]
+    n = xi.shape[0]
+    for q in range(n - 1):
+        segc[q] = 0.0
+    sg = 0
+    mm = m - 1
+    for i in range(m):
+        pen = (
+            w0 * terms[i, 0]
+            + w1 * terms[i, 1]
+            + w2 * terms[i, 2]
+            + w3 * terms[i, 3]
+            + w5 * terms[i, 5]
+        )
+        samp[i, 1] = pen
+        sg = _segment_of(xi, i / mm, sg)
+        segc[sg] += pen
+        if store.shape[0] > 0:
+            store[i, 0] = S[i, 0]
+            store[i, 1] = S[i, 1]
+            store[i, 2] = S[i, 2]
+            store[i, ST_U] = i / mm
+            store[i, ST_D] = samp[i, 0]
+            for q in range(6):
+                store[i, ST_TERMS + q] = terms[i, q]
+            store[i, ST_PEN] = pen
+            store[i, ST_SEG] = sg
+            midx[i] = i
     res[0] = f1
     res[1] = f21 + f22
     res[2] = f3
@@ -364,33 +347,215 @@ def _terms(  # noqa: C901
     res[7] = s2 * inv_m
     res[8] = f3 * inv_m2
     res[9] = s4 * inv_m
+    res[10] = _n5(L0, f5)
+    res[11] = f6 * inv_m
+    viol = w0 * res[6] + w1 * res[7] + w2 * res[8] + w3 * res[9]
+    obj = weights[4] * res[10] + w5 * res[11]
+    tot = 0.0
+    for q in range(6):
+        tot += weights[q] * res[6 + q]
+    res[12] = tot
+    res[13] = 1.0 if feasible else 0.0
+    res[14] = viol
+    res[15] = obj
+    res[16] = m
+
+
+@_jit
+def _n5(L0, f5):
+    """Normalized term 5, ``1 - L0 / f5`` (0 when ``f5 = 0``; never below 0)."""
     n5 = 0.0
     if f5 > 0.0:
         n5 = 1.0 - L0 / f5
         if n5 < 0.0:
             n5 = 0.0
-    res[10] = n5
+    return n5
+
+
+# C901: a hot compiled loop, kept whole.
+@_jit
+def _ff_terms(  # noqa: C901
+    P,
+    S,
+    xi,
+    H,
+    cell,
+    d_min,
+    d_max,
+    theta_min,
+    weights,
+    threats,
+    V,
+    use_los,
+    L0,
+    resolution,
+    M0,
+    kcap,
+    p3,
+    segc,
+    store,
+    midx,
+    res,
+):
+    """Cost terms of the path ``P`` (n, 3) in ``feasibility_first`` (SPEC §4).
+
+    ``S`` (m, 3) are its model samples; C1, C2, C4 and f5 are taken at the
+    constraint samples (:mod:`uavpath_env._csamples`), f3 and f6 at the model
+    samples.  ``p3`` (m,) is scratch; ``segc``, ``store``, ``midx`` and
+    ``res`` as in the module docstring.
+    """
+    n = P.shape[0]
+    m = S.shape[0]
+    k = min(3, n - 1)
+    mm = m - 1
+    kint = np.empty(mm, np.int64)
+    M, _, _ = interval_counts(P, m, resolution, kcap, kint)
+    wk = np.empty((4, 4, 3))
+    coef = np.empty((4, 3))
+    span = -1
+    ts = 0.0
+    keep = store.shape[0] > 0
+    w0, w1, w2, w3, w5 = weights[0], weights[1], weights[2], weights[3], weights[5]
+    inv_M0 = 1.0 / M0
+    f1 = 0.0
+    f21 = 0.0
+    f22 = 0.0
+    f4 = 0.0
+    f5 = 0.0
+    s2 = 0.0
+    s4 = 0.0
+    clear_ok = True
+    for q in range(n - 1):
+        segc[q] = 0.0
+    sg = 0
+    idx = 0
+    px = S[0, 0]
+    py = S[0, 1]
+    pz = S[0, 2]
+    for i in range(m):
+        ki = kint[i] if i < mm else 1
+        ui = i / mm if i < mm else 1.0
+        du = (i + 1) / mm - ui if i < mm else 0.0
+        for j in range(ki):
+            if j == 0:
+                x = S[i, 0]
+                y = S[i, 1]
+                z = S[i, 2]
+                u = ui
+            else:
+                u = ui + (j / ki) * du
+                sp = span_of(P, k, u, span)
+                if sp != span:
+                    span = sp
+                    span_poly(P, k, span, wk, coef)
+                    ts = knot(span, n, k)
+                x, y, z = poly_point(coef, u - ts)
+            d = z - _bilinear1(H, cell, x, y)
+            c1 = 1.0 if d <= 0.0 else 0.0
+            f1 += c1
+            p21 = _p21(H, cell, d_min, x, y, z)
+            if d < d_min:  # the ground point below the sample, signed distance d
+                g = (d_min - d) / d_min
+                if g > p21:
+                    p21 = g
+            f21 += p21
+            p22 = (d - d_max) / d_max
+            if p22 < 0.0:
+                p22 = 0.0
+            f22 += p22
+            if p21 > 0.0 or p22 > 0.0:
+                clear_ok = False
+            q2 = p21 + p22
+            if q2 > 1.0:
+                q2 = 1.0
+            s2 += q2
+            p4 = _p4(threats, x, y, z)
+            f4 += p4
+            q4 = p4 if p4 < 1.0 else 1.0
+            s4 += q4
+            ex = x - px
+            ey = y - py
+            ez = z - pz
+            f5 += math.sqrt(ex * ex + ey * ey + ez * ez)
+            px = x
+            py = y
+            pz = z
+            sg = _segment_of(xi, u, sg)
+            segc[sg] += w0 * c1 * inv_M0 + w1 * q2 * inv_M0 + w3 * q4 * inv_M0
+            if keep:
+                store[idx, 0] = x
+                store[idx, 1] = y
+                store[idx, 2] = z
+                store[idx, ST_U] = u
+                store[idx, ST_D] = d
+                store[idx, ST_TERMS] = c1 * inv_M0
+                store[idx, ST_TERMS + 1] = q2 * inv_M0
+                store[idx, ST_TERMS + 2] = 0.0
+                store[idx, ST_TERMS + 3] = q4 * inv_M0
+                store[idx, ST_TERMS + 4] = 0.0
+                store[idx, ST_TERMS + 5] = 0.0
+                store[idx, ST_SEG] = sg
+                if j == 0:
+                    midx[i] = idx
+            idx += 1
+    # terms 3 and 6 on the model samples
+    f3 = curvature(S, theta_min, p3)
+    inv_m = 1.0 / m
+    inv_m2 = 1.0 / (m - 2) if m >= 3 else 0.0
+    segl = np.zeros(n - 1)
+    f6 = 0.0
+    sg = 0
+    for i in range(m):
+        sg = _segment_of(xi, i / mm, sg)
+        segc[sg] += w2 * p3[i] * inv_m2
+        hid = 0.0
+        if use_los and S[i, 2] < _bilinear1(V, cell, S[i, 0], S[i, 1]):
+            hid = 1.0
+        f6 += hid
+        segl[sg] += w5 * hid * inv_m
+        if keep:
+            store[midx[i], ST_TERMS + 2] = p3[i] * inv_m2
+            store[midx[i], ST_TERMS + 5] = hid * inv_m
+    feasible = f1 == 0.0 and clear_ok and f3 == 0.0 and f4 == 0.0
+    if feasible:
+        for q in range(n - 1):
+            segc[q] = segl[q]
+    if keep:
+        for r in range(M):
+            if feasible:
+                store[r, ST_PEN] = w5 * store[r, ST_TERMS + 5]
+            else:
+                store[r, ST_PEN] = (
+                    w0 * store[r, ST_TERMS]
+                    + w1 * store[r, ST_TERMS + 1]
+                    + w2 * store[r, ST_TERMS + 2]
+                    + w3 * store[r, ST_TERMS + 3]
+                )
+    res[0] = f1
+    res[1] = f21 + f22
+    res[2] = f3
+    res[3] = f4
+    res[4] = f5
+    res[5] = f6
+    res[6] = f1 * inv_M0
+    res[7] = s2 * inv_M0
+    res[8] = f3 * inv_m2
+    res[9] = s4 * inv_M0
+    res[10] = _n5(L0, f5)
     res[11] = f6 * inv_m
     viol = w0 * res[6] + w1 * res[7] + w2 * res[8] + w3 * res[9]
     obj = weights[4] * res[10] + w5 * res[11]
-    if mode == MODE_WEIGHTED:
-        tot = 0.0
-        for q in range(6):
-            tot += weights[q] * res[6 + q]
-    elif feasible:
-        tot = obj
-    else:
-        tot = weights[4] + w5 + 1.0 + viol
-    res[12] = tot
+    res[12] = obj if feasible else weights[4] + w5 + 1.0 + viol
     res[13] = 1.0 if feasible else 0.0
     res[14] = viol
     res[15] = obj
+    res[16] = M
 
 
 @_jit
-def evaluate_one(
+def _cost(
     P,
-    B,
+    xi,
     H,
     cell,
     d_min,
@@ -402,20 +567,104 @@ def evaluate_one(
     use_los,
     L0,
     mode,
+    resolution,
+    M0,
+    kcap,
     S,
     terms,
     samp,
+    segc,
+    store,
+    midx,
+    res,
+):
+    """The cost of ``P`` whose model samples are already in ``S``, by ``mode``."""
+    if mode == MODE_WEIGHTED:
+        _terms(
+            S,
+            xi,
+            H,
+            cell,
+            d_min,
+            d_max,
+            theta_min,
+            weights,
+            threats,
+            V,
+            use_los,
+            L0,
+            terms,
+            samp,
+            segc,
+            store,
+            midx,
+            res,
+        )
+    else:
+        _ff_terms(
+            P,
+            S,
+            xi,
+            H,
+            cell,
+            d_min,
+            d_max,
+            theta_min,
+            weights,
+            threats,
+            V,
+            use_los,
+            L0,
+            resolution,
+            M0,
+            kcap,
+            samp[:, 1],
+            segc,
+            store,
+            midx,
+            res,
+        )
+
+
+@_jit
+def evaluate_one(
+    P,
+    B,
+    xi,
+    H,
+    cell,
+    d_min,
+    d_max,
+    theta_min,
+    weights,
+    threats,
+    V,
+    use_los,
+    L0,
+    mode,
+    resolution,
+    M0,
+    kcap,
+    S,
+    terms,
+    samp,
+    segc,
+    store,
+    midx,
     res,
 ):
     """Evaluate the path with control points ``P`` (n, 3), writing into the scratch arrays.
 
-    Samples the B-spline with design matrix ``B`` (m, n) and writes its cost into
-    ``res`` (RES_LEN,), per-sample shares into ``terms`` (m, 6), clearances and
-    weighted penalties into ``samp`` (m, 2) and samples into ``S`` (m, 3).
+    Samples the B-spline with design matrix ``B`` (m, n) into ``S`` (m, 3)
+    (``xi`` (n,) its Greville abscissae), and writes its cost into ``res``
+    (RES_LEN,), the segment costs into ``segc`` and, when ``store`` has rows,
+    the per-sample record (module docstring).  ``terms`` (m, 6) and ``samp``
+    (m, 2) are scratch.
     """
     _samples(P, B, S)
-    _terms(
-        S,
+    _cost(
+        P,
+        xi,
         H,
         cell,
         d_min,
@@ -427,25 +676,53 @@ def evaluate_one(
         use_los,
         L0,
         mode,
+        resolution,
+        M0,
+        kcap,
+        S,
         terms,
         samp,
+        segc,
+        store,
+        midx,
         res,
     )
 
 
 @_jit
 def evaluate_many(
-    Ps, B, H, cell, d_min, d_max, theta_min, weights, threats, V, use_los, L0, mode, out
+    Ps,
+    B,
+    xi,
+    H,
+    cell,
+    d_min,
+    d_max,
+    theta_min,
+    weights,
+    threats,
+    V,
+    use_los,
+    L0,
+    mode,
+    resolution,
+    M0,
+    kcap,
+    out,
 ):
     """Cost of each path ``Ps[k]`` (N, n, 3) into ``out[k]`` (N, RES_LEN)."""
     m = B.shape[0]
     S = np.empty((m, 3))
     terms = np.empty((m, 6))
     samp = np.empty((m, 2))
+    segc = np.empty(Ps.shape[1])
+    store = np.empty((0, STORE_COLS))  # a store of no rows: the record is skipped
+    midx = np.empty(0, np.int64)
     for k in range(Ps.shape[0]):
         _samples(Ps[k], B, S)
-        _terms(
-            S,
+        _cost(
+            Ps[k],
+            xi,
             H,
             cell,
             d_min,
@@ -457,16 +734,24 @@ def evaluate_many(
             use_los,
             L0,
             mode,
+            resolution,
+            M0,
+            kcap,
+            S,
             terms,
             samp,
+            segc,
+            store,
+            midx,
             out[k],
         )
 
 
 #: Layout of the ``prm`` argument of :func:`propose` and :func:`propose_evaluate`.
-#: x_max, y_max, ceiling, cell, d_min, d_max, theta_min, L0, use_los (1/0), mode, and
-#: whether new points are placed by :func:`feasible_point` (1/0).
-PRM_LEN = 11
+#: x_max, y_max, ceiling, cell, d_min, d_max, theta_min, L0, use_los (1/0), mode,
+#: whether new points are placed by :func:`feasible_point` (1/0), and the
+#: constraint samples' resolution, ``M0`` and cap ``K``.
+PRM_LEN = 14
 #: Elementary operator codes of :func:`propose`.
 OP_UPDATE, OP_INSERT, OP_DELETE = 0, 1, 2
 #: In ``feasibility_first``, a new point pushed out of a threat lands this
@@ -578,13 +863,13 @@ def feasible_points(H, cell, threats, x_max, y_max, d_min, d_max, xs, ys, uzs, o
 
 # C901: a hot compiled loop, kept whole (splitting it risks the bit-for-bit results).
 @_jit
-def propose(P, pen, seg, op, knowledge, pos, u, H, threats, prm):  # noqa: C901
+def propose(P, segc, op, knowledge, pos, u, H, threats, prm):  # noqa: C901
     """One elementary move of a low-level heuristic (SPEC §6) on ``P`` (n, 3).
 
     ``op`` is :data:`OP_UPDATE`, :data:`OP_INSERT` or :data:`OP_DELETE`.  With
     ``knowledge`` and ``pos < 0`` the point (or gap) is the one of highest §5
-    cost, from each sample's penalty ``pen`` (m,) and its segment ``seg``
-    (m,) int64, first maximum on ties; otherwise it is ``pos``.  The uniforms
+    cost, from the segment costs ``segc`` (n - 1,), first maximum on ties;
+    otherwise it is ``pos``.  The uniforms
     ``u`` are, for a knowledge-based point, ``(k, eps_x, eps_y, z)`` and for
     a random one ``(x, y, z)`` (unused by a delete), each in [0, 1), turned
     into the heuristic's draws exactly as ``Generator.uniform`` would.
@@ -596,9 +881,6 @@ def propose(P, pen, seg, op, knowledge, pos, u, H, threats, prm):  # noqa: C901
     x_max, y_max, ceiling, cell, d_min, d_max = prm[0], prm[1], prm[2], prm[3], prm[4], prm[5]
     n = P.shape[0]
     if knowledge and pos < 0:
-        segc = np.zeros(n - 1)
-        for i in range(pen.shape[0]):
-            segc[seg[i]] += pen[i]
         if op == OP_INSERT:
             at = 0
             for s in range(1, n - 1):
@@ -659,20 +941,23 @@ def propose(P, pen, seg, op, knowledge, pos, u, H, threats, prm):  # noqa: C901
 
 @_jit
 def propose_evaluate(
-    P, pen, seg, op, knowledge, pos, u, B, H, V, weights, threats, prm, S, terms, samp, res
+    P, segc, op, knowledge, pos, u, B, xi, H, V, weights, threats, prm, S, terms, samp, res
 ):
     """:func:`propose` then :func:`evaluate_one` of the new points in one call.
 
-    ``B`` is the design matrix for the new number of points; ``prm``
-    (:data:`PRM_LEN`,) holds the scenario's scalars; ``S``, ``terms``, ``samp``
-    are scratch as in :func:`evaluate_one`.  Writes the cost row into ``res``
-    and returns the new points and each sample's weighted penalty (m,).
+    ``B`` and ``xi`` are the design matrix and Greville abscissae for the new
+    number of points; ``prm`` (:data:`PRM_LEN`,) holds the scenario's scalars;
+    ``S``, ``terms``, ``samp`` are scratch as in :func:`evaluate_one`.  Writes
+    the cost row into ``res`` and returns the new points and their segment
+    costs (n' - 1,).
     """
     cell, d_min, d_max, theta_min, L0 = prm[3], prm[4], prm[5], prm[6], prm[7]
-    out, _ = propose(P, pen, seg, op, knowledge, pos, u, H, threats, prm)
+    out, _ = propose(P, segc, op, knowledge, pos, u, H, threats, prm)
     _samples(out, B, S)
-    _terms(
-        S,
+    seg_new = np.empty(out.shape[0] - 1)
+    _cost(
+        out,
+        xi,
         H,
         cell,
         d_min,
@@ -684,11 +969,18 @@ def propose_evaluate(
         prm[8] != 0.0,
         L0,
         int(prm[9]),
+        prm[11],
+        prm[12],
+        int(prm[13]),
+        S,
         terms,
         samp,
+        seg_new,
+        np.empty((0, STORE_COLS)),
+        np.empty(0, np.int64),
         res,
     )
-    return out, samp[:, 1].copy()
+    return out, seg_new
 
 
 @nb.njit(cache=True, nogil=True, parallel=True)

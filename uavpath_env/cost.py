@@ -6,20 +6,29 @@
 
 - ``raw`` (6,): f1 collisions (count), f2 clearance penalty, f3 curvature
   penalty, f4 threat penalty, f5 length (metres), f6 hidden samples (count);
-- ``normalized`` (6,): the fixed-scale normalized terms of SPEC §4, each in
-  [0, 1];
+- ``normalized`` (6,): the fixed-scale normalized terms of SPEC §4 (in
+  ``feasibility_first`` terms 1, 2 and 4 are divided by the scenario's
+  ``M0`` and may exceed 1 on a path longer than the straight route);
 - ``violation`` ``V = w1 n1 + w2 n2 + w3 n3 + w4 n4`` (constraints C1–C4)
   and ``objective`` ``J = w5 n5 + w6 n6`` (Obj1–Obj2), ``J <= J_max = w5 + w6``;
 - ``feasible``: ``f1 = f2 = f3 = f4 = 0`` — no sample under the ground, every
   sample's clearance test passed (3 x 3 node neighbourhood and ``d_max``), no
   angle below ``theta_min``, no sample inside a threat;
+- ``constraint_samples`` ``M``: where C1, C2, C4 (and in ``feasibility_first``
+  f5) were tested — the ``m`` model samples in ``"weighted"`` (the paper's
+  model), and in ``"feasibility_first"`` samples at most the scenario's
+  ``resolution`` apart along the curve (:mod:`uavpath_env._csamples`), the
+  f2 neighbourhood holding the ground point below each sample too;
 - ``total``, by the scenario's ``constraints``: ``J`` when feasible and
   ``J_max + 1 + V`` otherwise (``"feasibility_first"``, the default: every
   feasible path costs less than every infeasible one), or the paper's
   weighted sum ``weights . normalized`` (``"weighted"``, Eq. 1).
 
-The work is done by compiled kernels in :mod:`uavpath_env._kernels`; this
-module validates once and dispatches.
+``CostModel(scenario).flown_check(P)`` is the certificate of SPEC §4 (the
+same rule at ``resolution / 8``; :class:`uavpath_env.certificate.FlownCheck`).
+
+The work is done by compiled kernels in :mod:`uavpath_env._kernels` and
+:mod:`uavpath_env._csamples`; this module validates once and dispatches.
 """
 
 from __future__ import annotations
@@ -31,8 +40,9 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike
 
-from uavpath_env import _kernels
-from uavpath_env.paths import as_control_points, design_matrix, sample_segments
+from uavpath_env import _csamples, _kernels
+from uavpath_env.certificate import FlownCheck
+from uavpath_env.paths import as_control_points, design_matrix, greville
 from uavpath_env.scenario import Scenario
 
 __all__ = [
@@ -40,6 +50,7 @@ __all__ = [
     "Cost",
     "CostDetail",
     "CostModel",
+    "FlownCheck",
     "KernelArgs",
     "Scratch",
     "TERM_NAMES",
@@ -54,7 +65,7 @@ TERM_NAMES = ("collision", "clearance", "curvature", "threat", "length", "line_o
 class KernelArgs(NamedTuple):
     """The scenario's arrays and scalars as the compiled cost kernels take them, in order.
 
-    ``_kernels.evaluate_one(P, B, *kernel_args, S, terms, samp, res)``.
+    ``_kernels.evaluate_one(P, B, xi, *kernel_args, S, terms, samp, segc, store, midx, res)``.
     """
 
     heights: np.ndarray  #: (ny, nx) ground heights, metres
@@ -68,12 +79,15 @@ class KernelArgs(NamedTuple):
     use_los: bool  #: count f6
     straight_length: float  #: L0, metres
     mode: int  #: _kernels.MODE_WEIGHTED or MODE_FEASIBILITY_FIRST
+    resolution: float  #: metres between constraint samples (SPEC §4)
+    m0: float  #: M0, the scenario's own count that normalizes terms 1, 2, 4
+    kcap: int  #: the cap K of the constraint samples per model interval
 
 
 class Scratch(NamedTuple):
     """Work arrays of one evaluation, reused between calls (one set per cost model)."""
 
-    samples: np.ndarray  #: (m, 3) curve samples
+    samples: np.ndarray  #: (m, 3) model samples of the curve
     terms: np.ndarray  #: (m, 6) per-sample shares of the normalized terms
     per_sample: np.ndarray  #: (m, 2) clearance and weighted §5 penalty
 
@@ -98,6 +112,8 @@ class Cost:
         ``V = w1 n1 + w2 n2 + w3 n3 + w4 n4``.
     objective : float
         ``J = w5 n5 + w6 n6``.
+    constraint_samples : int
+        ``M``: the samples where C1, C2 and C4 were tested (``m`` in ``"weighted"``).
     """
 
     raw: np.ndarray
@@ -106,11 +122,12 @@ class Cost:
     feasible: bool
     violation: float
     objective: float
+    constraint_samples: int = 0
 
     @classmethod
     def _from_row(cls, res: np.ndarray) -> Cost:
-        total, feasible, violation, objective = res[12:16].tolist()  # one conversion
-        return cls(res[0:6], res[6:12], total, feasible != 0.0, violation, objective)
+        total, feasible, violation, objective, M = res[12:17].tolist()  # one conversion
+        return cls(res[0:6], res[6:12], total, feasible != 0.0, violation, objective, int(M))
 
     def copy(self) -> Cost:
         """A copy that owns its arrays."""
@@ -121,19 +138,22 @@ class Cost:
             self.feasible,
             self.violation,
             self.objective,
+            self.constraint_samples,
         )
 
     def as_dict(self) -> dict[str, float | bool]:
         """The fields as one flat mapping.
 
-        Keys: ``total``, ``violation``, ``objective``, ``feasible``, ``f1``..``f6``
-        (raw terms) and ``n1``..``n6`` (normalized terms).
+        Keys: ``total``, ``violation``, ``objective``, ``feasible``,
+        ``constraint_samples``, ``f1``..``f6`` (raw terms) and ``n1``..``n6``
+        (normalized terms).
         """
         d: dict[str, float | bool] = {
             "total": self.total,
             "violation": self.violation,
             "objective": self.objective,
             "feasible": self.feasible,
+            "constraint_samples": self.constraint_samples,
         }
         for q in range(6):
             d[f"f{q + 1}"] = float(self.raw[q])
@@ -146,23 +166,36 @@ class Cost:
 class CostDetail:
     """Cost of one path with the per-sample, per-segment and per-point shares (SPEC §5).
 
+    The per-sample arrays run over the ``M`` constraint samples, in order of
+    ``u``; they contain the ``m`` model samples (rows ``model_index``), where
+    terms 3 and 6 sit.  In ``"weighted"`` mode the two sets are the same.
+
     Attributes
     ----------
     cost : Cost
     control_points : (n, 3) float64
-    samples : (m, 3) float64
-        Curve samples, metres.
-    clearance : (m,) float64
+    samples : (M, 3) float64
+        Constraint samples of the curve, metres.
+    u : (M,) float64
+        Their curve parameters.
+    clearance : (M,) float64
         ``z_i - h(x_i, y_i)``, metres.
-    sample_terms : (m, 6) float64
-        Share of each sample in each normalized term (unweighted); column 4
-        (length) is 0, as the paper leaves length out of segment costs.
-    sample_penalty : (m,) float64
+    sample_terms : (M, 6) float64
+        Share of each sample in each normalized term (unweighted): terms 1, 2
+        and 4 on every constraint sample (divided by ``M0``), terms 3 and 6 on
+        the model samples only; column 4 (length) is 0, as the paper leaves
+        length out of segment costs.
+    sample_penalty : (M,) float64
         Each sample's weighted §5 penalty: ``sample_terms @ weights`` in
         ``"weighted"``; in ``"feasibility_first"`` the share of terms 1–4
         while the path is infeasible and of term 6 once it is feasible.
+    sample_segment : (M,) int64
+        The segment of each sample (by its ``u``, SPEC §5).
+    model_index : (m,) int64
+        The row of each model sample.
     segment_cost : (n - 1,) float64
-        Sum of ``sample_penalty`` over the samples of each segment.
+        Sum of ``sample_penalty`` over the samples of each segment (as the
+        compiled kernel adds it up).
     point_cost : (n,) float64
         For an interior control point the sum of its two segments; 0 at the
         endpoints, which no operator moves.
@@ -171,11 +204,19 @@ class CostDetail:
     cost: Cost
     control_points: np.ndarray
     samples: np.ndarray
+    u: np.ndarray
     clearance: np.ndarray
     sample_terms: np.ndarray
     sample_penalty: np.ndarray
+    sample_segment: np.ndarray
+    model_index: np.ndarray
     segment_cost: np.ndarray
     point_cost: np.ndarray
+
+    @property
+    def model_samples(self) -> np.ndarray:
+        """The ``m`` model samples ``(m, 3)``, metres (SPEC §3)."""
+        return self.samples[self.model_index]
 
 
 @dataclass(frozen=True)
@@ -188,6 +229,8 @@ class BatchCost:
     total : (N,) float64
     feasible : (N,) bool
     violation, objective : (N,) float64
+    constraint_samples : (N,) int64
+        ``M`` of each path.
     """
 
     raw: np.ndarray
@@ -196,6 +239,7 @@ class BatchCost:
     feasible: np.ndarray
     violation: np.ndarray
     objective: np.ndarray
+    constraint_samples: np.ndarray | None = None
 
     def __len__(self) -> int:
         return int(self.total.shape[0])
@@ -208,6 +252,7 @@ class BatchCost:
             bool(self.feasible[i]),
             float(self.violation[i]),
             float(self.objective[i]),
+            0 if self.constraint_samples is None else int(self.constraint_samples[i]),
         )
 
     @classmethod
@@ -220,6 +265,7 @@ class BatchCost:
             np.array([c.feasible for c in costs], dtype=bool),
             np.array([c.violation for c in costs], dtype=np.float64),
             np.array([c.objective for c in costs], dtype=np.float64),
+            np.array([c.constraint_samples for c in costs], dtype=np.int64),
         )
 
 
@@ -293,7 +339,8 @@ class CostModel:
     n_evaluations : int
         Paths evaluated so far (``evaluate`` and ``evaluate_detailed`` count
         one, ``evaluate_batch`` one per path; a fused kernel call made with
-        :attr:`kernel_args` adds its own count).
+        :attr:`kernel_args` adds its own count; :meth:`flown_check` counts
+        nothing: it is a certificate, not a search step).
     kernel_args : KernelArgs
         What the compiled kernels take, for fused callers
         (:func:`uavpath_env.heuristics.propose_evaluate`).
@@ -337,10 +384,14 @@ class CostModel:
             self._use_los,
             s.straight_length,
             self.mode,
+            s.resolution,
+            float(s.m0),
+            _csamples.cap_of(m),
         )
         self._args = self.kernel_args
         self.scratch = Scratch(np.empty((m, 3)), np.empty((m, 6)), np.empty((m, 2)))
         self._S, self._terms, self._samp = self.scratch
+        self._segc = np.empty(max(s.n_max, m, 3))
         self._B: dict[int, np.ndarray] = {}
 
     def design(self, n: int) -> np.ndarray:
@@ -351,6 +402,31 @@ class CostModel:
         return B
 
     _design = design
+
+    def _run(self, P: np.ndarray, segc: np.ndarray, store: np.ndarray, midx: np.ndarray) -> Cost:
+        """One compiled evaluation of a valid ``P`` into ``segc``, ``store`` and ``midx``."""
+        res = np.empty(_kernels.RES_LEN)
+        n = P.shape[0]
+        _kernels.evaluate_one(
+            P,
+            self._design(n),
+            greville(n),
+            *self._args,
+            self._S,
+            self._terms,
+            self._samp,
+            segc,
+            store,
+            midx,
+            res,
+        )
+        self.n_evaluations += 1
+        return Cost._from_row(res)
+
+    def _segc_scratch(self, n: int) -> np.ndarray:
+        if self._segc.shape[0] < n - 1:
+            self._segc = np.empty(2 * n)
+        return self._segc
 
     # ------------------------------------------------------------------ one
     def evaluate(self, control_points: ArrayLike) -> Cost:
@@ -365,21 +441,24 @@ class CostModel:
 
     def _evaluate(self, P: np.ndarray) -> Cost:
         """Fast path for callers holding a valid C-contiguous float64 ``(n, 3)``."""
-        res = np.empty(_kernels.RES_LEN)
-        _kernels.evaluate_one(
-            P, self._design(P.shape[0]), *self._args, self._S, self._terms, self._samp, res
-        )
-        self.n_evaluations += 1
-        return Cost._from_row(res)
+        return self._run(P, self._segc_scratch(P.shape[0]), _NO_STORE, _NO_MIDX)
 
-    def _evaluate_penalty(self, P: np.ndarray) -> tuple[Cost, np.ndarray]:
-        """Fast path: the cost and each sample's weighted §5 penalty ``(m,)`` (a new array)."""
-        res = np.empty(_kernels.RES_LEN)
-        _kernels.evaluate_one(
-            P, self._design(P.shape[0]), *self._args, self._S, self._terms, self._samp, res
-        )
-        self.n_evaluations += 1
-        return Cost._from_row(res), self._samp[:, 1].copy()
+    def _evaluate_segments(self, P: np.ndarray) -> tuple[Cost, np.ndarray]:
+        """Fast path: the cost and the §5 cost of each segment ``(n - 1,)`` (a new array)."""
+        segc = np.empty(P.shape[0] - 1)
+        return self._run(P, segc, _NO_STORE, _NO_MIDX), segc
+
+    def constraint_count(self, control_points: ArrayLike) -> int:
+        """``M``, the number of constraint samples of a path (``m`` in ``"weighted"``)."""
+        P = as_control_points(control_points)
+        if self.mode == _kernels.MODE_WEIGHTED:
+            return self.scenario.n_samples
+        k = self.kernel_args
+        return int(_csamples.constraint_count(P, self.scenario.n_samples, k.resolution, k.kcap))
+
+    def constraint_samples(self, control_points: ArrayLike) -> np.ndarray:
+        """The constraint samples of a path, ``(M, 3)`` metres, in order of ``u``."""
+        return self.evaluate_detailed(control_points).samples
 
     def evaluate_detailed(self, control_points: ArrayLike) -> CostDetail:
         """Cost of one path with per-sample, per-segment and per-point shares."""
@@ -388,17 +467,64 @@ class CostModel:
     def _evaluate_detailed(self, P: np.ndarray) -> CostDetail:
         n = P.shape[0]
         m = self.scenario.n_samples
-        S = np.empty((m, 3))
-        terms = np.empty((m, 6))
-        samp = np.empty((m, 2))
-        res = np.empty(_kernels.RES_LEN)
-        _kernels.evaluate_one(P, self._design(n), *self._args, S, terms, samp, res)
-        self.n_evaluations += 1
-        pen = samp[:, 1].copy()
-        seg = np.bincount(sample_segments(n, m), weights=pen, minlength=n - 1)
+        M = self.constraint_count(P)
+        store = np.empty((M, _kernels.STORE_COLS))
+        midx = np.empty(m, np.int64)
+        seg = np.empty(n - 1)
+        cost = self._run(P, seg, store, midx)
         pt = np.zeros(n)
         pt[1:-1] = seg[:-1] + seg[1:]
-        return CostDetail(Cost._from_row(res), P, S, samp[:, 0].copy(), terms, pen, seg, pt)
+        T = _kernels.ST_TERMS
+        return CostDetail(
+            cost,
+            P,
+            store[:, 0:3].copy(),
+            store[:, _kernels.ST_U].copy(),
+            store[:, _kernels.ST_D].copy(),
+            store[:, T : T + 6].copy(),
+            store[:, _kernels.ST_PEN].copy(),
+            store[:, _kernels.ST_SEG].astype(np.int64),
+            midx,
+            seg,
+            pt,
+        )
+
+    # ---------------------------------------------------------- certificate
+    def flown_check(self, control_points: ArrayLike) -> FlownCheck:
+        """The flown check of SPEC §4: the curve tested at ``resolution / 8``.
+
+        The constraint-sample rule of ``feasibility_first`` at an eighth of
+        the scenario's ``resolution`` (cap ``K = 8192``), in either mode; the
+        least margins over those samples and whether they certify the path
+        everywhere along the curve.  Counts no evaluation.
+
+        Parameters
+        ----------
+        control_points : (n, 3) array_like
+
+        Returns
+        -------
+        FlownCheck
+        """
+        P = as_control_points(control_points)
+        s = self.scenario
+        t = s.terrain
+        S = np.empty((s.n_samples, 3))
+        _kernels._samples(P, self._design(P.shape[0]), S)
+        out = np.empty(_csamples.FLOWN_LEN)
+        _csamples.flown_check(
+            P,
+            S,
+            t.heights,
+            t.cell_size,
+            s.d_min,
+            s.d_max,
+            s.theta_min,
+            s.threat_array,
+            s.resolution / _csamples.FLOWN_FRACTION,
+            out,
+        )
+        return FlownCheck.from_row(out)
 
     # ---------------------------------------------------------------- batch
     def evaluate_batch(self, paths: np.ndarray | Sequence[ArrayLike]) -> BatchCost:
@@ -423,10 +549,14 @@ class CostModel:
         items = [as_control_points(p, f"paths[{i}]") for i, p in enumerate(paths)]
         return self._batch_list(items)
 
+    def _many(self, stack: np.ndarray, out: np.ndarray) -> None:
+        n = stack.shape[1]
+        _kernels.evaluate_many(stack, self._design(n), greville(n), *self._args, out)
+
     def _batch_same(self, arr: np.ndarray) -> BatchCost:
         out = np.empty((arr.shape[0], _kernels.RES_LEN))
         if arr.shape[0]:
-            _kernels.evaluate_many(arr, self._design(arr.shape[1]), *self._args, out)
+            self._many(arr, out)
         self.n_evaluations += arr.shape[0]
         return _batch_from(out)
 
@@ -435,13 +565,16 @@ class CostModel:
         by_n: dict[int, list[int]] = {}
         for i, p in enumerate(items):
             by_n.setdefault(p.shape[0], []).append(i)
-        for n, idx in by_n.items():
-            stack = np.stack([items[i] for i in idx])
+        for idx in by_n.values():
             sub = np.empty((len(idx), _kernels.RES_LEN))
-            _kernels.evaluate_many(stack, self._design(n), *self._args, sub)
+            self._many(np.stack([items[i] for i in idx]), sub)
             out[idx] = sub
         self.n_evaluations += len(items)
         return _batch_from(out)
+
+
+_NO_STORE = np.empty((0, _kernels.STORE_COLS))
+_NO_MIDX = np.empty(0, np.int64)
 
 
 def _batch_from(out: np.ndarray) -> BatchCost:
@@ -452,4 +585,5 @@ def _batch_from(out: np.ndarray) -> BatchCost:
         out[:, 13] != 0.0,
         out[:, 14].copy(),
         out[:, 15].copy(),
+        out[:, 16].astype(np.int64),
     )

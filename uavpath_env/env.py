@@ -62,10 +62,10 @@ _INT_TYPES = frozenset({int, np.int64, np.int32, np.intp})  # actions checked on
 _EMA = 0.1  # weight of the newest step in the per-heuristic statistics
 
 
-def _solution(pts: np.ndarray, res: np.ndarray, pen: np.ndarray) -> Solution:
-    """A :class:`Solution` from a compiled move's points (frozen), result row and penalties."""
+def _solution(pts: np.ndarray, res: np.ndarray, segc: np.ndarray) -> Solution:
+    """A :class:`Solution` from a compiled move's points (frozen), result row and segment costs."""
     pts.setflags(write=False)
-    return Solution(pts, Cost._from_row(res), pen)
+    return Solution(pts, Cost._from_row(res), segc)
 
 
 def _scenario_set(scenario: Any) -> ScenarioSet | None:
@@ -516,11 +516,11 @@ class UAVPathEnv(gym.Env):
 
     def _move(self, a: int, cur: Solution) -> tuple[str, Any, Any, Any]:
         """Heuristic ``a`` on ``cur``, the current solution; evaluated and counted if it acts."""
-        op, pts, res, pen = propose_evaluate(a, cur, self._ctx, self.np_random)
+        op, pts, res, seg = propose_evaluate(a, cur, self._ctx, self.np_random)
         if res is not None:
             self.evaluations += 1
             self._pending_evals += 1
-        return op, pts, res, pen
+        return op, pts, res, seg
 
     def _new_best(self, cand: Solution, at_eval: int) -> None:
         """Make ``cand`` the best; ``at_eval`` is the evaluation count spent by then."""

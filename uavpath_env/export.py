@@ -1,8 +1,12 @@
 """Getting a planned path out: path.json, waypoints.csv, GeoJSON, KML, a QGroundControl plan.
 
 - ``path.json`` holds everything needed to check or reopen a plan: the control
-  points, the curve samples, every cost field (``Cost.as_dict()``), each
-  sample's clearance, ground height and C1–C4 violations, the scenario
+  points, the curve's constraint samples (SPEC §4: at most the scenario's
+  ``resolution`` apart along the curve in ``feasibility_first``; the model
+  samples in ``weighted``) with their parameters ``u`` and the rows of the
+  model samples, every cost field (``Cost.as_dict()``), each sample's
+  clearance, ground height and C1–C4 violations, the flown-check certificate
+  (``flown_check``: ``FlownCheck.to_dict()``), the scenario
   (``Scenario.to_dict``), the georeferencing and package versions.  Floats
   are written with ``repr`` precision, so :func:`read_path_json` gives back
   the same numbers and ``CostModel(scenario).evaluate(points).total`` equals
@@ -21,8 +25,11 @@ and importable from here too.
 Altitudes in WGS84 outputs are the world ``z`` (metres in the DEM's vertical
 datum, usually mean sea level) for ``altitude="amsl"``, or the height above
 the DEM's ground for ``altitude="terrain"``.  Every file is written
-atomically.  The waypoints are the curve samples (the path that is flown),
-not the B-spline control points (which the curve does not pass through).
+atomically.  The waypoints are the curve's constraint samples (the path that
+is flown, at most ``resolution`` apart along it), not the B-spline control
+points (which the curve does not pass through).  A straight leg between two
+of them strays from the curve by at most half of that spacing; the
+certificate covers the curve, not the legs.
 """
 
 from __future__ import annotations
@@ -41,7 +48,8 @@ from numpy.typing import ArrayLike
 
 from uavpath_env import geo
 from uavpath_env.atomic import atomic_write_text, prepare_output_dir
-from uavpath_env.cost import CostDetail
+from uavpath_env.certificate import FlownCheck
+from uavpath_env.cost import CostDetail, CostModel
 from uavpath_env.export_formats import (
     ALTITUDE_MODES,
     CONSTRAINTS,
@@ -86,7 +94,8 @@ __all__ = [
 
 #: ``format`` field of ``path.json``.
 FORMAT = "uavpath-path"
-FORMAT_VERSION = 1
+#: 2: samples are the constraint samples; ``u``, ``model_index`` and ``flown_check`` added.
+FORMAT_VERSION = 2
 
 #: File names :func:`write_plan` uses.
 FILE_NAMES = {
@@ -112,11 +121,14 @@ class PlanFiles:
         pyproj missing), for a command line to print.
     detail : CostDetail
         The evaluation the files describe.
+    flown : FlownCheck
+        The path's flown-check certificate (SPEC §4).
     """
 
     written: dict[str, Path] = field(default_factory=dict)
     skipped: dict[str, str] = field(default_factory=dict)
     detail: CostDetail | None = None
+    flown: FlownCheck | None = None
 
 
 # ------------------------------------------------------------------------------ helpers
@@ -213,13 +225,15 @@ def path_record(
     budget: int | None = None,
     extra: Mapping[str, Any] | None = None,
     detail: CostDetail | None = None,
+    flown: FlownCheck | None = None,
 ) -> dict[str, Any]:
     """The mapping that ``path.json`` holds (see :func:`write_path_json`)."""
     s = check_scenario(scenario)
     P = as_control_points(points, "points")
     _check_meta(agent, seed, budget, extra)
     d = detail if detail is not None else cost_detail(s, P)
-    samples = d.samples  # the curve samples (paths.curve) that the cost measured
+    f = flown if flown is not None else CostModel(s).flown_check(P)
+    samples = d.samples  # the constraint samples that the cost measured C1, C2, C4 at
     mask = violation_mask(d)
     scen, note = _scenario_dict(s, Path(out_dir))
     rec: dict[str, Any] = {
@@ -233,7 +247,10 @@ def path_record(
         "cost": d.cost.as_dict(),
         "violations": [{k: v for k, v in e.items()} for e in describe_violations(d)],
         "control_points": P.tolist(),
+        "flown_check": f.to_dict(),
         "samples": samples.tolist(),
+        "u": d.u.tolist(),
+        "model_index": d.model_index.tolist(),
         "clearance": d.clearance.tolist(),
         "ground": ground_heights(s, samples).tolist(),
         "sample_violations": {
@@ -364,10 +381,20 @@ def write_plan(
     _check_meta(agent, seed, budget, extra)
     out = prepare_output_dir(out_dir, "out")
     d = cost_detail(s, P)
+    flown = CostModel(s).flown_check(P)
     rec = path_record(
-        s, P, out_dir=out, cost=cost, agent=agent, seed=seed, budget=budget, extra=extra, detail=d
+        s,
+        P,
+        out_dir=out,
+        cost=cost,
+        agent=agent,
+        seed=seed,
+        budget=budget,
+        extra=extra,
+        detail=d,
+        flown=flown,
     )
-    res = PlanFiles(detail=d)
+    res = PlanFiles(detail=d, flown=flown)
     if "json" in formats:
         res.written["json"] = atomic_write_text(
             out / FILE_NAMES["json"], json.dumps(rec, indent=1, allow_nan=False) + "\n"

@@ -37,6 +37,7 @@ __all__ = [
     "crs_bounds",
     "crs_from_geokeys",
     "from_crs",
+    "geotiff_grid_problem",
     "georef_from_geotiff",
     "georef_from_npz",
     "parse_geokeys",
@@ -349,6 +350,52 @@ def georef_from_geotiff(tags: Mapping[str, Any]) -> GeoRef | None:
     return GeoRef(
         crs=crs, origin_x=ox, origin_y=oy, pixel_x=px, pixel_y=py, crs_name=name, note=note
     )
+
+
+#: How to turn a geographic or non-square DEM into the square metric grid of SPEC §1.
+REPROJECT_HINT = (
+    "reproject it to a square grid in metres first, e.g. with GDAL: "
+    "gdalwarp -t_srs EPSG:<the UTM zone's code> -tr <metres> <metres> -r bilinear in.tif out.tif"
+)
+
+
+def geotiff_grid_problem(tags: Mapping[str, Any]) -> str | None:
+    """Why a GeoTIFF's grid is not a square grid in metres (SPEC §1), or ``None``.
+
+    A geographic CRS (``GTModelTypeGeoKey`` 2: degrees), a projected CRS whose
+    linear unit is not the metre, pixels whose two steps differ, or a rotated
+    or sheared ``ModelTransformationTag``.  A file without GeoKeys or pixel
+    scale says nothing of its units and passes (its ``cell_size`` then comes
+    from the scenario, default 1 m).
+    """
+    keys: dict[int, Any] = {}
+    if tags.get("GeoKeyDirectoryTag") is not None:
+        keys = parse_geokeys(
+            tags["GeoKeyDirectoryTag"],
+            tags.get("GeoDoubleParamsTag"),
+            tags.get("GeoAsciiParamsTag"),
+        )
+    model = keys.get(_GT_MODEL_TYPE)
+    if model == 2:
+        code = keys.get(_GEOGRAPHIC_TYPE)
+        crs = f" (EPSG:{code})" if isinstance(code, int) and 0 < code < _USER_DEFINED else ""
+        return f"its grid is geographic{crs}: cells in degrees, not metres"
+    units = keys.get(_PROJ_LINEAR_UNITS)
+    if model == 1 and units is not None and units != _LINEAR_METRE:
+        return f"its projected CRS has linear unit code {units}, not the metre (9001)"
+    scale = tags.get("ModelPixelScaleTag")
+    if scale is not None and len(scale) >= 2:
+        sx, sy = abs(float(scale[0])), abs(float(scale[1]))
+        if not math.isclose(sx, sy, rel_tol=1e-6):
+            return f"its cells are not square ({sx:g} x {sy:g} CRS units)"
+    trans = tags.get("ModelTransformationTag")
+    if scale is None and trans is not None and len(trans) >= 8:
+        m = [float(v) for v in trans]
+        if m[1] != 0.0 or m[4] != 0.0:
+            return "its grid is rotated or sheared (ModelTransformationTag)"
+        if not math.isclose(abs(m[0]), abs(m[5]), rel_tol=1e-6):
+            return f"its cells are not square ({abs(m[0]):g} x {abs(m[5]):g} CRS units)"
+    return None
 
 
 def georef_from_npz(

@@ -64,7 +64,7 @@ import numpy as np
 
 from uavpath_env import _kernels
 from uavpath_env.cost import Cost, CostModel
-from uavpath_env.paths import as_control_points, sample_segments
+from uavpath_env.paths import as_control_points, greville
 from uavpath_env.rules import control_point_cap
 from uavpath_env.scenario import Scenario
 
@@ -126,36 +126,26 @@ class Move:
 
 @dataclass
 class Solution:
-    """Control points with their cost and, lazily, their §5 attributions.
+    """Control points with their cost and their §5 attributions.
 
     Attributes
     ----------
     points : (n, 3) float64, read-only
     cost : Cost
-    penalty : (m,) float64
-        Each curve sample's weighted §5 penalty (``CostDetail.sample_penalty``).
+    segment_cost : (n - 1,) float64
+        The §5 cost of each segment (length excluded; the sum of its samples'
+        weighted penalties, ``CostDetail.segment_cost``).
     """
 
     points: np.ndarray
     cost: Cost
-    penalty: np.ndarray
+    segment_cost: np.ndarray
     _point_cost: np.ndarray | None = field(default=None, repr=False)
-    _segment_cost: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def n(self) -> int:
         """Number of control points."""
         return int(self.points.shape[0])
-
-    @property
-    def segment_cost(self) -> np.ndarray:
-        """(n - 1,) §5 cost of each segment (length excluded)."""
-        if self._segment_cost is None:
-            n, m = self.n, self.penalty.shape[0]
-            self._segment_cost = np.bincount(
-                sample_segments(n, m), weights=self.penalty, minlength=n - 1
-            )
-        return self._segment_cost
 
     @property
     def point_cost(self) -> np.ndarray:
@@ -223,11 +213,13 @@ class HeuristicContext:
                 1.0 if use_los else 0.0,
                 float(mode),
                 1.0 if self.feasible_moves else 0.0,
+                k.resolution,
+                k.m0,
+                float(k.kcap),
             ]
         )
         self._ops: dict[tuple[int, int], tuple[str, ...]] = {}
         self._masks: dict[int, np.ndarray] = {}
-        self._seg: dict[int, np.ndarray] = {}
 
     def solution(self, points: np.ndarray) -> Solution:
         """Evaluate ``points`` (counted by the cost model) into a :class:`Solution`."""
@@ -235,16 +227,9 @@ class HeuristicContext:
 
     def _solution(self, P: np.ndarray) -> Solution:
         """Fast path for a fresh, valid C-contiguous float64 ``(n, 3)`` array (kept, frozen)."""
-        cost, pen = self.model._evaluate_penalty(P)
+        cost, segc = self.model._evaluate_segments(P)
         P.setflags(write=False)
-        return Solution(P, cost, pen)
-
-    def _segments(self, n: int) -> np.ndarray:
-        """``(m,)`` int64, read-only: the segment of each curve sample for ``n`` points."""
-        seg = self._seg.get(n)
-        if seg is None:
-            seg = self._seg[n] = sample_segments(n, self.scenario.n_samples)
-        return seg
+        return Solution(P, cost, segc)
 
     def mask(self, n: int) -> np.ndarray:
         """``(12,)`` bool, read-only: which heuristics can act on ``n`` control points."""
@@ -323,28 +308,27 @@ def _choose_op(action: int, n: int, ctx: HeuristicContext, rng: np.random.Genera
     return ops[0] if len(ops) == 1 else ops[int(rng.integers(len(ops)))]
 
 
-def _penalty(sol: Solution, ctx: HeuristicContext) -> np.ndarray:
-    """The solution's per-sample penalty, checked against the context's sample count.
+def _segment_costs(sol: Solution) -> np.ndarray:
+    """The solution's segment costs, checked against its number of points.
 
     The compiled kernel trusts its lengths, so a wrong shape raises here.
     """
-    pen = sol.penalty
-    if pen is None or pen.shape != (ctx.scenario.n_samples,):
+    seg = sol.segment_cost
+    if seg is None or seg.shape != (sol.n - 1,):
         raise ValueError(
-            f"solution.penalty must have shape ({ctx.scenario.n_samples},) for "
-            f"this scenario's n_samples, got "
-            f"{None if pen is None else pen.shape}: a solution of another scenario?"
+            f"solution.segment_cost must have shape ({sol.n - 1},) for its {sol.n} "
+            f"control points, got {None if seg is None else seg.shape}"
         )
-    return pen
+    return seg
 
 
 def _draws(
-    op: str, knowledge: bool, n: int, rng: np.random.Generator, pen: np.ndarray | None = None
+    op: str, knowledge: bool, n: int, rng: np.random.Generator, seg: np.ndarray | None = None
 ) -> tuple[int, np.ndarray]:
     """The random numbers of one move, drawn in the documented order.
 
     A random operator first draws its position (``integers``), and so does a
-    knowledge-based one whose every point costs 0 (``pen`` given and all
+    knowledge-based one whose every point costs 0 (``seg`` given and all
     zero: SPEC §5 in ``feasibility_first``); a new point then takes its
     uniforms in one call — ``(k, eps_x, eps_y, z)`` between two points
     (Eqs. 18–19), ``(x, y, z)`` anywhere — the same stream as drawing them
@@ -352,7 +336,7 @@ def _draws(
     uniforms.
     """
     pos = -1
-    if not knowledge or (pen is not None and not pen.any()):
+    if not knowledge or (seg is not None and not seg.any()):
         pos = int(rng.integers(1, n)) if op == INSERT else int(rng.integers(1, n - 1))
     u = _NO_DRAWS if op == DELETE else rng.random(4 if knowledge else 3)
     return pos, u
@@ -363,10 +347,10 @@ def _apply_op(
 ) -> tuple[np.ndarray, int]:
     P = sol.points
     n = P.shape[0]
-    pen = _penalty(sol, ctx) if knowledge else _NO_DRAWS  # random moves read only the points
-    pos, u = _draws(op, knowledge, n, rng, pen if knowledge and ctx.feasibility_first else None)
+    seg = _segment_costs(sol) if knowledge else _NO_DRAWS  # random moves read only the points
+    pos, u = _draws(op, knowledge, n, rng, seg if knowledge and ctx.feasibility_first else None)
     return _kernels.propose(
-        P, pen, ctx._segments(n), _OP_CODE[op], knowledge, pos, u, ctx._h, ctx._karrays[3], ctx._prm
+        P, seg, _OP_CODE[op], knowledge, pos, u, ctx._h, ctx._karrays[3], ctx._prm
     )
 
 
@@ -377,9 +361,9 @@ def propose_evaluate(
 
     The same random draws, points and cost as ``apply_heuristic`` followed by
     ``ctx.model`` evaluation (counted there).  Returns the operator, the new
-    points ``(n', 3)``, the kernel result row (``RES_LEN``,) and each sample's
-    weighted penalty ``(m,)``; ``("none", None, None, None)`` when the
-    heuristic cannot act.
+    points ``(n', 3)``, the kernel result row (``RES_LEN``,) and the new
+    path's segment costs ``(n' - 1,)``; ``("none", None, None, None)`` when
+    the heuristic cannot act.
     """
     P = sol.points
     n = P.shape[0]
@@ -387,20 +371,21 @@ def propose_evaluate(
     if op is None:
         return "none", None, None, None
     knowledge = action < 6
-    pen0 = _penalty(sol, ctx) if knowledge else _NO_DRAWS
-    pos, u = _draws(op, knowledge, n, rng, pen0 if knowledge and ctx.feasibility_first else None)
+    seg0 = _segment_costs(sol) if knowledge else _NO_DRAWS
+    pos, u = _draws(op, knowledge, n, rng, seg0 if knowledge and ctx.feasibility_first else None)
     model = ctx.model
     res = np.empty(_kernels.RES_LEN)
     H, V, weights, threats = ctx._karrays
-    pts, pen = _kernels.propose_evaluate(
+    n_new = n + 1 if op == INSERT else n - 1 if op == DELETE else n
+    pts, seg = _kernels.propose_evaluate(
         P,
-        pen0,
-        ctx._segments(n),
+        seg0,
         _OP_CODE[op],
         knowledge,
         pos,
         u,
-        model.design(n + 1 if op == INSERT else n - 1 if op == DELETE else n),
+        model.design(n_new),
+        greville(n_new),
         H,
         V,
         weights,
@@ -410,7 +395,7 @@ def propose_evaluate(
         res,
     )
     model.n_evaluations += 1
-    return op, pts, res, pen
+    return op, pts, res, seg
 
 
 def apply_heuristic(

@@ -117,8 +117,9 @@ def write_observation(
         gain[a] += ema * (-delta / scale - gain[a])
         gain_obs[a] = min(max(gain[a], -1.0), 1.0)
     for q in range(6):
-        obs[CURRENT_N + q] = cur_n[q]
-        obs[BEST_N + q] = best_n[q]
+        # terms 1, 2, 4 count constraint samples over M0 and may exceed 1 (SPEC §4)
+        obs[CURRENT_N + q] = min(cur_n[q], 1.0)
+        obs[BEST_N + q] = min(best_n[q], 1.0)
     obs[CURRENT_REL] = min(cur_total / scale, 2.0)
     obs[BEST_REL] = min(best_total / scale, 1.0)
     obs[LAST_DELTA] = min(max(delta / scale, -1.0), 1.0)

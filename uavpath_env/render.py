@@ -174,10 +174,11 @@ def plot_scenario(
     line-of-sight observer (drawn when it differs from the source or when
     ``weights[5] > 0``), and, when ``control_points`` is given, the B-spline
     curve sampled at ``4 * scenario.n_samples`` points together with its
-    control polygon.  With ``mark_violations`` the ``scenario.n_samples``
-    cost samples that violate a hard constraint (C1–C4, see
-    :func:`violations`) get red crosses (gid ``"violations"``, legend
-    ``"violating sample (C1–C4): k of m"``).
+    control polygon.  With ``mark_violations`` the cost's constraint samples
+    (SPEC §4: the ``M`` points where C1, C2, C4 are tested, which contain the
+    ``n_samples`` model samples where C3 is) that violate a hard constraint
+    (C1–C4, see :func:`violations`) get red crosses (gid ``"violations"``,
+    legend ``"violating sample (C1–C4): k of M"``).
 
     Parameters
     ----------
@@ -246,7 +247,7 @@ def plot_clearance(
     """Height above ground along a path.
 
     Plots the clearance ``d_i = z_i - h(x_i, y_i)`` (metres) of the
-    ``scenario.n_samples`` cost samples (SPEC §3) against the distance along
+    cost's ``M`` constraint samples (SPEC §4) against the distance along
     the sampled curve (metres, cumulative chord length), over the shaded
     feasible band ``[d_min, d_max]`` and the ground line ``d = 0``.  Samples
     with ``d <= 0`` (collisions, term f1) are marked with pale red discs, samples

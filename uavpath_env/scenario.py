@@ -16,6 +16,7 @@ scenarios.  Their public names stay importable from here too
 from __future__ import annotations
 
 import importlib
+import math
 import os
 import warnings
 from collections.abc import Iterator, Sequence
@@ -187,6 +188,11 @@ class Scenario:
     constraints : {"feasibility_first", "weighted"}
         How the total cost treats the constraints C1–C4 (SPEC §4):
         feasible paths first (default), or the paper's weighted sum.
+    resolution : float, optional
+        Metres: in ``feasibility_first`` the longest stretch of curve between
+        two points where C1, C2 and C4 are tested (the constraint samples of
+        SPEC §4), and the flown check's spacing times 8 in either mode;
+        ``> 0``.  Default (``None``): the terrain's ``cell_size``.
 
     Raises
     ------
@@ -218,6 +224,7 @@ class Scenario:
     n_max: int = 15
     name: str = "scenario"
     constraints: str = "feasibility_first"
+    resolution: Any = None
     _cache: dict[str, Any] = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -231,6 +238,7 @@ class Scenario:
         if not isinstance(self.name, str) or not self.name:
             raise ValueError(f"name must be a non-empty string, got {self.name!r}")
         check_choice(self.constraints, "constraints", CONSTRAINTS)
+        self._set_resolution()
         if np.array_equal(self.source, self.destination):
             raise ValueError(
                 f"source and destination must differ (the length term divides by "
@@ -303,6 +311,40 @@ class Scenario:
         )
         for fname, v in values.items():
             object.__setattr__(self, fname, v)
+
+    def _set_resolution(self) -> None:
+        """``resolution``: a positive finite number of metres (default the cell size)."""
+        given = self.resolution is not None
+        self._cache["resolution_given"] = given
+        r = (
+            check_number(
+                self.resolution,
+                "resolution",
+                low=0.0,
+                strict=True,
+                expected="a positive finite number of metres",
+            )
+            if given
+            else float(self.terrain.cell_size)
+        )
+        object.__setattr__(self, "resolution", r)
+
+    @property
+    def resolution_given(self) -> bool:
+        """Whether ``resolution`` was set explicitly (else it follows the terrain's cell size)."""
+        return bool(self._cache.get("resolution_given", True))
+
+    @property
+    def m0(self) -> int:
+        """``M0`` of SPEC §4: the scenario's own count that normalizes terms 1, 2 and 4.
+
+        ``max(m, 1 + ceil(L0 / resolution - 1e-9))`` in ``feasibility_first``,
+        ``m`` (the model samples) in ``weighted``.
+        """
+        m = self.n_samples
+        if self.constraints == "weighted":
+            return m
+        return max(m, 1 + math.ceil(self.straight_length / self.resolution - 1e-9))
 
     def endpoint_tests(self) -> dict[str, list[str]]:
         """List the constraint tests each endpoint fails as a curve sample (SPEC §4).
@@ -388,6 +430,8 @@ class Scenario:
     def with_(self, **changes: Any) -> Scenario:
         """Return a copy with some fields replaced (validated again)."""
         kw = {f: getattr(self, f) for f in _FIELDS}
+        if not self.resolution_given:
+            kw["resolution"] = None  # the default follows a new terrain's cell size
         kw.update(changes)
         return Scenario(**kw)
 
@@ -479,6 +523,7 @@ _FIELDS = (
     "n_max",
     "name",
     "constraints",
+    "resolution",
 )
 
 
@@ -496,6 +541,7 @@ def _point_tests(s: Scenario, pts: np.ndarray) -> list[list[str]]:
         s.d_min,
         s.d_max,
         s.threat_array,
+        s.constraints == "feasibility_first",
         out,
     )
     fails = np.column_stack([out[:, 0] <= 0.0, out[:, 1] > 0.0, out[:, 2] > 0.0, out[:, 3] > 0.0])

@@ -69,6 +69,7 @@ _SCENARIO_KEYS = {
     "n_max",
     "seed",
     "constraints",
+    "resolution",
 }
 _PLAIN_KEYS = (
     "d_min",
@@ -80,6 +81,7 @@ _PLAIN_KEYS = (
     "n_max",
     "name",
     "constraints",
+    "resolution",
 )
 _TERRAIN_KEYS = {
     "diamond_square": {"generator", "size", "roughness", "max_height", "seed", "cell_size"},
@@ -446,6 +448,8 @@ def scenario_to_dict(s: Scenario, base_dir: PathLike | None = None) -> dict[str,
     d["n_min"] = s.n_min
     d["n_max"] = s.n_max
     d["constraints"] = s.constraints
+    if s.resolution_given:
+        d["resolution"] = s.resolution  # by default it follows the terrain's cell size
     return d
 
 

@@ -14,7 +14,13 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from uavpath_env._kernels import bilinear
-from uavpath_env.geo import GeoRef, georef_from_geotiff, georef_from_npz
+from uavpath_env.geo import (
+    REPROJECT_HINT,
+    GeoRef,
+    georef_from_geotiff,
+    georef_from_npz,
+    geotiff_grid_problem,
+)
 from uavpath_env.validation import check_positive_int, check_seed, is_int
 
 SeedLike = int | np.random.Generator | None
@@ -548,8 +554,12 @@ def _read_geotiff(path: Path) -> tuple[np.ndarray, float | None, GeoRef | None]:
             shape = tuple(page.shape)
             if len(shape) >= 2:
                 _check_cells(shape[0], shape[1], f"terrain file {path}")
-            data = page.asarray()
             tags = {t.name: t.value for t in page.tags.values() if t.name in _GEOTIFF_TAGS}
+            problem = geotiff_grid_problem(tags)
+            if problem is not None:
+                # SPEC §1: a square grid in metres; never take degrees (or feet) as metres
+                raise ValueError(f"terrain file {path}: {problem}; {REPROJECT_HINT}")
+            data = page.asarray()
     finally:
         log.setLevel(level)
     heights = np.asarray(data, dtype=np.float64)
@@ -572,6 +582,10 @@ def _read_geotiff(path: Path) -> tuple[np.ndarray, float | None, GeoRef | None]:
         sx, sy = float(scale[0]), float(scale[1])
         if sx > 0 and np.isclose(sx, sy, rtol=1e-6):
             cell = sx
+    else:
+        trans = tags.get("ModelTransformationTag")
+        if trans is not None and len(trans) >= 8 and float(trans[0]) != 0.0:
+            cell = abs(float(trans[0]))  # square and unrotated: checked above
     try:
         georef = georef_from_geotiff(tags)
     except ValueError:
