@@ -84,7 +84,7 @@ import numpy as np
 from agents.ga_common import Tracker
 from agents.runner import RunResult
 from agents.solver import evaluation_budget
-from uavpath_env.cost import CostModel
+from uavpath_env.cost import CostModel, search_model
 from uavpath_env.datasets import resolve_scenario
 from uavpath_env.pathbox import PathBox
 from uavpath_env.rules import ga_control_points
@@ -184,12 +184,12 @@ class _Run:
 
 
 def _finish(scen: Scenario, tr: Tracker, model: CostModel, steps: int, t0: float) -> _Run:
-    pts, cost = tr.check(model.n_evaluations)
+    pts, _ = tr.check(model.n_evaluations)
     return _Run(
         scen.name,
         tr.trace,
         pts,
-        cost,
+        CostModel(scen).evaluate(pts),  # the scenario's cost, not the search's
         tr.used,
         steps,
         time.perf_counter() - t0,
@@ -202,7 +202,8 @@ def _start(
 ) -> tuple[Scenario, PathBox, CostModel, Tracker, float]:
     """Set up a run of either optimizer.
 
-    Returns the scenario, the encoding, a cost model, the tracker of exactly
+    Returns the scenario, the encoding, the search's cost model (with its
+    margins, :func:`uavpath_env.cost.search_model`), the tracker of exactly
     ``budget`` evaluations, and the start time.
     """
     scen = resolve_scenario(scenario)
@@ -210,7 +211,7 @@ def _start(
     budget = check_int(budget, "budget", low=1)
     t0 = time.perf_counter()
     box = PathBox(scen, _n_points(scen, n_control_points))
-    return scen, box, CostModel(scen), Tracker(budget), t0
+    return scen, box, search_model(scen), Tracker(budget), t0
 
 
 def run_cma(

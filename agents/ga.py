@@ -83,7 +83,7 @@ from agents.ga_common import (
     make_rng,
     selection_cost,
 )
-from uavpath_env.cost import BatchCost, CostModel, population_totals
+from uavpath_env.cost import BatchCost, CostModel, population_totals, search_model
 from uavpath_env.datasets import resolve_scenario
 from uavpath_env.heuristics import HeuristicContext, Solution, apply_heuristic
 from uavpath_env.paths import initial_path
@@ -322,7 +322,7 @@ def run_ga(
     rng, int_seed = make_rng(seed)
     scen = resolve_scenario(scenario)
     t0 = time.perf_counter()
-    model = CostModel(scen)
+    model = search_model(scen)  # the search keeps its margins; the result is re-evaluated
     ctx = HeuristicContext(scen, model)
     w = model.weights
     ncp = cfg.n_control_points  # validated: a positive int or "auto"

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from uavpath_env.cost import BatchCost, Cost, population_totals
+from uavpath_env.cost import BatchCost, Cost, CostModel, population_totals
 from uavpath_env.validation import (
     check_choice,
     check_int,
@@ -312,7 +312,8 @@ def finish_result(
     its ``time.perf_counter()`` start.
     """
     wall = time.perf_counter() - t0
-    best_points, best_cost = tracker.check(model_count)
+    best_points, _ = tracker.check(model_count)
+    best_cost = CostModel(scenario).evaluate(best_points)  # the scenario's, not the search's
     return GAResult(
         algorithm=algorithm,
         scenario=scenario.name,

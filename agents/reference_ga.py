@@ -72,7 +72,7 @@ from agents.ga_common import (
     make_rng,
     selection_cost,
 )
-from uavpath_env.cost import CostModel
+from uavpath_env.cost import search_model
 from uavpath_env.datasets import resolve_scenario
 from uavpath_env.paths import initial_path
 from uavpath_env.rules import control_point_cap, ga_control_points
@@ -242,7 +242,7 @@ def run_reference_ga(
     rng, int_seed = make_rng(seed)
     scen = resolve_scenario(scenario)
     t0 = time.perf_counter()
-    model = CostModel(scen)
+    model = search_model(scen)  # the search keeps its margins; the result is re-evaluated
     w = model.weights
     ncp = cfg.n_control_points  # validated: a positive int or "auto"
     n = ga_control_points(scen) if ncp == "auto" else int(ncp)

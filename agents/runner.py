@@ -88,6 +88,7 @@ def run_agent(
     record_actions: bool = True,
     env_options: dict[str, Any] | None = None,
     on_step: Callable[[dict[str, Any]], None] | None = None,
+    initial_points: Any = None,
 ) -> RunResult:
     """Run one episode of ``agent`` on ``scenario``.
 
@@ -109,6 +110,9 @@ def run_agent(
     :param env_options: further :class:`UAVPathEnv` keyword arguments (for
         example ``feasible_moves=False``, an ablation switch).
     :param on_step: called with each step's ``info`` (a progress bar, a log).
+    :param initial_points: an ``(n, 3)`` path to start from instead of the
+        seeded random initial path (``env.reset``'s ``control_points``
+        option; the seed still drives every later draw).
     """
     if budget is not None:
         check_positive_int(budget, "budget")
@@ -138,7 +142,8 @@ def run_agent(
     make_env = getattr(agent, "make_env", None)  # a policy of another env (UAVPathWide-v0)
     env = make_env(scen, **kwargs) if make_env is not None else UAVPathEnv(scen, **kwargs)
     multi = not isinstance(env.action_space, Discrete)
-    obs, _ = env.reset(seed=env_seed)
+    options = None if initial_points is None else {"control_points": initial_points}
+    obs, _ = env.reset(seed=env_seed, options=options)
     agent.reset(np.random.default_rng(agent_ss))
     agent.bind(env)
     actions: list[int] = []

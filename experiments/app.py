@@ -2,9 +2,13 @@
 
 ``uavpath plan SCENARIO --out DIR`` plans one flight with the best
 non-learned selector of the README's headline at a planning budget
-(:data:`DEFAULT_AGENT`, :data:`DEFAULT_BUDGET` evaluations), prints one
-summary (feasible or not, which constraints fail where, total, length,
-time) and writes ``path.json``, ``waypoints.csv``, ``path.geojson`` (a
+(:data:`DEFAULT_AGENT`, :data:`DEFAULT_BUDGET` evaluations) and certifies it
+(:mod:`experiments.planner`: the flown check of SPEC §4, with a repair and
+searches with margins where the first path is not certified), prints one
+summary (FEASIBLE only for a certified path, the certificate, what the
+planner did, which constraints fail where, total, length, time; exit status
+3 and a last line naming the failing constraint and where when no certified
+path was found) and writes ``path.json``, ``waypoints.csv``, ``path.geojson`` (a
 georeferenced terrain, with pyproj), ``mission.kml`` and ``mission.plan``
 (the same), ``plan.png`` (plan view and clearance profile) and
 ``view.html`` (an interactive 3-D view).  ``uavpath view path.json``
@@ -78,11 +82,11 @@ def _make_agent(name: str) -> Any:
 
 
 def _solve(agent: Any, scenario: Any, seed: int, budget: int, progress: bool) -> Any:
-    """One run with a progress bar over the evaluations spent."""
+    """The certifying planner's run (:func:`experiments.planner.plan_certified`), with a bar."""
     from tqdm.auto import tqdm
 
     from agents.base import Selector
-    from agents.runner import run_agent
+    from experiments.planner import plan_certified
 
     with tqdm(
         total=budget,
@@ -92,48 +96,43 @@ def _solve(agent: Any, scenario: Any, seed: int, budget: int, progress: bool) ->
         dynamic_ncols=True,
         file=sys.stderr,
     ) as bar:
-        if isinstance(agent, Selector):
+        done = [0]
 
-            def step(info: dict[str, Any]) -> None:
-                bar.update(int(info["evaluations"]) - bar.n)
+        def step(info: dict[str, Any]) -> None:
+            bar.update(min(budget, done[0] + int(info["evaluations"])) - bar.n)
 
-            return run_agent(
-                agent,
-                scenario,
-                seed,
-                budget=budget,
-                max_steps=20 * budget,
-                record_actions=False,
-                on_step=step,
-            )
-        r = agent.solve(scenario, seed, budget=budget)
+        out = plan_certified(
+            agent, scenario, seed, budget, on_step=step if isinstance(agent, Selector) else None
+        )
         bar.update(budget - bar.n)
-        return r
+        return out
 
 
-def summary(result: Any, detail: Any, wall: float, files: Any) -> list[str]:
-    """The lines ``uavpath plan`` prints: feasibility and what fails where, cost, length, time."""
+def summary(result: Any, detail: Any, wall: float, files: Any, outcome: Any = None) -> list[str]:
+    """The lines ``uavpath plan`` prints: the verdict, the certificate, cost, length, time.
+
+    FEASIBLE only for a certified path (SPEC §4's flown check); a path that is
+    feasible at its constraint samples but not certified is NOT CERTIFIED.
+    """
     from uavpath_env.export import describe_violations
 
     c = detail.cost
+    flown = files.flown
+    certified = flown is not None and flown.certified
+    verdict = "FEASIBLE" if certified else ("NOT CERTIFIED" if c.feasible else "INFEASIBLE")
     lines = [
         f"{result.agent} on {result.scenario}, seed {result.seed}: "
-        f"{'FEASIBLE' if c.feasible else 'INFEASIBLE'} after {result.evaluations:,} "
-        f"evaluations ({wall:.2f} s)"
+        f"{verdict} after {result.evaluations:,} evaluations ({wall:.2f} s)"
     ]
+    if flown is not None:
+        lines.append(f"  {flown.describe()}")
+    if outcome is not None:
+        for act in outcome.actions():
+            lines.append(f"  {act}")
     if c.feasible and result.evals_to_feasible is not None:
         lines.append(f"  first feasible after {result.evals_to_feasible:,} evaluations")
     for v in describe_violations(detail):
         lines.append(f"  fails {v['text']}")
-    flown = files.flown
-    if flown is not None:
-        if flown.certified:
-            lines.append(f"  flown check: {flown.describe()}")
-        else:
-            lines.append(
-                f"  WARNING: {'feasible in the model but ' if c.feasible else ''}"
-                f"flown check {flown.describe()}"
-            )
     lines.append(
         f"  total {c.total:.6g}  (objective J {c.objective:.6g}, violation V "
         f"{c.violation:.6g});  length {c.raw[4]:.1f} m, {int(c.raw[5])} of "
@@ -149,9 +148,33 @@ def summary(result: Any, detail: Any, wall: float, files: Any) -> list[str]:
     return lines
 
 
+def failure_line(flown: Any, cost: Any) -> str:
+    """One line for a plan without a certified path: the constraint and where it fails."""
+    fails = flown.failures()
+    if not fails:
+        return "no certified path found"
+    e = fails[0]
+    at = e["at"]
+    where = f" at x {at[0]:.1f} m, y {at[1]:.1f} m, z {at[2]:.1f} m" if at is not None else ""
+    model = "feasible at its constraint samples but " if cost.feasible else ""
+    return (
+        f"no certified path found: the best path is {model}fails {e['text']}{where} "
+        f"(margin {e['margin']:.3g} m, needs {e['required']:.3g} m)"
+    )
+
+
+#: ``uavpath plan``'s exit status when no certified path was found.
+EXIT_NOT_CERTIFIED = 3
+
+
 @guarded
 def plan_main(argv: list[str]) -> int:
-    """Plan a flight: ``uavpath plan SCENARIO --out DIR``."""
+    """Plan a flight: ``uavpath plan SCENARIO --out DIR``.
+
+    Exits 0 with a certified path, :data:`EXIT_NOT_CERTIFIED` (3) without one
+    (the files are written either way, the last line says what fails where),
+    2 for bad input.
+    """
     from uavpath_env.export import write_plan
     from uavpath_env.render import scenario_overview
     from uavpath_env.scenario import Scenario
@@ -162,10 +185,12 @@ def plan_main(argv: list[str]) -> int:
         raise ValueError(f"--budget must be a positive number of evaluations, got {args.budget}")
     if args.seed < 0:
         raise ValueError(f"--seed must be a non-negative integer, got {args.seed}")
-    scen = Scenario.from_file(args.scenario_file, name=args.scenario)
+    # n_max by the auto rule unless the file sets it (rules.auto_n_max)
+    scen = Scenario.from_file(args.scenario_file, name=args.scenario, defaults={"n_max": "auto"})
     agent = _make_agent(args.agent)
     t0 = time.perf_counter()
-    r = _solve(agent, scen, args.seed, args.budget, not args.no_progress)
+    outcome = _solve(agent, scen, args.seed, args.budget, not args.no_progress)
+    r = outcome.result
     wall = time.perf_counter() - t0
     files = write_plan(
         args.out,
@@ -178,12 +203,14 @@ def plan_main(argv: list[str]) -> int:
         extra={
             "wall_seconds": wall,
             "evals_to_feasible": r.evals_to_feasible,
+            "evaluations": r.evaluations,
+            "planner": [st.to_dict() for st in outcome.stages],
             "command": ["uavpath", "plan", *argv],
         },
     )
     out = Path(args.out)
     detail = files.detail
-    assert detail is not None  # write_plan always evaluates the path
+    assert detail is not None and files.flown is not None  # write_plan evaluates the path
     scenario_overview(scen, r.best_points, out / "plan.png")
     view_html(
         scen,
@@ -192,7 +219,10 @@ def plan_main(argv: list[str]) -> int:
         details={r.agent: detail},
         title=f"{scen.name}: {r.agent}, seed {args.seed}",
     )
-    print("\n".join(summary(r, detail, wall, files)))
+    print("\n".join(summary(r, detail, wall, files, outcome)))
+    if not files.flown.certified:
+        print(failure_line(files.flown, detail.cost), file=sys.stderr)
+        return EXIT_NOT_CERTIFIED
     return 0
 
 

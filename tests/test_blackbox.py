@@ -19,8 +19,8 @@ class _Recorder(ue.CostModel):
 
     instances: list[_Recorder] = []
 
-    def __init__(self, scenario):
-        super().__init__(scenario)
+    def __init__(self, scenario, *, margins=False):
+        super().__init__(scenario, margins=margins)
         self.paths: list[np.ndarray] = []
         _Recorder.instances.append(self)
 
@@ -36,7 +36,8 @@ class _Recorder(ue.CostModel):
 @pytest.fixture
 def recorder(monkeypatch):
     _Recorder.instances = []
-    monkeypatch.setattr(bb, "CostModel", _Recorder)
+    # the search's model (with its margins): the one whose every evaluation counts
+    monkeypatch.setattr(bb, "search_model", lambda s: _Recorder(s, margins=True))
     return _Recorder
 
 
@@ -49,8 +50,9 @@ def test_exact_budget_trace_and_bounds(recorder, name, scen, budget):
     assert model.n_evaluations == budget == r.evaluations == len(model.paths)
     assert r.trace.shape == (budget,)
     assert np.all(np.diff(r.trace) <= 0)
-    assert r.trace[-1] == r.best_cost.total == r.best_total
-    assert ue.CostModel(s).evaluate(r.best_points).total == r.best_cost.total
+    # the trace is the search's (with its margins); the result is the scenario's cost
+    assert r.trace[-1] == r.best_total == ue.search_model(s).evaluate(r.best_points).total
+    assert ue.CostModel(s).evaluate(r.best_points).total == r.best_cost.total <= r.best_total
     n = ga_control_points(s)
     box = bb.PathBox(s, n)
     P = np.stack(model.paths)
@@ -59,7 +61,7 @@ def test_exact_budget_trace_and_bounds(recorder, name, scen, budget):
     np.testing.assert_array_equal(P[:, 0], np.broadcast_to(s.source, (budget, 3)))
     np.testing.assert_array_equal(P[:, -1], np.broadcast_to(s.destination, (budget, 3)))
     # the trace is the running minimum of what was evaluated
-    tot = np.array([ue.CostModel(s).evaluate(p).total for p in P[:50]])
+    tot = np.array([ue.search_model(s).evaluate(p).total for p in P[:50]])
     np.testing.assert_array_equal(r.trace[:50], np.minimum.accumulate(tot))
     if r.evals_to_feasible is not None:
         k = r.evals_to_feasible
@@ -141,4 +143,7 @@ def test_run_job_row(name):
     row, trace, pts = run_job((name, "", "A-smooth", 0, opts), scenario=s)
     assert set(RESULT_COLUMNS) <= set(row)
     assert row["agent"] == name and row["evaluations"] == 120 and len(trace) == 120
-    assert row["total"] == trace[-1] and pts.shape == (ga_control_points(s), 3)
+    # the row is the scenario's cost, the trace the search's (an upper bound of it)
+    assert row["total"] == ue.CostModel(s).evaluate(pts).total <= trace[-1]
+    assert trace[-1] == ue.search_model(s).evaluate(pts).total
+    assert pts.shape == (ga_control_points(s), 3)

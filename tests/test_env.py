@@ -226,8 +226,9 @@ def test_return_tracks_best_and_trace(acceptance, reward):
         assert total == 5.0 * int(np.sum(np.diff(tr) < 0.0))
     else:
         assert abs(total - (initial - env.current_cost) / initial) <= 1e-12
-    # best cost and points agree with an independent evaluation
-    cm = ue.CostModel(env.scenario)
+    # best cost and points agree with an independent evaluation (the search model's:
+    # the episode's costs keep the search margins, SPEC §4)
+    cm = ue.search_model(env.scenario)
     assert cm.evaluate(env.best_control_points).total == best
     assert cm.evaluate(env.current.points).total == env.current_cost
 
@@ -434,7 +435,7 @@ def test_budget_truncation(budget):
 def test_lookahead_then_step_argmin():
     env = UAVPathEnv(acceptance="IE", budget=500)
     env.reset(seed=1)
-    cm = ue.CostModel(env.scenario)
+    cm = ue.search_model(env.scenario)
     accepted = 0
     for _ in range(15):
         masks = env.action_masks()

@@ -109,7 +109,10 @@ def test_traces_npz(ev):
             t = z[f"{row.agent}|{row.scenario}|{row.seed}"]
             assert t.dtype == np.float64 and t.shape == (row.evaluations,)
             assert np.all(np.diff(t) <= 0)  # best so far
-            assert t[-1] == pytest.approx(row.total, rel=1e-12)
+            # the trace holds the search's totals (with its margins): never below the row's
+            assert t[-1] >= row.total * (1 - 1e-12)
+            if row.feasible and t[-1] <= 0.2 + 1e-12:  # feasible for the search too: same J
+                assert t[-1] == pytest.approx(row.total, rel=1e-12)
             assert t[-1] == pytest.approx(t.min(), rel=0, abs=0)
 
 

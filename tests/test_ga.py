@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import uavpath_env as ue
 from agents.ga import (
     CROSSOVERS,
     MUTATION_ACTIONS,
@@ -22,7 +23,9 @@ from uavpath_env.heuristics import HeuristicContext, apply_heuristic
 from uavpath_env.paths import initial_path
 
 RUNNERS = {"GA": run_ga, "REF-GA": run_reference_ga}
-SMALL = {"GA": {"population": 20}, "REF-GA": {"population": 20}}
+# small populations keep the tests fast (20 left the steady-state GA on seed 0 without a
+# single improvement on A-smooth under the search margins: 30 is the smallest that moves)
+SMALL = {"GA": {"population": 30}, "REF-GA": {"population": 20}}
 
 
 @pytest.fixture(scope="module")
@@ -149,9 +152,12 @@ def test_elitism_and_trace(scen, algo, normalization):
     assert np.all(np.diff(r.population_best) <= 0)  # population's best too
     assert r.population_best.shape == (r.generations + 1,)
     assert r.trace[-1] <= r.population_best[-1]
-    assert r.cost.total == r.trace[-1] == r.best_total
+    # the trace is the search's (with its margins); the reported cost the scenario's
+    assert r.trace[-1] == r.best_total
+    if normalization == "fixed":
+        assert ue.search_model(scen).evaluate(r.control_points).total == r.trace[-1]
     again = CostModel(scen).evaluate(r.control_points)  # reported cost is the fixed total
-    assert again.total == pytest.approx(r.cost.total, abs=1e-12)
+    assert again.total == pytest.approx(r.cost.total, abs=1e-12) and r.cost.total <= r.trace[-1]
     assert r.trace[-1] < r.trace[19]  # it does optimise
 
 

@@ -91,7 +91,7 @@ def test_budget_trace_and_best_are_exact(start):
     assert env.evaluations == 333
     tr = np.array(env.trace)
     assert (np.diff(tr) <= 0).all() and tr[-1] == env.best_cost == tr.min()
-    cm = ue.CostModel(env.scenario)
+    cm = ue.search_model(env.scenario)  # the episode's costs keep the search margins
     assert cm.evaluate(env.best_control_points).total == env.best_cost
     assert cm.evaluate(env.current.points).total == env.current_cost
 

@@ -55,8 +55,10 @@ def generated(
     if rng.random() < 0.5:
         lo[1], hi[1] = hi[1], lo[1]
     z = t.height(np.array([lo[0], hi[0]]), np.array([lo[1], hi[1]])) + rng.uniform(5, 40, 2)
-    # raised where an endpoint would fail its own sample's 3 x 3 clearance test
-    z = [lift_to_band(t, 5.0, 40.0, p[0], p[1], zi) for p, zi in ((lo, z[0]), (hi, z[1]))]
+    # raised where an endpoint would fail its own sample's 3 x 3 clearance test or lack
+    # the flown check's margins (SPEC §4; r = resolution / 8, the resolution a cell)
+    r = t.cell_size / 8.0
+    z = [lift_to_band(t, 5.0, 40.0, p[0], p[1], zi, r) for p, zi in ((lo, z[0]), (hi, z[1]))]
     s = ue.Scenario(
         terrain=t, source=(lo[0], lo[1], z[0]), destination=(hi[0], hi[1], z[1]), name=name
     )

@@ -15,6 +15,7 @@ from uavpath_env.cost import (
     CostDetail,
     CostModel,
     population_normalized,
+    search_model,
 )
 from uavpath_env.datasets import DATA_DIR, benchmark_scenarios, data_path, default_scenario
 from uavpath_env.generators import (
@@ -79,5 +80,6 @@ __all__ = [
     "random_instance",
     "random_scenario",
     "read_mapping",
+    "search_model",
     "write_mapping",
 ]

@@ -38,7 +38,8 @@ FLOWN_FRACTION = 8
 
 #: Layout of :func:`flown_check`'s output row (float64, length :data:`FLOWN_LEN`).
 #: The margins and figures of SPEC §4, then where each margin is least (the
-#: sample's ``x, y, z`` in metres, 3 entries each, in the margins' order).
+#: sample's ``x, y, z`` in metres and its curve parameter ``u``, 4 entries
+#: each, in the margins' order).
 FLOWN_FIELDS = (
     "min_clearance_margin",
     "min_node_gap",
@@ -56,7 +57,7 @@ FLOWN_FIELDS = (
 )
 FLOWN_AT = len(FLOWN_FIELDS)  # first index of the argmin locations
 FLOWN_N_MARGINS = 6  # clearance, node gap, floor, band, threat, height
-FLOWN_LEN = FLOWN_AT + 3 * FLOWN_N_MARGINS
+FLOWN_LEN = FLOWN_AT + 4 * FLOWN_N_MARGINS
 
 
 def cap_of(m: int) -> int:
@@ -265,19 +266,20 @@ def constraint_points(P, S, resolution, kcap, out_pts, out_u):
 
 
 @_jit
-def curvature(S, theta_min, out):
-    """f3 of the model samples ``S`` (m, 3); each interior sample's ``p3`` into ``out`` (m,).
+def curvature(S, theta_min, out, col, scale):
+    """f3 of the model samples ``S`` (m, 3); each sample's ``p3 * scale`` into ``out[:, col]``.
 
-    An angle whose cosine is clearly below ``cos(theta_min)`` is wider than
-    ``theta_min`` and adds nothing: ``acos`` is skipped (the margin, 1e-9 in
-    cosine, is far above the rounding of ``acos`` and degrees, so the result
-    is the same to the last bit).  Returns ``f3``.
+    ``out`` is (m, c); rows without a contribution get 0.  An angle whose
+    cosine is clearly below ``cos(theta_min)`` is wider than ``theta_min``
+    and adds nothing: ``acos`` is skipped (the margin, 1e-9 in cosine, is far
+    above the rounding of ``acos`` and degrees, so the result is the same to
+    the last bit).  Returns ``f3``.
     """
     m = S.shape[0]
     f3 = 0.0
     cos_wide = math.cos(math.radians(theta_min)) - 1e-9
     for i in range(m):
-        out[i] = 0.0
+        out[i, col] = 0.0
     for i in range(1, m - 1):
         ax = S[i - 1, 0] - S[i, 0]
         ay = S[i - 1, 1] - S[i, 1]
@@ -301,7 +303,7 @@ def curvature(S, theta_min, out):
         p3 = (theta_min - theta) / theta_min
         if p3 > 0.0:
             f3 += p3
-            out[i] = p3
+            out[i, col] = p3 * scale
     return f3
 
 
@@ -317,6 +319,101 @@ def _cell_slope(H, cell, i0, j0):
     return math.sqrt(gx * gx + gy * gy) / cell
 
 
+@_jit
+def cell_of(H, cell, x, y):
+    """The cell ``(i0, j0)`` that holds ``(x, y)`` (clamped as :func:`bilinear1` clamps)."""
+    ny, nx = H.shape
+    cx = min(max(x / cell, 0.0), nx - 1.0)
+    cy = min(max(y / cell, 0.0), ny - 1.0)
+    return min(int(math.floor(cx)), nx - 2), min(int(math.floor(cy)), ny - 2)
+
+
+@_jit
+def neighbourhood_slope(H, cell, i0, j0):
+    """The largest gradient bound of cell ``(i0, j0)`` and its eight neighbours (SPEC §4)."""
+    ny, nx = H.shape
+    G = 0.0
+    for cj in range(max(0, j0 - 1), min(ny - 2, j0 + 1) + 1):
+        for ci in range(max(0, i0 - 1), min(nx - 2, i0 + 1) + 1):
+            g = _cell_slope(H, cell, ci, cj)
+            if g > G:
+                G = g
+    return G
+
+
+@_jit
+def sample_margins(H, cell, d_min, d_max, threats, w, x, y, z, clear_bound):
+    """The flown check's six margins at one sample ``(x, y, z)``, metres.
+
+    ``(clearance, node gap, floor, band, threat, height)`` as SPEC §4 defines
+    them, over the nodes with ``|a - x / cell| <= w`` and ``|b - y / cell| <=
+    w`` (``w = 1.5 + r / (2 cell)``).  A node whose height alone puts its
+    distance at or above ``d_min + clear_bound`` is not measured (it cannot
+    lower a running minimum of ``clear_bound``; the clearance is then
+    ``+inf`` if no node is measured).
+    """
+    ny, nx = H.shape
+    d = z - bilinear1(H, cell, x, y)
+    clear = np.inf
+    gap = np.inf
+    fx = x / cell
+    fy = y / cell
+    a0 = max(0, int(math.ceil(fx - w)))
+    a1 = min(nx - 1, int(math.floor(fx + w)))
+    b0 = max(0, int(math.ceil(fy - w)))
+    b1 = min(ny - 1, int(math.floor(fy + w)))
+    for b in range(b0, b1 + 1):
+        qy = b * cell
+        for a in range(a0, a1 + 1):
+            hq = H[b, a]
+            dz = z - hq
+            if dz < gap:
+                gap = dz
+            if dz >= 0.0 and dz - d_min >= min(clear, clear_bound):
+                continue  # |c - q| >= dz: this node cannot lower the margin
+            dx = x - a * cell
+            dy = y - qy
+            sd = math.sqrt(dx * dx + dy * dy + dz * dz)
+            if dz < 0.0:
+                sd = -sd
+            if sd - d_min < clear:
+                clear = sd - d_min
+    thr = np.inf
+    for t in range(threats.shape[0]):
+        tx = x - threats[t, 0]
+        ty = y - threats[t, 1]
+        if threats[t, 4] != 0.0:
+            dist = math.sqrt(tx * tx + ty * ty)
+        else:
+            tz = z - threats[t, 2]
+            dist = math.sqrt(tx * tx + ty * ty + tz * tz)
+        if dist - threats[t, 3] < thr:
+            thr = dist - threats[t, 3]
+    return clear, gap, d - d_min, d_max - d, thr, d
+
+
+@_jit
+def point_margins(pts, H, cell, d_min, d_max, threats, r, out):
+    """The flown check's margins at single points ``pts`` (k, 3) for a spacing ``r``.
+
+    Writes ``out`` (k, 7): the six margins of :func:`sample_margins` and the
+    local slope bound ``G``.  A point of a certified path must have margins
+    of ``r / 2`` (clearance, node gap, threat) and ``(1 + G) r / 2`` (floor,
+    band, height) at least; an endpoint that has not can be in no certified
+    path.
+    """
+    w = 1.5 + r / (2.0 * cell)
+    for k in range(pts.shape[0]):
+        x = pts[k, 0]
+        y = pts[k, 1]
+        z = pts[k, 2]
+        mg = sample_margins(H, cell, d_min, d_max, threats, w, x, y, z, np.inf)
+        for q in range(6):
+            out[k, q] = mg[q]
+        i0, j0 = cell_of(H, cell, x, y)
+        out[k, 6] = neighbourhood_slope(H, cell, i0, j0)
+
+
 # C901: one pass over the flown samples, kept whole like the cost kernels.
 @_jit
 def flown_check(P, S, H, cell, d_min, d_max, theta_min, threats, resolution, out):  # noqa: C901
@@ -326,7 +423,6 @@ def flown_check(P, S, H, cell, d_min, d_max, theta_min, threats, resolution, out
     :data:`FLOWN_FRACTION`); the cap is :data:`FLOWN_K`.  Writes
     :data:`FLOWN_FIELDS` and the argmin locations into ``out`` (FLOWN_LEN,).
     """
-    ny, nx = H.shape
     n = P.shape[0]
     m = S.shape[0]
     k = min(3, n - 1)
@@ -335,7 +431,7 @@ def flown_check(P, S, H, cell, d_min, d_max, theta_min, threats, resolution, out
     total, capped, r = interval_counts(P, m, resolution, FLOWN_K, kint)
     w = 1.5 + r / (2.0 * cell)
     mins = np.full(FLOWN_N_MARGINS, np.inf)
-    at = np.zeros((FLOWN_N_MARGINS, 3))
+    at = np.zeros((FLOWN_N_MARGINS, 4))
     G = 0.0
     length = 0.0
     last_i0 = -1
@@ -356,6 +452,7 @@ def flown_check(P, S, H, cell, d_min, d_max, theta_min, threats, resolution, out
                 x = S[i, 0]
                 y = S[i, 1]
                 z = S[i, 2]
+                u = ui
             else:
                 u = ui + (j / ki) * du
                 sp = span_of(P, k, u, span)
@@ -371,72 +468,21 @@ def flown_check(P, S, H, cell, d_min, d_max, theta_min, threats, resolution, out
             px = x
             py = y
             pz = z
-            d = z - bilinear1(H, cell, x, y)
-            # floor, band, height
-            v = d - d_min
-            if v < mins[2]:
-                mins[2] = v
-                at[2, 0], at[2, 1], at[2, 2] = x, y, z
-            v = d_max - d
-            if v < mins[3]:
-                mins[3] = v
-                at[3, 0], at[3, 1], at[3, 2] = x, y, z
-            if d < mins[5]:
-                mins[5] = d
-                at[5, 0], at[5, 1], at[5, 2] = x, y, z
-            # every node the 3 x 3 test of a point within r / 2 can reach
-            fx = x / cell
-            fy = y / cell
-            a0 = max(0, int(math.ceil(fx - w)))
-            a1 = min(nx - 1, int(math.floor(fx + w)))
-            b0 = max(0, int(math.ceil(fy - w)))
-            b1 = min(ny - 1, int(math.floor(fy + w)))
-            for b in range(b0, b1 + 1):
-                qy = b * cell
-                for a in range(a0, a1 + 1):
-                    hq = H[b, a]
-                    dz = z - hq
-                    if dz < mins[1]:
-                        mins[1] = dz
-                        at[1, 0], at[1, 1], at[1, 2] = x, y, z
-                    if dz >= 0.0 and dz - d_min >= mins[0]:
-                        continue  # |c - q| >= dz: this node cannot lower the margin
-                    dx = x - a * cell
-                    dy = y - qy
-                    s = math.sqrt(dx * dx + dy * dy + dz * dz)
-                    if dz < 0.0:
-                        s = -s
-                    if s - d_min < mins[0]:
-                        mins[0] = s - d_min
-                        at[0, 0], at[0, 1], at[0, 2] = x, y, z
-            # threats
-            for t in range(threats.shape[0]):
-                tx = x - threats[t, 0]
-                ty = y - threats[t, 1]
-                if threats[t, 4] != 0.0:
-                    dist = math.sqrt(tx * tx + ty * ty)
-                else:
-                    tz = z - threats[t, 2]
-                    dist = math.sqrt(tx * tx + ty * ty + tz * tz)
-                v = dist - threats[t, 3]
-                if v < mins[4]:
-                    mins[4] = v
-                    at[4, 0], at[4, 1], at[4, 2] = x, y, z
+            mg = sample_margins(H, cell, d_min, d_max, threats, w, x, y, z, mins[0])
+            for q in range(FLOWN_N_MARGINS):
+                if mg[q] < mins[q]:
+                    mins[q] = mg[q]
+                    at[q, 0], at[q, 1], at[q, 2], at[q, 3] = x, y, z, u
             # the slope bound of the sample's cell and its eight neighbours
-            cx = min(max(fx, 0.0), nx - 1.0)
-            cy = min(max(fy, 0.0), ny - 1.0)
-            i0 = min(int(math.floor(cx)), nx - 2)
-            j0 = min(int(math.floor(cy)), ny - 2)
+            i0, j0 = cell_of(H, cell, x, y)
             if i0 != last_i0 or j0 != last_j0:
                 last_i0 = i0
                 last_j0 = j0
-                for cj in range(max(0, j0 - 1), min(ny - 2, j0 + 1) + 1):
-                    for ci in range(max(0, i0 - 1), min(nx - 2, i0 + 1) + 1):
-                        g = _cell_slope(H, cell, ci, cj)
-                        if g > G:
-                            G = g
-    p3 = np.empty(m)
-    f3 = curvature(S, theta_min, p3)
+                g = neighbourhood_slope(H, cell, i0, j0)
+                if g > G:
+                    G = g
+    p3 = np.empty((m, 1))
+    f3 = curvature(S, theta_min, p3, 0, 1.0)
     half = 0.5 * r
     band_need = (1.0 + G) * half
     certified = (
@@ -459,9 +505,8 @@ def flown_check(P, S, H, cell, d_min, d_max, theta_min, threats, resolution, out
     out[11] = 1.0 if capped else 0.0
     out[12] = f3
     for q in range(FLOWN_N_MARGINS):
-        out[FLOWN_AT + 3 * q] = at[q, 0]
-        out[FLOWN_AT + 3 * q + 1] = at[q, 1]
-        out[FLOWN_AT + 3 * q + 2] = at[q, 2]
+        for c in range(4):
+            out[FLOWN_AT + 4 * q + c] = at[q, c]
 
 
 __all__ = [
@@ -479,7 +524,10 @@ __all__ = [
     "flown_check",
     "interval_counts",
     "knot",
+    "neighbourhood_slope",
+    "point_margins",
     "poly_point",
+    "sample_margins",
     "span_of",
     "span_poly",
 ]

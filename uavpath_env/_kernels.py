@@ -50,6 +50,7 @@ import math
 import numba as nb
 import numpy as np
 
+from uavpath_env._csamples import cell_of as _cell_of
 from uavpath_env._csamples import curvature, interval_counts, knot, poly_point, span_of, span_poly
 from uavpath_env._geometry import bilinear1 as _bilinear1
 from uavpath_env._geometry import rint as _rint
@@ -140,6 +141,64 @@ def _p4(threats, x, y, z):
         r = threats[t, 3]
         if dist < r:
             p4 += (r - dist) / r
+    return p4
+
+
+@_jit
+def _p21_window(H, cell, d_min, x, y, z, w, need, gap):
+    """The search-margin clearance summand at ``(x, y, z)`` (:class:`CostModel` ``margins``).
+
+    Over the nodes with ``|a - x / cell| <= w`` and ``|b - y / cell| <= w``:
+    ``max((need - s) / d_min, (gap - (z - h_q)) / d_min, 0)``, ``s`` the signed
+    distance of SPEC §4.  With ``w = 1.5 + delta / cell``, ``need = d_min +
+    delta`` and ``gap = delta`` a sample that passes keeps the flown check's
+    clearance and node gap for every point of the curve within ``delta``.
+    """
+    ny, nx = H.shape
+    fx = x / cell
+    fy = y / cell
+    a0 = max(0, int(math.ceil(fx - w)))
+    a1 = min(nx - 1, int(math.floor(fx + w)))
+    b0 = max(0, int(math.ceil(fy - w)))
+    b1 = min(ny - 1, int(math.floor(fy + w)))
+    p = 0.0
+    for b in range(b0, b1 + 1):
+        qy = b * cell
+        for a in range(a0, a1 + 1):
+            dz = z - H[b, a]
+            if dz >= need:
+                continue  # |c - q| >= dz >= need > gap: nothing to add
+            if dz < gap:
+                v = (gap - dz) / d_min
+                if v > p:
+                    p = v
+            dx = x - a * cell
+            dy = y - qy
+            sd = math.sqrt(dx * dx + dy * dy + dz * dz)
+            if dz < 0.0:
+                sd = -sd
+            if sd < need:
+                v = (need - sd) / d_min
+                if v > p:
+                    p = v
+    return p
+
+
+@_jit
+def _p4_margin(threats, x, y, z, delta):
+    """The f4 summand with every radius grown by ``delta`` (the search margin)."""
+    p4 = 0.0
+    for t in range(threats.shape[0]):
+        dx = x - threats[t, 0]
+        dy = y - threats[t, 1]
+        if threats[t, 4] != 0.0:
+            dist = math.sqrt(dx * dx + dy * dy)
+        else:
+            dz = z - threats[t, 2]
+            dist = math.sqrt(dx * dx + dy * dy + dz * dz)
+        r = threats[t, 3] + delta
+        if dist < r:
+            p4 += (r - dist) / threats[t, 3]
     return p4
 
 
@@ -304,14 +363,14 @@ def _terms(  # noqa: C901
         terms[i, 3] = q4 * inv_m
         terms[i, 4] = 0.0
         terms[i, 5] = hid * inv_m
-    # f3: curvature at interior samples (p3 into samp's penalty column for now)
-    f3 = curvature(S, theta_min, samp[:, 1])
-    for i in range(m):
-        terms[i, 2] = samp[i, 1] * inv_m2
+    # f3: curvature at interior samples, its shares into terms[:, 2]
+    f3 = curvature(S, theta_min, terms, 2, inv_m2)
     feasible = f1 == 0.0 and clear_ok and f3 == 0.0 and f4 == 0.0
     w0, w1, w2, w3, w5 = weights[0], weights[1], weights[2], weights[3], weights[5]
     n = xi.shape[0]
-    for q in range(n - 1):
+    want_seg = segc.shape[0] > 0  # an empty segc: the caller needs no segment costs
+    keep = store.shape[0] > 0
+    for q in range(n - 1 if want_seg else 0):
         segc[q] = 0.0
     sg = 0
     mm = m - 1
@@ -324,9 +383,11 @@ def _terms(  # noqa: C901
             + w5 * terms[i, 5]
         )
         samp[i, 1] = pen
-        sg = _segment_of(xi, i / mm, sg)
-        segc[sg] += pen
-        if store.shape[0] > 0:
+        if want_seg or keep:
+            sg = _segment_of(xi, i / mm, sg)
+        if want_seg:
+            segc[sg] += pen
+        if keep:
             store[i, 0] = S[i, 0]
             store[i, 1] = S[i, 1]
             store[i, 2] = S[i, 2]
@@ -391,7 +452,9 @@ def _ff_terms(  # noqa: C901
     resolution,
     M0,
     kcap,
-    p3,
+    smg,
+    Gr,
+    samp,
     segc,
     store,
     midx,
@@ -399,10 +462,19 @@ def _ff_terms(  # noqa: C901
 ):
     """Cost terms of the path ``P`` (n, 3) in ``feasibility_first`` (SPEC §4).
 
+    ``smg`` holds a search's own margins (:data:`SMG_LEN`; never the
+    scenario's cost): with ``delta = smg[0] > 0`` the clearance test reaches
+    every node within ``1.5 + delta / cell`` cells and asks ``d_min + delta``
+    of it, ``delta`` of node gap, ``d_min + b`` of height above ground and
+    ``d_max - b`` at most, ``b = (smg[1] + smg[2] G) delta`` (``G = Gr[cell]``,
+    the local slope bound; at most ``smg[3]`` of the band), and ``R + delta``
+    of each threat; the margins grow linearly from 0 at the endpoints to full
+    ``smg[4]`` resolutions away from them.
+
     ``S`` (m, 3) are its model samples; C1, C2, C4 and f5 are taken at the
     constraint samples (:mod:`uavpath_env._csamples`), f3 and f6 at the model
-    samples.  ``p3`` (m,) is scratch; ``segc``, ``store``, ``midx`` and
-    ``res`` as in the module docstring.
+    samples.  ``samp`` (m, 2) is scratch; ``segc``, ``store``, ``midx`` and
+    ``res`` as in the module docstring (an empty ``segc``: no segment costs).
     """
     n = P.shape[0]
     m = S.shape[0]
@@ -417,6 +489,9 @@ def _ff_terms(  # noqa: C901
     keep = store.shape[0] > 0
     w0, w1, w2, w3, w5 = weights[0], weights[1], weights[2], weights[3], weights[5]
     inv_M0 = 1.0 / M0
+    delta = smg[0]
+    band_cap = smg[3] * (d_max - d_min)
+    taper2 = (smg[4] * resolution) ** 2
     f1 = 0.0
     f21 = 0.0
     f22 = 0.0
@@ -425,7 +500,8 @@ def _ff_terms(  # noqa: C901
     s2 = 0.0
     s4 = 0.0
     clear_ok = True
-    for q in range(n - 1):
+    want_seg = segc.shape[0] > 0  # an empty segc: the caller needs no segment costs
+    for q in range(n - 1 if want_seg else 0):
         segc[q] = 0.0
     sg = 0
     idx = 0
@@ -453,13 +529,36 @@ def _ff_terms(  # noqa: C901
             d = z - _bilinear1(H, cell, x, y)
             c1 = 1.0 if d <= 0.0 else 0.0
             f1 += c1
-            p21 = _p21(H, cell, d_min, x, y, z)
-            if d < d_min:  # the ground point below the sample, signed distance d
-                g = (d_min - d) / d_min
-                if g > p21:
-                    p21 = g
+            if delta > 0.0:
+                e0x = x - P[0, 0]
+                e0y = y - P[0, 1]
+                e0z = z - P[0, 2]
+                e1x = x - P[n - 1, 0]
+                e1y = y - P[n - 1, 1]
+                e1z = z - P[n - 1, 2]
+                near2 = min(e0x * e0x + e0y * e0y + e0z * e0z, e1x * e1x + e1y * e1y + e1z * e1z)
+                dl = delta if near2 >= taper2 else delta * math.sqrt(near2 / taper2)
+                ci, cj = _cell_of(H, cell, x, y)
+                bm = (smg[1] + smg[2] * Gr[cj, ci]) * dl
+                if bm > band_cap:
+                    bm = band_cap
+                p21 = _p21_window(H, cell, d_min, x, y, z, 1.5 + dl / cell, d_min + dl, dl)
+                fl = d_min + bm
+                if d < fl:
+                    g = (fl - d) / d_min
+                    if g > p21:
+                        p21 = g
+                p22 = (d - (d_max - bm)) / d_max
+                p4 = _p4_margin(threats, x, y, z, dl)
+            else:
+                p21 = _p21(H, cell, d_min, x, y, z)
+                if d < d_min:  # the ground point below the sample, signed distance d
+                    g = (d_min - d) / d_min
+                    if g > p21:
+                        p21 = g
+                p22 = (d - d_max) / d_max
+                p4 = _p4(threats, x, y, z)
             f21 += p21
-            p22 = (d - d_max) / d_max
             if p22 < 0.0:
                 p22 = 0.0
             f22 += p22
@@ -469,7 +568,6 @@ def _ff_terms(  # noqa: C901
             if q2 > 1.0:
                 q2 = 1.0
             s2 += q2
-            p4 = _p4(threats, x, y, z)
             f4 += p4
             q4 = p4 if p4 < 1.0 else 1.0
             s4 += q4
@@ -480,8 +578,10 @@ def _ff_terms(  # noqa: C901
             px = x
             py = y
             pz = z
-            sg = _segment_of(xi, u, sg)
-            segc[sg] += w0 * c1 * inv_M0 + w1 * q2 * inv_M0 + w3 * q4 * inv_M0
+            if want_seg or keep:
+                sg = _segment_of(xi, u, sg)
+            if want_seg:
+                segc[sg] += w0 * c1 * inv_M0 + w1 * q2 * inv_M0 + w3 * q4 * inv_M0
             if keep:
                 store[idx, 0] = x
                 store[idx, 1] = y
@@ -499,25 +599,27 @@ def _ff_terms(  # noqa: C901
                     midx[i] = idx
             idx += 1
     # terms 3 and 6 on the model samples
-    f3 = curvature(S, theta_min, p3)
+    f3 = curvature(S, theta_min, samp, 1, 1.0)
     inv_m = 1.0 / m
     inv_m2 = 1.0 / (m - 2) if m >= 3 else 0.0
-    segl = np.zeros(n - 1)
+    segl = np.zeros(n - 1 if want_seg else 0)
     f6 = 0.0
     sg = 0
     for i in range(m):
-        sg = _segment_of(xi, i / mm, sg)
-        segc[sg] += w2 * p3[i] * inv_m2
+        p3 = samp[i, 1]
         hid = 0.0
         if use_los and S[i, 2] < _bilinear1(V, cell, S[i, 0], S[i, 1]):
             hid = 1.0
         f6 += hid
-        segl[sg] += w5 * hid * inv_m
+        if want_seg:
+            sg = _segment_of(xi, i / mm, sg)
+            segc[sg] += w2 * p3 * inv_m2
+            segl[sg] += w5 * hid * inv_m
         if keep:
-            store[midx[i], ST_TERMS + 2] = p3[i] * inv_m2
+            store[midx[i], ST_TERMS + 2] = p3 * inv_m2
             store[midx[i], ST_TERMS + 5] = hid * inv_m
     feasible = f1 == 0.0 and clear_ok and f3 == 0.0 and f4 == 0.0
-    if feasible:
+    if feasible and want_seg:
         for q in range(n - 1):
             segc[q] = segl[q]
     if keep:
@@ -552,34 +654,35 @@ def _ff_terms(  # noqa: C901
     res[16] = M
 
 
+#: Layout of a search's margins (the last :data:`SMG_LEN` entries of ``cprm``):
+#: ``delta`` (metres; 0: the scenario's cost), the band margin's base and slope
+#: factors, the band share it may take at most, and the taper (resolutions).
+SMG_LEN = 5
+#: Layout of the cost kernels' scalar argument ``cprm`` (float64, :data:`CPRM_LEN`):
+#: cell, d_min, d_max, theta_min, L0, use_los (1/0), mode, resolution, M0, K, then the
+#: search margins.
+CPRM_LEN = 10 + SMG_LEN
+
+
+def cost_scalars(  # noqa: ANN201 - plain numbers in, an array out
+    cell, d_min, d_max, theta_min, L0, use_los, mode, resolution, m0, kcap, smg=None
+):  # noqa: ANN001
+    """The ``cprm`` array of the cost kernels (:data:`CPRM_LEN`,) from the scenario's scalars."""
+    head = [cell, d_min, d_max, theta_min, L0, 1.0 if use_los else 0.0, mode, resolution, m0, kcap]
+    tail = [0.0] * SMG_LEN if smg is None else [float(v) for v in smg]
+    return np.array(head + tail, dtype=np.float64)
+
+
 @_jit
-def _cost(
-    P,
-    xi,
-    H,
-    cell,
-    d_min,
-    d_max,
-    theta_min,
-    weights,
-    threats,
-    V,
-    use_los,
-    L0,
-    mode,
-    resolution,
-    M0,
-    kcap,
-    S,
-    terms,
-    samp,
-    segc,
-    store,
-    midx,
-    res,
-):
-    """The cost of ``P`` whose model samples are already in ``S``, by ``mode``."""
-    if mode == MODE_WEIGHTED:
+def _cost(P, xi, H, V, Gr, weights, threats, cprm, S, terms, samp, segc, store, midx, res):
+    """The cost of ``P`` whose model samples are already in ``S``, by the mode in ``cprm``.
+
+    ``Gr`` is the local slope bound per cell (``Terrain.slope_bounds``), read
+    only with a search margin (``cprm[10] > 0``, :data:`SMG_LEN`).
+    """
+    cell, d_min, d_max, theta_min, L0 = cprm[0], cprm[1], cprm[2], cprm[3], cprm[4]
+    use_los = cprm[5] != 0.0
+    if int(cprm[6]) == MODE_WEIGHTED:
         _terms(
             S,
             xi,
@@ -615,10 +718,12 @@ def _cost(
             V,
             use_los,
             L0,
-            resolution,
-            M0,
-            kcap,
-            samp[:, 1],
+            cprm[7],
+            cprm[8],
+            int(cprm[9]),
+            cprm[10:],
+            Gr,
+            samp,
             segc,
             store,
             midx,
@@ -628,130 +733,44 @@ def _cost(
 
 @_jit
 def evaluate_one(
-    P,
-    B,
-    xi,
-    H,
-    cell,
-    d_min,
-    d_max,
-    theta_min,
-    weights,
-    threats,
-    V,
-    use_los,
-    L0,
-    mode,
-    resolution,
-    M0,
-    kcap,
-    S,
-    terms,
-    samp,
-    segc,
-    store,
-    midx,
-    res,
+    P, B, xi, H, V, Gr, weights, threats, cprm, S, terms, samp, segc, store, midx, res
 ):
     """Evaluate the path with control points ``P`` (n, 3), writing into the scratch arrays.
 
     Samples the B-spline with design matrix ``B`` (m, n) into ``S`` (m, 3)
     (``xi`` (n,) its Greville abscissae), and writes its cost into ``res``
     (RES_LEN,), the segment costs into ``segc`` and, when ``store`` has rows,
-    the per-sample record (module docstring).  ``terms`` (m, 6) and ``samp``
+    the per-sample record (module docstring).  ``H`` and ``V`` are the
+    terrain and visibility rasters, ``Gr`` the slope bounds (read with a
+    search margin only), ``weights`` (6,), ``threats`` (T, 5),
+    ``cprm`` the scalars (:data:`CPRM_LEN`); ``terms`` (m, 6) and ``samp``
     (m, 2) are scratch.
     """
     _samples(P, B, S)
-    _cost(
-        P,
-        xi,
-        H,
-        cell,
-        d_min,
-        d_max,
-        theta_min,
-        weights,
-        threats,
-        V,
-        use_los,
-        L0,
-        mode,
-        resolution,
-        M0,
-        kcap,
-        S,
-        terms,
-        samp,
-        segc,
-        store,
-        midx,
-        res,
-    )
+    _cost(P, xi, H, V, Gr, weights, threats, cprm, S, terms, samp, segc, store, midx, res)
 
 
 @_jit
-def evaluate_many(
-    Ps,
-    B,
-    xi,
-    H,
-    cell,
-    d_min,
-    d_max,
-    theta_min,
-    weights,
-    threats,
-    V,
-    use_los,
-    L0,
-    mode,
-    resolution,
-    M0,
-    kcap,
-    out,
-):
+def evaluate_many(Ps, B, xi, H, V, Gr, weights, threats, cprm, out):
     """Cost of each path ``Ps[k]`` (N, n, 3) into ``out[k]`` (N, RES_LEN)."""
     m = B.shape[0]
     S = np.empty((m, 3))
     terms = np.empty((m, 6))
     samp = np.empty((m, 2))
-    segc = np.empty(Ps.shape[1])
+    segc = np.empty(0)  # no segment costs: a batch returns costs only
     store = np.empty((0, STORE_COLS))  # a store of no rows: the record is skipped
     midx = np.empty(0, np.int64)
     for k in range(Ps.shape[0]):
         _samples(Ps[k], B, S)
         _cost(
-            Ps[k],
-            xi,
-            H,
-            cell,
-            d_min,
-            d_max,
-            theta_min,
-            weights,
-            threats,
-            V,
-            use_los,
-            L0,
-            mode,
-            resolution,
-            M0,
-            kcap,
-            S,
-            terms,
-            samp,
-            segc,
-            store,
-            midx,
-            out[k],
+            Ps[k], xi, H, V, Gr, weights, threats, cprm, S, terms, samp, segc, store, midx, out[k]
         )
 
 
-#: Layout of the ``prm`` argument of :func:`propose` and :func:`propose_evaluate`.
-#: x_max, y_max, ceiling, cell, d_min, d_max, theta_min, L0, use_los (1/0), mode,
-#: whether new points are placed by :func:`feasible_point` (1/0), and the
-#: constraint samples' resolution, ``M0`` and cap ``K``.
-PRM_LEN = 14
+#: Layout of the ``prm`` argument of :func:`propose` and :func:`propose_evaluate`:
+#: x_max, y_max, ceiling, whether new points are placed by :func:`feasible_point`
+#: (1/0), then the cost kernels' ``cprm`` (:data:`CPRM_LEN` entries from index 4).
+PRM_LEN = 4 + CPRM_LEN
 #: Elementary operator codes of :func:`propose`.
 OP_UPDATE, OP_INSERT, OP_DELETE = 0, 1, 2
 #: In ``feasibility_first``, a new point pushed out of a threat lands this
@@ -873,12 +892,12 @@ def propose(P, segc, op, knowledge, pos, u, H, threats, prm):  # noqa: C901
     ``u`` are, for a knowledge-based point, ``(k, eps_x, eps_y, z)`` and for
     a random one ``(x, y, z)`` (unused by a delete), each in [0, 1), turned
     into the heuristic's draws exactly as ``Generator.uniform`` would.
-    ``prm`` holds the scenario's scalars (:data:`PRM_LEN`); where its last
-    entry is 1 (``feasibility_first`` by default) the new point is placed by
+    ``prm`` holds the scenario's scalars (:data:`PRM_LEN`); where its entry 3
+    is 1 (``feasibility_first`` by default) the new point is placed by
     :func:`feasible_point` (same uniforms).  Returns the new points and the index updated, inserted
     or deleted.
     """
-    x_max, y_max, ceiling, cell, d_min, d_max = prm[0], prm[1], prm[2], prm[3], prm[4], prm[5]
+    x_max, y_max, ceiling, cell, d_min, d_max = prm[0], prm[1], prm[2], prm[4], prm[5], prm[6]
     n = P.shape[0]
     if knowledge and pos < 0:
         if op == OP_INSERT:
@@ -921,7 +940,7 @@ def propose(P, segc, op, knowledge, pos, u, H, threats, prm):  # noqa: C901
         y = 0.0
     if y > y_max:
         y = y_max
-    if prm[10] == 0.0:
+    if prm[3] == 0.0:
         z = _bilinear1(H, cell, x, y) + (d_min + (d_max - d_min) * uz)
     else:
         x, y, z = feasible_point(H, cell, threats, x_max, y_max, d_min, d_max, x, y, uz)
@@ -941,7 +960,7 @@ def propose(P, segc, op, knowledge, pos, u, H, threats, prm):  # noqa: C901
 
 @_jit
 def propose_evaluate(
-    P, segc, op, knowledge, pos, u, B, xi, H, V, weights, threats, prm, S, terms, samp, res
+    P, segc, op, knowledge, pos, u, B, xi, H, V, Gr, weights, threats, prm, S, terms, samp, res
 ):
     """:func:`propose` then :func:`evaluate_one` of the new points in one call.
 
@@ -951,7 +970,6 @@ def propose_evaluate(
     the cost row into ``res`` and returns the new points and their segment
     costs (n' - 1,).
     """
-    cell, d_min, d_max, theta_min, L0 = prm[3], prm[4], prm[5], prm[6], prm[7]
     out, _ = propose(P, segc, op, knowledge, pos, u, H, threats, prm)
     _samples(out, B, S)
     seg_new = np.empty(out.shape[0] - 1)
@@ -959,19 +977,11 @@ def propose_evaluate(
         out,
         xi,
         H,
-        cell,
-        d_min,
-        d_max,
-        theta_min,
+        V,
+        Gr,
         weights,
         threats,
-        V,
-        prm[8] != 0.0,
-        L0,
-        int(prm[9]),
-        prm[11],
-        prm[12],
-        int(prm[13]),
+        prm[4:],
         S,
         terms,
         samp,

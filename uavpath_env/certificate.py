@@ -89,6 +89,8 @@ class FlownCheck:
         f3 on the model samples (the cost's; must be 0).
     where : dict
         ``margin name -> (x, y, z)``: the sample where each margin is least.
+    where_u : dict
+        ``margin name -> u``: that sample's curve parameter.
     """
 
     certified: bool
@@ -105,17 +107,16 @@ class FlownCheck:
     capped: bool
     curvature: float
     where: dict[str, tuple[float, float, float]] = field(default_factory=dict, compare=False)
+    where_u: dict[str, float] = field(default_factory=dict, compare=False)
 
     @classmethod
     def from_row(cls, out: np.ndarray) -> FlownCheck:
         """The record of a :func:`uavpath_env._csamples.flown_check` output row."""
         f = dict(zip(_csamples.FLOWN_FIELDS, out[: _csamples.FLOWN_AT].tolist()))
-        at = out[_csamples.FLOWN_AT :].reshape(_csamples.FLOWN_N_MARGINS, 3)
-        where = {
-            name: (float(at[q, 0]), float(at[q, 1]), float(at[q, 2]))
-            for q, name in enumerate(MARGIN_NAMES)
-            if math.isfinite(f[name])
-        }
+        at = out[_csamples.FLOWN_AT :].reshape(_csamples.FLOWN_N_MARGINS, 4)
+        seen = [(q, name) for q, name in enumerate(MARGIN_NAMES) if math.isfinite(f[name])]
+        where = {name: (float(at[q, 0]), float(at[q, 1]), float(at[q, 2])) for q, name in seen}
+        where_u = {name: float(at[q, 3]) for q, name in seen}
         return cls(
             certified=f["certified"] != 0.0,
             min_clearance_margin=f["min_clearance_margin"],
@@ -131,6 +132,7 @@ class FlownCheck:
             capped=f["capped"] != 0.0,
             curvature=f["curvature"],
             where=where,
+            where_u=where_u,
         )
 
     # ---------------------------------------------------------- requirements
@@ -148,7 +150,9 @@ class FlownCheck:
 
         Each entry: ``constraint`` (the margin's name, or ``"curvature"`` /
         ``"cap"``), ``text`` (what it means), ``margin`` and ``required``
-        (metres) and ``at`` (the sample's ``(x, y, z)``, metres, or ``None``).
+        (metres), ``shortfall`` (their difference), ``at`` (the sample's
+        ``(x, y, z)``, metres, or ``None``) and ``u`` (its curve parameter,
+        or ``None``).
         """
         out: list[dict[str, Any]] = []
         for name in MARGIN_NAMES:
@@ -163,6 +167,7 @@ class FlownCheck:
                         "required": need,
                         "shortfall": need - v,
                         "at": self.where.get(name),
+                        "u": self.where_u.get(name),
                     }
                 )
         out.sort(key=lambda e: -e["shortfall"])
@@ -175,6 +180,7 @@ class FlownCheck:
                     "required": 0.0,
                     "shortfall": self.curvature,
                     "at": None,
+                    "u": None,
                 }
             )
         if self.capped:
@@ -186,6 +192,7 @@ class FlownCheck:
                     "required": 0.0,
                     "shortfall": 0.0,
                     "at": None,
+                    "u": None,
                 }
             )
         return out
@@ -231,6 +238,7 @@ class FlownCheck:
             curvature=self.curvature,
             required={name: self.required(name) for name in MARGIN_NAMES},
             where={k: list(v) for k, v in self.where.items()},
+            where_u=dict(self.where_u),
             failures=[
                 {k: (list(v) if isinstance(v, tuple) else v) for k, v in e.items()}
                 for e in self.failures()

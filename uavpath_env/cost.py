@@ -52,11 +52,52 @@ __all__ = [
     "CostModel",
     "FlownCheck",
     "KernelArgs",
+    "SearchMargins",
     "Scratch",
     "TERM_NAMES",
     "population_normalized",
     "population_totals",
+    "search_model",
 ]
+
+_new = object.__new__
+_set = object.__setattr__
+
+
+@dataclass(frozen=True)
+class SearchMargins:
+    """A search model's margins (:class:`CostModel` ``margins``), in units of ``resolution``.
+
+    Attributes
+    ----------
+    share : float
+        ``delta / resolution``: half the constraint samples' spacing plus half
+        the flown check's (``resolution / 8``), 0.5625 — the margin that makes
+        a sample's neighbourhood cover every point of the curve within half a
+        spacing, with the certificate's own ``r / 2`` on top.
+    band_base, band_slope : float
+        The band margin is ``(band_base + band_slope G) delta``: the height
+        above ground of a point half a spacing away moves by at most ``(1 + G)
+        delta``.
+    band_share : float
+        The band margin takes at most this share of ``d_max - d_min``.
+    taper : float
+        The margins grow from 0 at the endpoints (which are fixed, and need
+        only the flown check's own margins) to full this many resolutions away.
+    """
+
+    share: float = 0.5 + 0.5 / _csamples.FLOWN_FRACTION
+    band_base: float = 1.0
+    band_slope: float = 1.0
+    band_share: float = 0.25
+    taper: float = 4.0
+
+    def as_array(self, resolution: float) -> np.ndarray:
+        """The kernels' ``smg`` (``_kernels.SMG_LEN``,) for a scenario's ``resolution``."""
+        return np.array(
+            [self.share * resolution, self.band_base, self.band_slope, self.band_share, self.taper]
+        )
+
 
 #: Short names of the six cost terms, in order.
 TERM_NAMES = ("collision", "clearance", "curvature", "threat", "length", "line_of_sight")
@@ -65,7 +106,10 @@ TERM_NAMES = ("collision", "clearance", "curvature", "threat", "length", "line_o
 class KernelArgs(NamedTuple):
     """The scenario's arrays and scalars as the compiled cost kernels take them, in order.
 
-    ``_kernels.evaluate_one(P, B, xi, *kernel_args, S, terms, samp, segc, store, midx, res)``.
+    ``_kernels.evaluate_one(P, B, xi, heights, visibility, slopes, weights, threats,
+    cprm, S, terms, samp, segc, store, midx, res)`` with ``cprm`` the scalars packed
+    by :func:`uavpath_env._kernels.cost_scalars` (one argument instead of ten:
+    the per-call cost of a compiled function grows with its arguments).
     """
 
     heights: np.ndarray  #: (ny, nx) ground heights, metres
@@ -82,6 +126,8 @@ class KernelArgs(NamedTuple):
     resolution: float  #: metres between constraint samples (SPEC §4)
     m0: float  #: M0, the scenario's own count that normalizes terms 1, 2, 4
     kcap: int  #: the cap K of the constraint samples per model interval
+    cprm: np.ndarray  #: (CPRM_LEN,) the scalars above (and the search margin), packed
+    slopes: np.ndarray  #: (ny - 1, nx - 1) local slope bounds (a search model's), else (1, 1)
 
 
 class Scratch(NamedTuple):
@@ -126,8 +172,17 @@ class Cost:
 
     @classmethod
     def _from_row(cls, res: np.ndarray) -> Cost:
-        total, feasible, violation, objective, M = res[12:17].tolist()  # one conversion
-        return cls(res[0:6], res[6:12], total, feasible != 0.0, violation, objective, int(M))
+        """The cost in a kernel result row (the hot path: the frozen ``__init__`` is bypassed)."""
+        v = res.tolist()  # one conversion
+        c = _new(cls)
+        _set(c, "raw", res[0:6])
+        _set(c, "normalized", res[6:12])
+        _set(c, "total", v[12])
+        _set(c, "feasible", v[13] != 0.0)
+        _set(c, "violation", v[14])
+        _set(c, "objective", v[15])
+        _set(c, "constraint_samples", int(v[16]))
+        return c
 
     def copy(self) -> Cost:
         """A copy that owns its arrays."""
@@ -269,6 +324,17 @@ class BatchCost:
         )
 
 
+def search_model(scenario: Scenario, margins: bool | SearchMargins = True) -> CostModel:
+    """The cost model a search compares candidates with: :class:`CostModel` with ``margins``.
+
+    In ``feasibility_first`` the search keeps the margins that make what it
+    calls feasible certified as a rule (``CostModel``'s ``margins``); in
+    ``weighted``, and with ``margins=False`` (an ablation switch), the plain
+    model.  Report a path's cost with ``CostModel(scenario)``.
+    """
+    return CostModel(scenario, margins=margins)
+
+
 def population_normalized(raw: ArrayLike) -> np.ndarray:
     """The paper's population-relative normalization (Eq. 10).
 
@@ -333,6 +399,21 @@ class CostModel:
     Parameters
     ----------
     scenario : Scenario
+    margins : bool
+        A *search model*: in ``feasibility_first``, the constraints are tested
+        with margins of the search's own (SPEC §4 "a search may keep margins
+        of its own"), so that a path it calls feasible is certified by
+        :meth:`flown_check` as a rule: with ``delta = (resolution +
+        resolution / 8) / 2`` (half the constraint samples' spacing, plus half
+        the flown check's), the clearance test reaches every node within
+        ``1.5 + delta / cell`` cells and asks ``d_min + delta`` and a node gap
+        of ``delta``, the height above ground ``d_min + (1 + G) delta`` and
+        at most ``d_max - (1 + G) delta`` (``G``: ``Terrain.slope_bounds``),
+        every threat ``R + delta`` (the margins taper to 0 at the endpoints;
+        ``_kernels.SEARCH_TAPER``).  Its costs are for a search to compare
+        candidates; the cost of a path is always that of the plain model
+        (``margins=False``, the default), which agents report.  ``weighted``
+        scenarios take no margins (the paper's model).
 
     Attributes
     ----------
@@ -356,7 +437,7 @@ class CostModel:
     ``w6``.
     """
 
-    def __init__(self, scenario: Scenario) -> None:
+    def __init__(self, scenario: Scenario, *, margins: bool | SearchMargins = False) -> None:
         if not isinstance(scenario, Scenario):
             raise ValueError(f"scenario must be a uavpath_env.Scenario, got {type(scenario)}")
         s = scenario
@@ -372,6 +453,26 @@ class CostModel:
             if s.constraints == "weighted"
             else _kernels.MODE_FEASIBILITY_FIRST
         )
+        kcap = _csamples.cap_of(m)
+        sm = margins if isinstance(margins, SearchMargins) else SearchMargins()
+        self.margins = bool(margins) and self.mode == _kernels.MODE_FEASIBILITY_FIRST
+        smg = sm.as_array(s.resolution) if self.margins else None
+        self.search_margin = float(smg[0]) if smg is not None else 0.0
+        Gr = t.slope_bounds() if self.margins else _NO_SLOPES
+        cprm = _kernels.cost_scalars(
+            t.cell_size,
+            s.d_min,
+            s.d_max,
+            s.theta_min,
+            s.straight_length,
+            self._use_los,
+            self.mode,
+            s.resolution,
+            float(s.m0),
+            kcap,
+            smg,
+        )
+        cprm.setflags(write=False)
         self.kernel_args = KernelArgs(
             t.heights,
             t.cell_size,
@@ -386,12 +487,15 @@ class CostModel:
             self.mode,
             s.resolution,
             float(s.m0),
-            _csamples.cap_of(m),
+            kcap,
+            cprm,
+            Gr,
         )
-        self._args = self.kernel_args
+        k = self.kernel_args
+        self._args = (k.heights, k.visibility, k.slopes, k.weights, k.threats, k.cprm)
+        self._xi: dict[int, np.ndarray] = {}
         self.scratch = Scratch(np.empty((m, 3)), np.empty((m, 6)), np.empty((m, 2)))
         self._S, self._terms, self._samp = self.scratch
-        self._segc = np.empty(max(s.n_max, m, 3))
         self._B: dict[int, np.ndarray] = {}
 
     def design(self, n: int) -> np.ndarray:
@@ -403,30 +507,28 @@ class CostModel:
 
     _design = design
 
+    def greville(self, n: int) -> np.ndarray:
+        """The ``(n,)`` Greville abscissae for ``n`` control points (cached, read-only)."""
+        xi = self._xi.get(n)
+        if xi is None:
+            xi = self._xi[n] = greville(n)
+        return xi
+
     def _run(self, P: np.ndarray, segc: np.ndarray, store: np.ndarray, midx: np.ndarray) -> Cost:
         """One compiled evaluation of a valid ``P`` into ``segc``, ``store`` and ``midx``."""
         res = np.empty(_kernels.RES_LEN)
         n = P.shape[0]
+        B = self._B.get(n)
+        if B is None:
+            B = self._design(n)
+        xi = self._xi.get(n)
+        if xi is None:
+            xi = self.greville(n)
         _kernels.evaluate_one(
-            P,
-            self._design(n),
-            greville(n),
-            *self._args,
-            self._S,
-            self._terms,
-            self._samp,
-            segc,
-            store,
-            midx,
-            res,
+            P, B, xi, *self._args, self._S, self._terms, self._samp, segc, store, midx, res
         )
         self.n_evaluations += 1
         return Cost._from_row(res)
-
-    def _segc_scratch(self, n: int) -> np.ndarray:
-        if self._segc.shape[0] < n - 1:
-            self._segc = np.empty(2 * n)
-        return self._segc
 
     # ------------------------------------------------------------------ one
     def evaluate(self, control_points: ArrayLike) -> Cost:
@@ -441,7 +543,7 @@ class CostModel:
 
     def _evaluate(self, P: np.ndarray) -> Cost:
         """Fast path for callers holding a valid C-contiguous float64 ``(n, 3)``."""
-        return self._run(P, self._segc_scratch(P.shape[0]), _NO_STORE, _NO_MIDX)
+        return self._run(P, _NO_SEG, _NO_STORE, _NO_MIDX)
 
     def _evaluate_segments(self, P: np.ndarray) -> tuple[Cost, np.ndarray]:
         """Fast path: the cost and the §5 cost of each segment ``(n - 1,)`` (a new array)."""
@@ -551,7 +653,7 @@ class CostModel:
 
     def _many(self, stack: np.ndarray, out: np.ndarray) -> None:
         n = stack.shape[1]
-        _kernels.evaluate_many(stack, self._design(n), greville(n), *self._args, out)
+        _kernels.evaluate_many(stack, self._design(n), self.greville(n), *self._args, out)
 
     def _batch_same(self, arr: np.ndarray) -> BatchCost:
         out = np.empty((arr.shape[0], _kernels.RES_LEN))
@@ -573,8 +675,10 @@ class CostModel:
         return _batch_from(out)
 
 
-_NO_STORE = np.empty((0, _kernels.STORE_COLS))
+_NO_SLOPES = np.zeros((1, 1))  # a plain model reads no slope bounds
+_NO_STORE = np.empty((0, _kernels.STORE_COLS))  # no per-sample record
 _NO_MIDX = np.empty(0, np.int64)
+_NO_SEG = np.empty(0)  # no segment costs
 
 
 def _batch_from(out: np.ndarray) -> BatchCost:

@@ -11,7 +11,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from uavpath_env.cost import Cost, CostModel
+from uavpath_env.cost import Cost, search_model
 from uavpath_env.datasets import benchmark_scenarios, default_scenario, resolve_scenario
 from uavpath_env.generators import random_instance
 from uavpath_env.heuristics import (
@@ -262,6 +262,15 @@ class UAVPathEnv(gym.Env):
     :param feasible_start: under ``"feasibility_first"``, the initial path's
         random points are sorted along the route and repaired the same way
         (:func:`uavpath_env.initial_path`); ``False`` keeps the paper's.
+    :param search_margins: under ``"feasibility_first"``, the episode's costs
+        are those of the search model (:func:`uavpath_env.cost.search_model`):
+        the constraints with margins of the search's own, so that what the
+        episode calls feasible keeps every constraint all along the curve
+        (SPEC §4's flown check).  Totals, rewards, ``feasible`` and
+        ``evals_to_feasible`` are the search model's; a path's cost on the
+        scenario is ``CostModel(scenario).evaluate(points)``, which
+        :func:`agents.run_agent` reports.  ``False``: the scenario's own
+        cost (an ablation switch).
 
     ## Version History
 
@@ -274,6 +283,10 @@ class UAVPathEnv(gym.Env):
       entries; the per-heuristic blocks move to 24–59); ``info`` gains
       ``violation``, ``objective`` and ``evals_to_feasible``.  Policies
       trained on the 57-entry observation do not load.
+    * v0, flown feasibility: C1, C2 and C4 at the constraint samples of SPEC
+      §4 (at most ``resolution`` apart along the curve); the episode's costs
+      are the search model's (``search_margins``); the observation's terms 1,
+      2 and 4 (which may now exceed 1) are clipped at 1.
 
     ## Example
 
@@ -298,6 +311,7 @@ class UAVPathEnv(gym.Env):
         max_steps: int = MAX_EPISODE_STEPS,
         feasible_moves: bool = True,
         feasible_start: bool = True,
+        search_margins: bool = True,
     ) -> None:
         super().__init__()
         self._set: ScenarioSet | None = _scenario_set(scenario)
@@ -326,6 +340,7 @@ class UAVPathEnv(gym.Env):
             )
         self.feasible_moves = check_bool(feasible_moves, "feasible_moves")
         self.feasible_start = check_bool(feasible_start, "feasible_start")
+        self.search_margins = check_bool(search_margins, "search_margins")
         self.acceptance = acceptance
         self.reward_name = reward
         self.budget = budget
@@ -414,7 +429,7 @@ class UAVPathEnv(gym.Env):
             if len(self._contexts) > 64:
                 self._contexts.clear()
             ctx = self._contexts[id(s)] = HeuristicContext(
-                s, CostModel(s), feasible_moves=self.feasible_moves
+                s, search_model(s, self.search_margins), feasible_moves=self.feasible_moves
             )
         return ctx
 

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from uavpath_env import _kernels
+from uavpath_env import _csamples, _kernels
 from uavpath_env.scenario import Scenario, Threat
 from uavpath_env.terrain import SeedLike, Terrain, as_generator
 from uavpath_env.validation import check_choice
@@ -22,6 +22,7 @@ __all__ = [
     "INSTANCE_SIZES",
     "INSTANCE_THREATS",
     "band_floor",
+    "certifiable_floor",
     "lift_to_band",
     "place_threats",
     "random_endpoints",
@@ -56,12 +57,67 @@ def band_floor(terrain: Terrain, d_min: float, x: float, y: float) -> float:
     )
 
 
-def lift_to_band(
-    terrain: Terrain, d_min: float, d_max: float, x: float, y: float, z: float
-) -> float:
-    """``z`` raised to :func:`band_floor` where it fails the 3 x 3 clearance test.
+def point_margins(
+    terrain: Terrain, d_min: float, d_max: float, x: float, y: float, z: float, r: float
+) -> tuple[float, float]:
+    """How far ``(x, y, z)`` is below the flown check's requirements at spacing ``r``, metres.
 
-    Never above ``h(x, y) + d_max`` (on slopes steeper than the band allows).
+    Returns ``(low, high)``: how much the point must rise (clearance, node gap,
+    floor and height, SPEC §4) and how much it must sink (the band's top) to
+    keep the margins a certified path needs there; 0 where it has them.
+    """
+    out = np.empty((1, 7))
+    _csamples.point_margins(
+        np.array([[x, y, z]], dtype=np.float64),
+        terrain.heights,
+        terrain.cell_size,
+        float(d_min),
+        float(d_max),
+        np.zeros((0, _kernels.THREAT_COLS)),
+        float(r),
+        out,
+    )
+    clear, gap, floor, band, _thr, height, G = out[0].tolist()
+    half, need = 0.5 * r, (1.0 + G) * 0.5 * r
+    low = max(0.0, half - clear, half - gap, need - floor, need - height)
+    return low, max(0.0, need - band)
+
+
+def certifiable_floor(terrain: Terrain, d_min: float, x: float, y: float, r: float) -> float:
+    """Lowest altitude at ``(x, y)`` with the flown check's margins at spacing ``r``, metres.
+
+    :func:`band_floor`, raised until the point keeps ``r / 2`` from ``d_min``
+    to every node that the 3 x 3 test of a point within ``r / 2`` can reach
+    and ``(1 + G) r / 2`` above ``h + d_min`` (SPEC §4): an endpoint below it
+    can be in no certified path.  ``r = 0`` gives :func:`band_floor`.
+    """
+    z = band_floor(terrain, d_min, x, y)
+    if r <= 0.0:
+        return z
+    for _ in range(60):
+        low, _ = point_margins(terrain, d_min, math.inf, x, y, z, r)
+        if low <= 0.0:
+            break
+        z += low + 1e-9 * (1.0 + abs(z))
+    return z
+
+
+def lift_to_band(
+    terrain: Terrain,
+    d_min: float,
+    d_max: float,
+    x: float,
+    y: float,
+    z: float,
+    r: float = 0.0,
+) -> float:
+    """``z`` raised to :func:`certifiable_floor` where it is below it.
+
+    With ``r = 0`` that is :func:`band_floor`, the 3 x 3 clearance test; with
+    the flown spacing ``r`` (``resolution / 8``) the margins a certified path
+    needs at its endpoints too.  Never above the band's top less its margin
+    ``(1 + G) r / 2`` unless the 3 x 3 test needs it, and never above the top
+    itself (on slopes steeper than the band allows, the top wins).
 
     Parameters
     ----------
@@ -71,16 +127,24 @@ def lift_to_band(
         The clearance band, metres.
     x, y, z : float
         The point, metres.
+    r : float
+        The flown check's spacing, metres (0: the sample's own tests only).
 
     Returns
     -------
     float
         The altitude, metres.
     """
-    lo = band_floor(terrain, d_min, x, y)
     h = float(terrain.height(x, y))
-    hi = h + d_max * (1.0 - 1e-12)  # just inside the band's top, whatever the rounding
-    return min(max(float(z), lo), hi)
+    top = h + d_max * (1.0 - 1e-12)  # just inside the band's top, whatever the rounding
+    if r <= 0.0:
+        return min(max(float(z), band_floor(terrain, d_min, x, y)), top)
+    lo = certifiable_floor(terrain, d_min, x, y, r)
+    _, high = point_margins(terrain, d_min, d_max, x, y, top, r)
+    z = max(float(z), lo)
+    if z > top - high:  # both margins cannot hold: keep the point feasible at least
+        z = max(top - high, band_floor(terrain, d_min, x, y))
+    return min(z, top)
 
 
 def place_threats(
@@ -149,8 +213,10 @@ def random_endpoints(
 
     A random diagonal and direction, each point 5–15 % in from the edges,
     ``z = h(x, y) + U(d_min, d_max)``, raised where the 3 x 3 clearance test
-    of term 2 needs it (:func:`lift_to_band`), so each endpoint passes its
-    own sample's clearance tests.
+    of term 2 or the flown check's margins need it (:func:`lift_to_band` at
+    the flown spacing of the default resolution, a cell: ``cell / 8``), so
+    each endpoint passes its own sample's clearance tests and can be in a
+    certified path.
 
     Parameters
     ----------
@@ -174,8 +240,9 @@ def random_endpoints(
     if rng.random() < 0.5:  # the other direction
         lo, hi = hi, lo
     c = rng.uniform(d_min, d_max, 2)
+    r = terrain.cell_size / _csamples.FLOWN_FRACTION
     z = [
-        lift_to_band(terrain, d_min, d_max, p[0], p[1], float(terrain.height(p[0], p[1])) + ci)
+        lift_to_band(terrain, d_min, d_max, p[0], p[1], float(terrain.height(p[0], p[1])) + ci, r)
         for p, ci in ((lo, c[0]), (hi, c[1]))
     ]
     return np.array([lo[0], lo[1], z[0]]), np.array([hi[0], hi[1], z[1]])

@@ -64,7 +64,7 @@ import numpy as np
 
 from uavpath_env import _kernels
 from uavpath_env.cost import Cost, CostModel
-from uavpath_env.paths import as_control_points, greville
+from uavpath_env.paths import as_control_points
 from uavpath_env.rules import control_point_cap
 from uavpath_env.scenario import Scenario
 
@@ -188,34 +188,13 @@ class HeuristicContext:
         self.n_cap = control_point_cap(scenario)
         self._h = t.heights
         k = self.model.kernel_args
-        H, cell, d_min, d_max, theta_min = k.heights, k.cell, k.d_min, k.d_max, k.theta_min
-        weights, threats, V, use_los, L0, mode = (
-            k.weights,
-            k.threats,
-            k.visibility,
-            k.use_los,
-            k.straight_length,
-            k.mode,
-        )
-        self._karrays = (H, V, weights, threats)
-        self.feasibility_first = mode == _kernels.MODE_FEASIBILITY_FIRST
+        self._karrays = (k.heights, k.visibility, k.slopes, k.weights, k.threats)
+        self.feasibility_first = k.mode == _kernels.MODE_FEASIBILITY_FIRST
         self.feasible_moves = bool(feasible_moves) and self.feasibility_first
-        self._prm = np.array(
+        self._prm = np.concatenate(
             [
-                self.x_max,
-                self.y_max,
-                self.ceiling,
-                cell,
-                d_min,
-                d_max,
-                theta_min,
-                L0,
-                1.0 if use_los else 0.0,
-                float(mode),
-                1.0 if self.feasible_moves else 0.0,
-                k.resolution,
-                k.m0,
-                float(k.kcap),
+                [self.x_max, self.y_max, self.ceiling, 1.0 if self.feasible_moves else 0.0],
+                k.cprm,
             ]
         )
         self._ops: dict[tuple[int, int], tuple[str, ...]] = {}
@@ -350,7 +329,7 @@ def _apply_op(
     seg = _segment_costs(sol) if knowledge else _NO_DRAWS  # random moves read only the points
     pos, u = _draws(op, knowledge, n, rng, seg if knowledge and ctx.feasibility_first else None)
     return _kernels.propose(
-        P, seg, _OP_CODE[op], knowledge, pos, u, ctx._h, ctx._karrays[3], ctx._prm
+        P, seg, _OP_CODE[op], knowledge, pos, u, ctx._h, ctx._karrays[4], ctx._prm
     )
 
 
@@ -375,7 +354,7 @@ def propose_evaluate(
     pos, u = _draws(op, knowledge, n, rng, seg0 if knowledge and ctx.feasibility_first else None)
     model = ctx.model
     res = np.empty(_kernels.RES_LEN)
-    H, V, weights, threats = ctx._karrays
+    H, V, Gr, weights, threats = ctx._karrays
     n_new = n + 1 if op == INSERT else n - 1 if op == DELETE else n
     pts, seg = _kernels.propose_evaluate(
         P,
@@ -385,9 +364,10 @@ def propose_evaluate(
         pos,
         u,
         model.design(n_new),
-        greville(n_new),
+        model.greville(n_new),
         H,
         V,
+        Gr,
         weights,
         threats,
         ctx._prm,

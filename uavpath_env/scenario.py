@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING, Any, overload
 import numpy as np
 from numpy.typing import ArrayLike
 
-from uavpath_env import _kernels
+from uavpath_env import _csamples, _kernels, rules
 from uavpath_env.terrain import SeedLike, Terrain, as_generator
 from uavpath_env.validation import check_choice, check_int, check_number
 from uavpath_env.visibility import visibility_raster
@@ -182,7 +182,11 @@ class Scenario:
         ``w1..w6``, non-negative, not all zero; or one of
         :data:`WEIGHT_PRESETS`.
     n_min, n_max : int
-        Thresholds on the number of control points (``2 <= n_min <= n_max``).
+        Thresholds on the number of control points (``2 <= n_min <= n_max``);
+        ``n_max`` may be ``"auto"``: :func:`uavpath_env.rules.auto_n_max`
+        (``max(15, 2 V)`` with ``V`` the straight route's terrain-following
+        demand), resolved to an integer here, with ``n_samples`` raised to
+        ``3 n_max`` where it is smaller.
     name : str
         A label used in reports.
     constraints : {"feasibility_first", "weighted"}
@@ -302,13 +306,29 @@ class Scenario:
                 f"the curve that often), got {self.n_samples!r}"
             )
         n_min = values["n_min"] = check_int(self.n_min, "n_min", low=2, integral_float=True)
-        values["n_max"] = check_int(
-            self.n_max,
-            "n_max",
-            low=n_min,
-            integral_float=True,
-            expected=f"an integer >= n_min ({n_min})",
-        )
+        auto = isinstance(self.n_max, str) and self.n_max == "auto"
+        self._cache["n_max_auto"] = auto
+        if auto:  # SPEC §2: the project's rule (uavpath_env.rules), resolved now
+            values["n_max"] = max(
+                n_min,
+                rules.auto_n_max(
+                    self.terrain, self.source, self.destination, values["d_min"], values["d_max"]
+                ),
+            )
+            values["n_samples"] = min(MAX_SAMPLES, max(values["n_samples"], 3 * values["n_max"]))
+        else:
+            values["n_max"] = check_int(
+                self.n_max,
+                "n_max",
+                low=n_min,
+                integral_float=True,
+                expected=f"an integer >= n_min ({n_min}) or 'auto'",
+            )
+            if values["n_max"] > rules.AUTO_N_MAX_LIMIT:
+                raise ValueError(
+                    f"n_max must be <= {rules.AUTO_N_MAX_LIMIT:,} (a third of the most "
+                    f"samples a scenario may have), got {self.n_max!r}"
+                )
         for fname, v in values.items():
             object.__setattr__(self, fname, v)
 
@@ -328,6 +348,11 @@ class Scenario:
             else float(self.terrain.cell_size)
         )
         object.__setattr__(self, "resolution", r)
+
+    @property
+    def n_max_auto(self) -> bool:
+        """Whether ``n_max`` was ``"auto"`` (resolved by :func:`uavpath_env.rules.auto_n_max`)."""
+        return bool(self._cache.get("n_max_auto", False))
 
     @property
     def resolution_given(self) -> bool:
@@ -367,7 +392,8 @@ class Scenario:
                     f"{fname} is below the ground: z = {p[2]:g} m under the "
                     f"terrain height {h:g} m at ({p[0]:g}, {p[1]:g})"
                 )
-        for fname, failed in self.endpoint_tests().items():
+        tests = self.endpoint_tests()
+        for fname, failed in tests.items():
             if failed:
                 warnings.warn(
                     f"scenario {self.name!r}: the {fname} fails its own sample's "
@@ -376,6 +402,49 @@ class Scenario:
                     UserWarning,
                     stacklevel=4,
                 )
+        if self.constraints != "feasibility_first":
+            return
+        for fname, short in self.endpoint_margins().items():
+            if short and not tests[fname]:
+                what = ", ".join(f"{k} {v:.3g} m short" for k, v in short.items())
+                warnings.warn(
+                    f"scenario {self.name!r}: the {fname} lacks the flown check's margins "
+                    f"({what}; SPEC §4), so no path can be certified",
+                    UserWarning,
+                    stacklevel=4,
+                )
+
+    def endpoint_margins(self) -> dict[str, dict[str, float]]:
+        """How far each endpoint is short of the margins a certified path needs there (SPEC §4).
+
+        The flown check asks every point of a certified path for ``r / 2``
+        of clearance to every node a nearby 3 x 3 test can reach, of node gap
+        and of threat distance, and ``(1 + G) r / 2`` of floor, band and
+        height, with ``r = resolution / 8``.  Returns ``{"source": {...},
+        "destination": {...}}``, each mapping the margins it lacks to the
+        shortfall in metres (empty when it has them all).
+        """
+        t = self.terrain
+        r = self.resolution / 8.0
+        out = np.empty((2, 7))
+        _csamples.point_margins(
+            np.ascontiguousarray(np.stack([self.source, self.destination])),
+            t.heights,
+            t.cell_size,
+            self.d_min,
+            self.d_max,
+            self.threat_array,
+            r,
+            out,
+        )
+        res: dict[str, dict[str, float]] = {}
+        names = ("clearance", "node gap", "floor", "band top", "threat", "height")
+        for row, fname in zip(out, ("source", "destination")):
+            G = row[6]
+            need = [0.5 * r, 0.5 * r, (1 + G) * 0.5 * r, (1 + G) * 0.5 * r, 0.5 * r]
+            need.append((1 + G) * 0.5 * r)
+            res[fname] = {names[q]: float(need[q] - row[q]) for q in range(6) if row[q] < need[q]}
+        return res
 
     # -------------------------------------------------------------- derived
     @property
@@ -432,6 +501,8 @@ class Scenario:
         kw = {f: getattr(self, f) for f in _FIELDS}
         if not self.resolution_given:
             kw["resolution"] = None  # the default follows a new terrain's cell size
+        if self.n_max_auto:
+            kw["n_max"] = "auto"  # resolved again for the new fields
         kw.update(changes)
         return Scenario(**kw)
 
@@ -498,11 +569,19 @@ class Scenario:
         return scenario_from_dict(d, base_dir, where)
 
     @classmethod
-    def from_file(cls, path: str | os.PathLike[str], name: str | None = None) -> Scenario:
-        """Read a scenario file, or one scenario (by ``name``, default the first) of a set."""
+    def from_file(
+        cls,
+        path: str | os.PathLike[str],
+        name: str | None = None,
+        defaults: Mapping[str, Any] | None = None,
+    ) -> Scenario:
+        """Read a scenario file, or one scenario (by ``name``, default the first) of a set.
+
+        ``defaults`` gives fields the file does not (``{"n_max": "auto"}``).
+        """
         from uavpath_env.scenario_io import load_scenario_set
 
-        sset = load_scenario_set(path)
+        sset = load_scenario_set(path, defaults)
         if name is None:
             return sset[0]
         return sset.get(name)

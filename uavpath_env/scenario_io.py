@@ -24,7 +24,7 @@ import numpy as np
 import yaml
 
 from uavpath_env.atomic import atomic_write, atomic_write_text
-from uavpath_env.generators import band_floor, place_threats, random_endpoints
+from uavpath_env.generators import certifiable_floor, place_threats, random_endpoints
 from uavpath_env.scenario import (
     THREAT_SHAPES,
     Scenario,
@@ -260,14 +260,20 @@ def terrain_from_spec(spec: Any, base: Path, where: str) -> Terrain:
 
 # ------------------------------------------------------------------ endpoints, threats
 def endpoint_from_spec(
-    v: Any, terrain: Terrain, field: str, where: str, d_min: float | None = None
+    v: Any,
+    terrain: Terrain,
+    field: str,
+    where: str,
+    d_min: float | None = None,
+    r: float = 0.0,
 ) -> np.ndarray:
     """Read an endpoint given as ``[x, y, z]`` or ``{xy: [x, y], clearance: c}``.
 
     With a mapping, ``z = h(x, y) + c``, raised where needed to the lowest
-    altitude that passes the 3 x 3 clearance test with ``d_min``
-    (:func:`~uavpath_env.generators.band_floor`), so that a generated
-    endpoint is a feasible sample.
+    altitude that passes the 3 x 3 clearance test with ``d_min`` and keeps
+    the flown check's margins at spacing ``r`` (``resolution / 8``;
+    :func:`~uavpath_env.generators.certifiable_floor`), so that a generated
+    endpoint is a feasible sample and can be in a certified path.
 
     Parameters
     ----------
@@ -281,6 +287,8 @@ def endpoint_from_spec(
         Prefix of error messages.
     d_min : float, optional
         The safety distance; no lift without it.
+    r : float
+        The flown check's spacing, metres (0: the 3 x 3 test only).
 
     Returns
     -------
@@ -295,7 +303,7 @@ def endpoint_from_spec(
         c = check_number(v["clearance"], f"{where}: {field} clearance")
         z = float(terrain.height(xy[0], xy[1])) + c
         if d_min is not None and d_min > 0 and c >= d_min:
-            z = max(z, band_floor(terrain, d_min, xy[0], xy[1]))
+            z = max(z, certifiable_floor(terrain, d_min, xy[0], xy[1], r))
         return np.array([xy[0], xy[1], z])
     return _point(v, f"{where}: {field}")
 
@@ -356,9 +364,12 @@ def _endpoints(d: Mapping[str, Any], terrain: Terrain, where: str) -> dict[str, 
         except ValueError as exc:
             raise ValueError(f"{where}: {exc}") from exc
     dmin = check_number(d.get("d_min", 5.0), f"{where}: d_min")
+    res = d.get("resolution")
+    res = terrain.cell_size if res is None else check_number(res, f"{where}: resolution")
+    r = max(0.0, float(res)) / 8.0  # the flown check's spacing (SPEC §4)
     for fname in ("source", "destination"):
         if fname in d:
-            kw[fname] = endpoint_from_spec(d[fname], terrain, fname, where, dmin)
+            kw[fname] = endpoint_from_spec(d[fname], terrain, fname, where, dmin, r)
     if d.get("observer") is not None:
         kw["observer"] = endpoint_from_spec(d["observer"], terrain, "observer", where)
     return kw
@@ -446,7 +457,7 @@ def scenario_to_dict(s: Scenario, base_dir: PathLike | None = None) -> dict[str,
     d["n_samples"] = s.n_samples
     d["weights"] = [float(w) for w in s.weights]
     d["n_min"] = s.n_min
-    d["n_max"] = s.n_max
+    d["n_max"] = "auto" if s.n_max_auto else s.n_max
     d["constraints"] = s.constraints
     if s.resolution_given:
         d["resolution"] = s.resolution  # by default it follows the terrain's cell size
@@ -516,7 +527,7 @@ def _set_items(data: Mapping[str, Any], fname: str) -> tuple[Sequence[Any], Mapp
     return items, defaults
 
 
-def load_scenario_set(path: PathLike) -> ScenarioSet:
+def load_scenario_set(path: PathLike, defaults: Mapping[str, Any] | None = None) -> ScenarioSet:
     """Read a scenario file or a scenario-set file.
 
     A set file is a list of scenario mappings, or a mapping with
@@ -531,6 +542,10 @@ def load_scenario_set(path: PathLike) -> ScenarioSet:
     ----------
     path : str or os.PathLike
         A ``.yaml``, ``.yml`` or ``.json`` file.
+    defaults : mapping, optional
+        Fields for every scenario that the file does not give (under the
+        file's own ``defaults:``); ``uavpath plan`` passes ``{"n_max":
+        "auto"}``.
 
     Returns
     -------
@@ -547,16 +562,18 @@ def load_scenario_set(path: PathLike) -> ScenarioSet:
     cache: dict[str, Terrain] = {}
     if isinstance(data, list):
         data = {"name": p.stem, "scenarios": data}
+    outer = dict(defaults or {})
     if not (isinstance(data, Mapping) and "scenarios" in data):
-        s = _scenario_from_mapping(data, p.parent, p.name, cache)
+        s = _scenario_from_mapping(data, p.parent, p.name, cache, outer)
         if not (isinstance(data, Mapping) and "name" in data):
             s = s.with_(name=p.stem)
         return ScenarioSet([s], name=p.stem)
-    items, defaults = _set_items(data, p.name)
+    items, own = _set_items(data, p.name)
+    merged = {**outer, **own}
     scen = []
     for i, item in enumerate(items):
-        s = _scenario_from_mapping(item, p.parent, f"{p.name}: scenarios[{i}]", cache, defaults)
-        if not (isinstance(item, Mapping) and "name" in item) and "name" not in defaults:
+        s = _scenario_from_mapping(item, p.parent, f"{p.name}: scenarios[{i}]", cache, merged)
+        if not (isinstance(item, Mapping) and "name" in item) and "name" not in merged:
             s = s.with_(name=f"{p.stem}-{i}")
         scen.append(s)
     return ScenarioSet(scen, name=str(data.get("name", p.stem)))

@@ -255,6 +255,30 @@ class Terrain:
         y = np.asarray(y, dtype=np.float64)
         return (x >= 0.0) & (x <= self.x_max) & (y >= 0.0) & (y <= self.y_max)
 
+    def slope_bounds(self, reach: int = 2) -> np.ndarray:
+        """The largest gradient bound of the cells within ``reach`` cells of each cell.
+
+        A cell with corner heights ``h00, h10, h01, h11`` is bounded by
+        ``sqrt(max(|h10-h00|, |h11-h01|)^2 + max(|h01-h00|, |h11-h10|)^2) /
+        cell_size`` (SPEC §4, the flown check's ``G``); the raster holds, for
+        each cell, the largest bound over the ``(2 reach + 1)^2`` cells around
+        it (clipped at the border).  Shape ``(ny - 1, nx - 1)``, metres per
+        metre; read-only, cached per ``reach``.
+        """
+        key = f"slope_bounds_{int(reach)}"
+        if key not in self._cache:
+            from scipy.ndimage import maximum_filter
+
+            H = self.heights
+            gx = np.maximum(np.abs(H[:-1, 1:] - H[:-1, :-1]), np.abs(H[1:, 1:] - H[1:, :-1]))
+            gy = np.maximum(np.abs(H[1:, :-1] - H[:-1, :-1]), np.abs(H[1:, 1:] - H[:-1, 1:]))
+            g = np.sqrt(gx * gx + gy * gy) / self.cell_size
+            out = maximum_filter(g, size=2 * int(reach) + 1, mode="nearest")
+            out = np.ascontiguousarray(out, dtype=np.float64)
+            out.setflags(write=False)
+            self._cache[key] = out
+        return self._cache[key]
+
     def ruggedness(self) -> float:
         """A dimensionless ruggedness statistic (not the diamond–square ``roughness`` parameter).
 
