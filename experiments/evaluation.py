@@ -59,6 +59,7 @@ from uavpath_env.atomic import (
     check_output_dir,
     prepare_output_dir,
 )
+from uavpath_env.cost import CostModel
 from uavpath_env.datasets import data_path
 from uavpath_env.scenario import Scenario, load_scenario_set
 
@@ -68,7 +69,8 @@ RESULT_COLUMNS = (
     ["agent", "scenario", "seed", "total", "violation", "objective"]
     + [f"n{q}" for q in range(1, 7)]
     + [f"f{q}" for q in range(1, 7)]
-    + ["feasible", "evals_to_feasible", "evaluations", "steps", "n_control_points"]
+    + ["feasible", "certified", "min_threat_margin", "min_clearance_margin"]
+    + ["evals_to_feasible", "evaluations", "steps", "n_control_points"]
     + ["constraint_samples", "wall_seconds"]
 )
 #: Values of ``EvalConfig.budget_mode`` (``"generations"``: the GAs' own generations).
@@ -283,11 +285,15 @@ def run_job(
     to_feasible = r.evals_to_feasible
     label = agent_label(spec) if ppo else agent.name
     wall = time.perf_counter() - t0
+    flown = CostModel(scen).flown_check(pts)  # SPEC §4: the path as flown, not timed
     row: dict[str, Any] = {
         "agent": label,
         "scenario": sname,
         "seed": int(seed),
         **cost.as_dict(),
+        "certified": flown.certified,
+        "min_threat_margin": flown.min_threat_margin,
+        "min_clearance_margin": flown.min_clearance_margin,
         "evals_to_feasible": to_feasible,
         "evaluations": int(evals),
         "steps": int(steps),

@@ -229,10 +229,12 @@ def test_report_why_infeasible_table(written_ff):
     assert header == [
         "agent",
         "feasible",
+        "certified",
         "C1 collision",
         "C2 clearance",
         "C3 curvature",
         "C4 threats",
+        "feasible but not certified",
         "reached feasible",
         "evals to feasible (median)",
         "(mean)",
@@ -243,34 +245,39 @@ def test_report_why_infeasible_table(written_ff):
         sub = df[df["agent"] == a]
         row = rows[a]
         assert row[1] == f"{100 * sub['feasible'].mean():.0f}%"
+        assert row[2] == f"{100 * sub['certified'].mean():.0f}%"
         for q in range(4):
             known = sub[f"f{q + 1}"].dropna()
-            assert row[2 + q] == f"{100 * (known > 0).mean():.0f}%", (a, q)
+            assert row[3 + q] == f"{100 * (known > 0).mean():.0f}%", (a, q)
+        fnc = (sub["feasible"] & ~sub["certified"]).mean()
+        assert row[7] == f"{100 * fnc:.0f}%"
         etf = sub["evals_to_feasible"].dropna()
-        assert row[6] == f"{len(etf)} of {len(sub)}"
-        assert row[7] == (f"{etf.median():.0f}" if len(etf) else "n/a")
-        assert row[9] == str(len(sub))
-    assert rows["FIXED-K1"][7] == "n/a"  # never feasible
+        assert row[8] == f"{len(etf)} of {len(sub)}"
+        assert row[9] == (f"{etf.median():.0f}" if len(etf) else "n/a")
+        assert row[11] == str(len(sub))
+    assert rows["FIXED-K1"][9] == "n/a"  # never feasible
 
 
 def test_report_summary_tables_show_feasibility(written_ff):
     df, _, paths, _, _ = written_ff
     md = paths.markdown.read_text()
     header, rows = _table_after(md, "## Overall")
-    assert header[:5] == ["#", "agent", "mean rank", "feasible", "mean J (feasible)"]
+    assert header[:6] == ["#", "agent", "mean rank", "feasible", "certified", "mean J (feasible)"]
     for a in AGENTS:
         sub = df[df["agent"] == a]
         feas = sub[sub["feasible"]]
         assert rows[a][3] == f"{100 * sub['feasible'].mean():.0f}%"
-        assert rows[a][4] == (f"{feas['objective'].mean():.4g}" if len(feas) else "n/a")
+        assert rows[a][4] == f"{100 * sub['certified'].mean():.0f}%"
+        assert rows[a][5] == (f"{feas['objective'].mean():.4g}" if len(feas) else "n/a")
     for scen in SCENARIOS:
         header, rows = _table_after(md, f"### {scen}")
-        assert {"feasible", "mean J (feasible)", "best feasible total"} <= set(header)
+        assert {"feasible", "certified", "mean J (feasible)", "best feasible total"} <= set(header)
         for a in AGENTS:
             sub = df[(df["agent"] == a) & (df["scenario"] == scen)]
             feas = sub[sub["feasible"]]
             r = dict(zip(header, rows[a]))
             assert r["feasible"] == f"{100 * sub['feasible'].mean():.0f}%"
+            assert r["certified"] == f"{100 * sub['certified'].mean():.0f}%"
             assert r["best feasible total"] == (
                 f"{feas['total'].min():.4g}" if len(feas) else "n/a"
             )
@@ -337,10 +344,11 @@ def test_old_format_results_still_report(tmp_path):
     md = paths.markdown.read_text()
     _, rows = _table_after(md, "## Why infeasible")
     for a in AGENTS:
-        assert rows[a][6] == rows[a][7] == rows[a][8] == "n/a"  # no evals_to_feasible
-        assert rows[a][2].endswith("%")  # f1..f4 are there
+        assert rows[a][8] == rows[a][9] == rows[a][10] == "n/a"  # no evals_to_feasible
+        assert rows[a][3].endswith("%")  # f1..f4 are there
+        assert rows[a][2] == rows[a][7] == "n/a"  # no certified column
     _, rows = _table_after(md, "## Overall")
-    assert all(r[4] == "n/a" for r in rows.values())  # no objective column
+    assert all(r[5] == "n/a" for r in rows.values())  # no objective column
     summ = pd.read_csv(paths.summary_csv)
     assert list(summ.columns) == list(report.SUMMARY_COLUMNS)
     assert summ["mean_objective_feasible"].isna().all()
@@ -348,4 +356,4 @@ def test_old_format_results_still_report(tmp_path):
     bare = old[["agent", "scenario", "seed", "total"]]
     md = report.write_report(bare, {}, tmp_path / "bare").markdown.read_text()
     _, rows = _table_after(md, "## Why infeasible")
-    assert all(set(r[1:9]) == {"n/a"} for r in rows.values())
+    assert all(set(r[1:11]) == {"n/a"} for r in rows.values())

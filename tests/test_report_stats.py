@@ -217,11 +217,13 @@ def _ff_synthetic(seed: int = 7) -> pd.DataFrame:
     df = pd.DataFrame(rows)
     df.loc[3, "f2"] = np.nan
     df.loc[6, "total"] = np.nan
+    # the flown check: certified only where feasible, 80 % of those (its own draws)
+    df["certified"] = df["feasible"] & (np.random.default_rng(seed + 1).random(len(df)) < 0.8)
     return df
 
 
 def _old_format(df: pd.DataFrame) -> pd.DataFrame:
-    return df.drop(columns=["violation", "objective", "evals_to_feasible"])
+    return df.drop(columns=["violation", "objective", "evals_to_feasible", "certified"])
 
 
 def test_infeasibility_matches_naive_recomputation():
@@ -234,6 +236,9 @@ def test_infeasibility_matches_naive_recomputation():
         mine = [r for r in recs if r["agent"] == row.agent]
         assert row.n_runs == len(mine) == len(SCENARIOS) * len(SEEDS)
         assert row.feasible_rate == pytest.approx(sum(r["feasible"] for r in mine) / len(mine))
+        assert row.certified_rate == pytest.approx(sum(r["certified"] for r in mine) / len(mine))
+        fnc = sum(r["feasible"] and not r["certified"] for r in mine) / len(mine)
+        assert row.feasible_not_certified == pytest.approx(fnc)
         for q, col in enumerate(("c1_collision", "c2_clearance", "c3_curvature", "c4_threats")):
             known = [r[f"f{q + 1}"] for r in mine if not math.isnan(r[f"f{q + 1}"])]
             want = sum(1 for v in known if v > 0) / len(known)

@@ -276,7 +276,9 @@ def _overall_blocks(r: _Report) -> list[Block]:
     B.append(
         Block(
             "p",
-            "Mean rank over all blocks, feasible rate over all runs, mean J "
+            "Mean rank over all blocks, feasible rate over all runs and beside it the "
+            "certified rate (the flown check of SPEC \u00a74 holds: the path keeps every "
+            "constraint all along the curve, not only at its constraint samples), mean J "
             "over all feasible runs, mean of the per-scenario mean totals, total "
             "F1 points; sorted by mean rank.",
         )
@@ -289,6 +291,7 @@ def _overall_blocks(r: _Report) -> list[Block]:
                 "agent",
                 "mean rank",
                 "feasible",
+                "certified",
                 "mean J (feasible)",
                 "mean of means",
                 "F1 points",
@@ -300,6 +303,7 @@ def _overall_blocks(r: _Report) -> list[Block]:
                     r.name(row.agent),
                     format_number(row.mean_rank, 3),
                     format_percent(row.feasible_rate),
+                    format_percent(row.certified_rate),
                     format_number(row.mean_objective_feasible),
                     format_number(row.mean),
                     _points(row.f1_points),
@@ -307,7 +311,7 @@ def _overall_blocks(r: _Report) -> list[Block]:
                 ]
                 for i, row in enumerate(r.overall.itertuples(index=False))
             ],
-            align="rlrrrrrr",
+            align="rlrrrrrrr",
         )
     )
     if r.focus:
@@ -331,6 +335,7 @@ def _mission_blocks(r: _Report) -> list[Block]:
         return []
     df["mission"] = df["scenario"].map(missions)
     has_feas = "feasible" in df.columns
+    has_cert = "certified" in df.columns
     has_obj = "objective" in df.columns
     has_f6 = "f6" in df.columns
     B = [Block("h", "Per mission", 2)]
@@ -339,20 +344,22 @@ def _mission_blocks(r: _Report) -> list[Block]:
             "p",
             "Shortest path (w6 = 0) and line of sight (w6 > 0: term f6 counts the "
             "samples hidden from the observer). Per agent and mission: mean rank "
-            "within each (scenario, seed) block, feasible rate, mean J of the "
-            "feasible runs, mean hidden samples (f6) and runs.",
+            "within each (scenario, seed) block, feasible and certified rates, mean J of "
+            "the feasible runs, mean hidden samples (f6) and runs.",
         )
     )
     df["_rank"] = df.groupby(["scenario", "seed"])["total"].rank()
     rows = []
     for (mission, agent), g in df.groupby(["mission", "agent"], sort=True):
         feas = g["feasible"].astype(bool) if has_feas else None
+        cert = g["certified"].astype(bool) if has_cert else None
         rows.append(
             [
                 str(mission),
                 r.name(str(agent)),
                 format_number(g["_rank"].mean(), 3),
                 format_percent(feas.mean()) if feas is not None else "n/a",
+                format_percent(cert.mean()) if cert is not None else "n/a",
                 format_number(g.loc[feas, "objective"].mean())
                 if feas is not None and has_obj and feas.any()
                 else "n/a",
@@ -368,12 +375,13 @@ def _mission_blocks(r: _Report) -> list[Block]:
                 "agent",
                 "mean rank",
                 "feasible",
+                "certified",
                 "mean J (feasible)",
                 "hidden samples",
                 "runs",
             ],
             rows=rows,
-            align="llrrrrr",
+            align="llrrrrrr",
         )
     )
     return B
@@ -390,8 +398,11 @@ def _infeasibility_blocks(r: _Report) -> list[Block]:
                 "C2 a clearance test failed \u2014 3 \u00d7 3 node neighbourhood under d_min or "
                 "above d_max, C3 an angle below theta_min, C4 a sample inside a threat). A run can "
                 "violate several, so the shares need not add up to 1 \u2212 feasible. "
+                "Feasible but not certified: feasible at its constraint samples, but the flown "
+                "check (SPEC \u00a74) finds the curve grazing a constraint between them. "
                 "Evaluations to feasible: the cost evaluation at which a run first held a feasible "
-                "path, over the runs that reached one. Sorted by feasible rate, then mean rank."
+                "path (by its search's own measure), over the runs that reached one. Sorted by "
+                "feasible rate, then mean rank."
             ),
         )
     )
@@ -402,7 +413,9 @@ def _infeasibility_blocks(r: _Report) -> list[Block]:
             header=[
                 "agent",
                 "feasible",
+                "certified",
                 *names,
+                "feasible but not certified",
                 "reached feasible",
                 "evals to feasible (median)",
                 "(mean)",
@@ -412,7 +425,9 @@ def _infeasibility_blocks(r: _Report) -> list[Block]:
                 [
                     r.name(row.agent),
                     format_percent(row.feasible_rate),
+                    format_percent(row.certified_rate),
                     *(format_percent(getattr(row, c[0])) for c in CONSTRAINTS),
+                    format_percent(row.feasible_not_certified),
                     _reached(row.n_reached_feasible, row.n_runs),
                     _etf(row.median_evals_to_feasible),
                     _etf(row.mean_evals_to_feasible),
@@ -420,7 +435,7 @@ def _infeasibility_blocks(r: _Report) -> list[Block]:
                 ]
                 for row in r.inf.itertuples(index=False)
             ],
-            align="lrrrrrrrrr",
+            align="lrrrrrrrrrrr",
         )
     )
     return B
@@ -434,6 +449,7 @@ def _scenario_table(r: _Report, rows: pd.DataFrame) -> Block:
             "agent",
             "mean rank",
             "feasible",
+            "certified",
             "mean J (feasible)",
             "best feasible total",
             "median",
@@ -447,6 +463,7 @@ def _scenario_table(r: _Report, rows: pd.DataFrame) -> Block:
                 r.name(row.agent),
                 format_number(row.mean_rank, 3),
                 format_percent(row.feasible_rate),
+                format_percent(row.certified_rate),
                 format_number(row.mean_objective_feasible),
                 format_number(row.best_feasible_total),
                 format_number(row.median),
@@ -456,7 +473,7 @@ def _scenario_table(r: _Report, rows: pd.DataFrame) -> Block:
             ]
             for i, row in enumerate(rows.itertuples(index=False))
         ],
-        align="rlrrrrrrrr",
+        align="rlrrrrrrrrr",
     )
 
 

@@ -68,6 +68,7 @@ SUMMARY_COLUMNS = (
     "sd",
     "median",
     "feasible_rate",
+    "certified_rate",
     "mean_objective_feasible",
     "best_feasible_total",
     "median_evals_to_feasible",
@@ -88,7 +89,9 @@ INFEASIBILITY_COLUMNS = (
     "agent",
     "n_runs",
     "feasible_rate",
+    "certified_rate",
     *(c[0] for c in CONSTRAINTS),
+    "feasible_not_certified",
     "n_reached_feasible",
     "median_evals_to_feasible",
     "mean_evals_to_feasible",
@@ -208,6 +211,13 @@ def _feasible_col(df: pd.DataFrame) -> pd.Series:
     return df["feasible"].map(_flag).astype(float)
 
 
+def _certified_col(df: pd.DataFrame) -> pd.Series:
+    """``certified`` (the flown check of SPEC §4) as 1.0 / 0.0 / NaN (NaN without the column)."""
+    if "certified" not in df.columns:
+        return pd.Series(np.nan, index=df.index, dtype=float)
+    return df["certified"].map(_flag).astype(float)
+
+
 def _num_col(df: pd.DataFrame, name: str) -> pd.Series:
     """Read a numeric column, non-finite values as NaN (all NaN when it is absent)."""
     if name not in df.columns:
@@ -243,6 +253,7 @@ def _f1_points(medians: pd.Series) -> pd.Series:
 def _summary_inputs(df: pd.DataFrame) -> pd.DataFrame:
     """Add the helper columns ``_feasible``, ``_objective``, ... that the summary averages."""
     df["_feasible"] = _feasible_col(df)
+    df["_certified"] = _certified_col(df)
     feasible = df["_feasible"] == 1.0
     df["_objective"] = _num_col(df, "objective").where(feasible)
     df["_feasible_total"] = df["total"].where(feasible)
@@ -260,6 +271,7 @@ def _per_scenario_summary(df: pd.DataFrame) -> pd.DataFrame:
             "sd": g["total"].std(ddof=1),
             "median": g["total"].median(),
             "feasible_rate": g["_feasible"].mean(),
+            "certified_rate": g["_certified"].mean(),
             "mean_objective_feasible": g["_objective"].mean(),
             "best_feasible_total": g["_feasible_total"].min(),
             "median_evals_to_feasible": g["_etf"].median(),
@@ -284,6 +296,7 @@ def _overall_summary(df: pd.DataFrame, per: pd.DataFrame) -> pd.DataFrame:
             "sd": pa["mean"].std(ddof=1),
             "median": pa["median"].median(),
             "feasible_rate": ga["_feasible"].mean(),
+            "certified_rate": ga["_certified"].mean(),
             "mean_objective_feasible": ga["_objective"].mean(),
             "best_feasible_total": np.nan,
             "median_evals_to_feasible": ga["_etf"].median(),
@@ -314,6 +327,8 @@ def summarize(results: pd.DataFrame) -> pd.DataFrame:
         from an optional results column that is absent is NaN):
         ``mean``, ``sd`` (``ddof=1``; NaN for one run), ``median`` of the totals;
         ``feasible_rate`` (fraction of runs with ``feasible`` true);
+        ``certified_rate`` (fraction with ``certified`` true: the flown check
+        of SPEC §4 holds, the path keeps every constraint all along the curve);
         ``mean_objective_feasible`` (mean ``objective`` J over the feasible
         runs); ``best_feasible_total`` (smallest finite total among the
         feasible runs); ``median_evals_to_feasible`` (over the runs that
@@ -367,14 +382,18 @@ def infeasibility(results: pd.DataFrame) -> pd.DataFrame:
     pandas.DataFrame
         One row per agent with columns :data:`INFEASIBILITY_COLUMNS`:
         ``n_runs`` (rows of the agent, all scenarios); ``feasible_rate`` (as in
-        :func:`summarize`'s ``"ALL"`` row); ``c1_collision`` .. ``c4_threats``:
+        :func:`summarize`'s ``"ALL"`` row); ``certified_rate`` (likewise);
+        ``c1_collision`` .. ``c4_threats``:
         the share of *all* the agent's runs (with a finite ``f_q``) whose final
         best path violates that constraint, NaN without the column (a run can
         violate several, so the shares need not add up to ``1 - feasible_rate``);
-        ``n_reached_feasible`` (runs with an ``evals_to_feasible``; NaN without
-        the column), ``median_evals_to_feasible`` and ``mean_evals_to_feasible``
-        over those runs; ``mean_rank`` (as in :func:`summarize`).  Sorted by
-        feasible rate (highest first), then mean rank, then agent.
+        ``feasible_not_certified`` (the share feasible at the constraint samples
+        whose flown check fails: they graze a constraint between samples; NaN
+        without a ``certified`` column); ``n_reached_feasible`` (runs with an
+        ``evals_to_feasible``; NaN without the column),
+        ``median_evals_to_feasible`` and ``mean_evals_to_feasible`` over those
+        runs; ``mean_rank`` (as in :func:`summarize`).  Sorted by feasible rate
+        (highest first), then mean rank, then agent.
     """
     df = check_results(results)
     if df.empty:
@@ -382,6 +401,12 @@ def infeasibility(results: pd.DataFrame) -> pd.DataFrame:
             {c: pd.Series(dtype=object if c == "agent" else float) for c in INFEASIBILITY_COLUMNS}
         )
     df["_feasible"] = _feasible_col(df)
+    df["_certified"] = _certified_col(df)
+    df["_fnc"] = (
+        ((df["_feasible"] == 1.0) & (df["_certified"] == 0.0))
+        .astype(float)
+        .where(df["_certified"].notna())
+    )
     df["_rank"] = block_ranks(df)
     df["_etf"] = _num_col(df, "evals_to_feasible")
     cols: dict[str, pd.Series] = {}
@@ -391,8 +416,10 @@ def infeasibility(results: pd.DataFrame) -> pd.DataFrame:
     g = df.groupby("agent", sort=False)
     cols["n_runs"] = g.size().astype(int)
     cols["feasible_rate"] = g["_feasible"].mean()
+    cols["certified_rate"] = g["_certified"].mean()
     for key, _, _ in CONSTRAINTS:
         cols[key] = g[key].mean()
+    cols["feasible_not_certified"] = g["_fnc"].mean()
     cols["n_reached_feasible"] = (
         g["_etf"].count().astype(float)
         if "evals_to_feasible" in df.columns
