@@ -141,6 +141,8 @@ def lift_to_band(
         return min(max(float(z), band_floor(terrain, d_min, x, y)), top)
     lo = certifiable_floor(terrain, d_min, x, y, r)
     _, high = point_margins(terrain, d_min, d_max, x, y, top, r)
+    if high > 0.0:
+        high += 1e-9 * (1.0 + abs(top))  # clear of the rounding of the margin itself
     z = max(float(z), lo)
     if z > top - high:  # both margins cannot hold: keep the point feasible at least
         z = max(top - high, band_floor(terrain, d_min, x, y))
