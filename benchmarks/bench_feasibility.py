@@ -15,8 +15,10 @@ Prints, on the shipped test set (10 seeds):
 2. an ablation for the env-based selectors at 1,000 evaluations: the paper's
    cost and operators (``constraints="weighted"``, the pre-change search,
    feasibility by the new definition), the feasibility-first total alone
-   (``feasible_moves=False, feasible_start=False``), plus the feasible
-   placement of new points, plus the repaired initial path (the default);
+   (``feasible_moves=False, feasible_start=False, search_margins=False``),
+   plus the feasible placement of new points, plus the repaired initial
+   path, plus the search's own margins (the default), with the certified
+   rate (SPEC §4's flown check) beside the feasible rate;
 3. the planted-solution check: scenarios built around a terrain-following
    path known to be feasible (threats placed off it, endpoints mid-band),
    the best selector at 20,000 evaluations, 10 seeds.
@@ -36,11 +38,17 @@ from agents.registry import CLASSIC_AGENTS, FIXED_AGENTS
 from experiments.evaluation import EvalConfig, evaluate
 from experiments.pool import run_many
 
+_NO_MARGINS = {"search_margins": False}
 ABLATION = (
     ("paper: weighted cost and operators", "weighted", {}),
-    ("feasibility-first total only", "", {"feasible_moves": False, "feasible_start": False}),
-    ("+ new points in the feasible region", "", {"feasible_start": False}),
-    ("+ repaired initial path (default)", "", {}),
+    (
+        "feasibility-first total only",
+        "",
+        {"feasible_moves": False, "feasible_start": False, **_NO_MARGINS},
+    ),
+    ("+ new points in the feasible region", "", {"feasible_start": False, **_NO_MARGINS}),
+    ("+ repaired initial path", "", dict(_NO_MARGINS)),
+    ("+ search margins (default)", "", {}),
 )
 
 
@@ -50,7 +58,12 @@ def ranked(df: pd.DataFrame) -> pd.DataFrame:
     df["rank"] = df.groupby(["scenario", "seed"])["total"].rank()
     g = df.groupby("agent")
     out = pd.DataFrame(
-        {"feasible": g["feasible"].mean(), "mean_rank": g["rank"].mean(), "runs": g.size()}
+        {
+            "feasible": g["feasible"].mean(),
+            "certified": g["certified"].mean(),
+            "mean_rank": g["rank"].mean(),
+            "runs": g.size(),
+        }
     )
     for q in range(1, 5):
         out[f"C{q}"] = g[f"f{q}"].apply(lambda v: float((v > 0).mean()))
@@ -93,6 +106,7 @@ def ablation(seeds: int, jobs: int, budget: int = 1000) -> None:
     rows = []
     for label, constraints, opts in ABLATION:
         scen = [s.with_(constraints=constraints) if constraints else s for s in test]
+        by_name = {s.name: s for s in scen}
         jobs_ = [(a, s, seed) for a in agents for s in scen for seed in range(seeds)]
         res = run_many(
             jobs_,
@@ -110,6 +124,9 @@ def ablation(seeds: int, jobs: int, budget: int = 1000) -> None:
                     "scenario": r.scenario,
                     "seed": r.seed,
                     "feasible": r.best_cost.feasible,
+                    "certified": ue.CostModel(by_name[r.scenario])
+                    .flown_check(r.best_points)
+                    .certified,
                     "to_feasible": np.nan if r.evals_to_feasible is None else r.evals_to_feasible,
                 }
                 for r in res
@@ -122,8 +139,10 @@ def ablation(seeds: int, jobs: int, budget: int = 1000) -> None:
             {
                 "search": label,
                 "21 classic": f"{classic['feasible'].mean():.1%}",
+                "(certified)": f"{classic['certified'].mean():.1%}",
                 "worst of 21": f"{by.min():.1%}",
                 "12 FIXED": f"{fixed['feasible'].mean():.1%}",
+                "(certified) ": f"{fixed['certified'].mean():.1%}",
                 "GR-AM": f"{by['GR-AM']:.1%}",
                 "median evals to feasible (21)": classic["to_feasible"].median(),
                 "(12 FIXED)": fixed["to_feasible"].median(),
@@ -193,10 +212,11 @@ def planted(seeds: int, jobs: int, agent: str, budget: int = 20_000) -> None:
         record_actions=False,
     )
     ok = sum(r.best_cost.feasible for r in res)
+    cert = sum(ue.CostModel(s).flown_check(r.best_points).certified for s, r in zip(scen, res))
     print(
         f"\n== planted solutions: {len(scen)} scenarios with a known feasible path; {agent} at "
         f"{budget:,} evaluations found a feasible path in {ok} of {len(res)} "
-        f"(target: >= 9 of 10)"
+        f"(target: >= 9 of 10), certified in {cert}"
     )
 
 

@@ -1,4 +1,5 @@
 scenarios: ''
+env: UAVPath-v0
 validation: ''
 total_timesteps: 800000
 n_envs: 4
@@ -29,3 +30,9 @@ ppo:
   net_arch:
   - 64
   - 64
+wide:
+  refine: true
+  acceptance_control: true
+  intensity_control: true
+  extra_obs: true
+  start: random

@@ -14,7 +14,7 @@ normalize: true
 eval_freq: 25000
 eval_episodes: 8
 checkpoint_freq: 25000
-run_dir: reports/ablation/runs/full-s0
+run_dir: /tmp/runs/wide-s0
 progress: false
 ppo:
   learning_rate: 0.0003
