@@ -33,7 +33,7 @@ BENCHES = (
     (
         "bench_constraints.py",
         ["--seconds", "1"],
-        r"^\s*(\w+ (?:feasibility_first|weighted, n_samples = +\d+)|env [^:]*)"
+        r"^\s*(\w+\s+(?:feasibility_first|weighted, n_samples = +\d+)|env [^:]*)"
         r":\s*([\d,.]+) (?:evals|steps)/s",
     ),
 )
@@ -53,7 +53,8 @@ def run(tree: Path, script: str, extra: list[str]) -> dict[str, float]:
     ).stdout
     pat = dict((s, p) for s, _, p in BENCHES)[script]
     return {
-        m.group(1).strip(): float(m.group(2).replace(",", "")) for m in re.finditer(pat, out, re.M)
+        " ".join(m.group(1).split()): float(m.group(2).replace(",", ""))
+        for m in re.finditer(pat, out, re.M)
     }
 
 
