@@ -14,7 +14,7 @@ help:
 	@echo "make run        the main job"
 	@echo "make test       lint and type check, then pytest (without the slow tests)"
 	@echo "make test-slow  only the slow end-to-end tests: training, ablation, paper designs (pytest -m slow)"
-	@echo "make lint       ruff check and ruff format --check"
+	@echo "make lint       ruff check, ruff format --check and lint-imports (the layers)"
 	@echo "make format     ruff format (rewrites files)"
 	@echo "make type       mypy (configured in pyproject.toml)"
 	@echo "make bench      run the benchmark scripts in benchmarks/"
@@ -32,6 +32,7 @@ $(STAMP): pyproject.toml
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
+	$(VENV)/bin/lint-imports
 
 format: $(STAMP)
 	$(VENV)/bin/ruff format .
@@ -46,7 +47,7 @@ test-slow: $(STAMP)
 	$(VENV)/bin/pytest -m slow
 
 run: $(STAMP)
-	$(PY) -m experiments.mainjob
+	$(PY) -m experiments.runs.mainjob
 
 bench: $(STAMP)
 	@set -e; found=0; \
@@ -57,7 +58,7 @@ bench: $(STAMP)
 	[ $$found -eq 1 ] || { echo "no benchmarks/bench_*.py found" >&2; exit 1; }
 
 clean:
-	rm -rf build dist .eggs *.egg-info .pytest_cache .ruff_cache .mypy_cache .hypothesis
+	rm -rf build dist .eggs *.egg-info .pytest_cache .ruff_cache .mypy_cache .hypothesis .import_linter_cache
 	find . -path ./$(VENV) -prune -o -type d -name __pycache__ -prune -exec rm -rf {} +
 
 distclean: clean

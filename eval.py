@@ -3,7 +3,7 @@
 
 import sys
 
-from experiments.cli import eval_main
+from experiments.runs.cli import eval_main
 
 if __name__ == "__main__":
     sys.exit(eval_main())

@@ -3,7 +3,7 @@
 
 import sys
 
-from experiments.cli import train_main
+from experiments.runs.cli import train_main
 
 if __name__ == "__main__":
     sys.exit(train_main())

@@ -3,11 +3,13 @@
 The selectors for ``UAVPath-v0`` are the paper's 21 hyper-heuristics, their
 seven simulated-annealing variants (``classic+``), the FIXED baselines and PPO;
 they, the GAs and the black-box optimizers CMA-ES and DE share ``agent.solve(...) -> RunResult``
-(:mod:`agents.solver`).
+(:mod:`agents.solver`), and :func:`make_agent` builds every one of them by name.
 
 >>> from agents import make_agent, run_agent
 >>> result = run_agent("SCF-IE", "A-smooth", seed=0, budget=200)
 >>> result.best_total <= result.trace[0]
+True
+>>> make_agent("CMA-ES").solve(result.scenario, 0, budget=200).evaluations <= 200
 True
 """
 
@@ -25,6 +27,7 @@ from agents.classic import (
     SimpleRandom,
     StraightChoiceFunction,
 )
+from agents.episode import run_episode
 from agents.registry import (
     ACCEPTANCE_PLUS,
     CLASSIC_AGENTS,
@@ -32,10 +35,14 @@ from agents.registry import (
     FIXED_AGENTS,
     GA_AGENTS,
     SELECTOR_NAMES,
+    agent_label,
+    expand_agents,
+    is_learned,
     make_agent,
     parse_agent_name,
 )
-from agents.runner import RunResult, resolve_scenario, run_agent
+from agents.result import RunResult
+from agents.runner import resolve_scenario, run_agent
 from agents.solver import GeneticSolver, Solver
 
 __all__ = [
@@ -62,8 +69,12 @@ __all__ = [
     "SimpleRandom",
     "Solver",
     "StraightChoiceFunction",
+    "agent_label",
+    "expand_agents",
+    "is_learned",
     "make_agent",
     "parse_agent_name",
     "resolve_scenario",
     "run_agent",
+    "run_episode",
 ]

@@ -13,9 +13,9 @@ from the observation, so the caller feeds it:
   that ``env.unwrapped.action_masks()`` marks as unable to act),
 - :meth:`Selector.observe` with the ``info`` of every ``env.step``.
 
-:func:`agents.runner.run_agent` does all three.  A selector used through
-``predict`` alone (e.g. by ``evaluate_policy``) still runs, but it then sees
-no feedback: RD and RPD never leave their first heuristic, the choice
+:func:`agents.episode.run_episode` (and so :meth:`Selector.solve`) does all
+three.  A selector used through ``predict`` alone (e.g. by ``evaluate_policy``)
+still runs, but it then sees no feedback: RD and RPD never leave their first heuristic, the choice
 function never learns, and GR/RCF need a bound env.
 
 Each public method does the bookkeeping and calls a small hook that
@@ -25,13 +25,16 @@ and :meth:`Selector._select`.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
 
-from uavpath_env.heuristics import HEURISTIC_NAMES, N_HEURISTICS
-from uavpath_env.rules import ACCEPTANCE  # the acceptance criteria's one home
+from agents.episode import run_episode
+from agents.result import RunResult
+from uavpath_env.model.validation import check_choice, check_positive_int
+from uavpath_env.search.acceptance import ACCEPTANCE  # the acceptance criteria's one home
+from uavpath_env.search.heuristics import HEURISTIC_NAMES, N_HEURISTICS
 
 __all__ = ["ACCEPTANCE", "HEURISTIC_NAMES", "N_HEURISTICS", "Selector"]
 
@@ -41,7 +44,7 @@ class Selector:
 
     :param acceptance: move acceptance the selector is run with, one of
         ``"AM"``, ``"OI"``, ``"IE"``.  The selector does not apply it itself:
-        :func:`agents.runner.run_agent` builds the env with this criterion.
+        :func:`agents.episode.run_episode` builds the env with this criterion.
     :param rng: random generator; :meth:`reset` replaces it at each episode.
         ``None`` means ``numpy.random.default_rng(0)`` so that a selector is
         reproducible even when nobody seeds it (pass your own generator to get
@@ -115,37 +118,35 @@ class Selector:
         budget: int,
         budget_mode: str = "evaluations",
         n_control_points: int | str = "auto",
-    ) -> Any:
+        record_actions: bool = False,
+        env_options: dict[str, Any] | None = None,
+        on_step: Callable[[dict[str, Any]], None] | None = None,
+        initial_points: Any = None,
+    ) -> RunResult:
         """One seeded episode on ``scenario`` (:class:`agents.solver.Solver`'s interface).
 
         ``budget_mode="evaluations"``: ``budget`` cost evaluations (at most
         ``20 * budget`` steps); ``"iterations"``: ``budget`` env steps, the
-        paper's iterations (GR spends 12 evaluations an iteration).  Returns
-        an :class:`agents.RunResult` (:func:`agents.run_agent`).
+        paper's iterations (GR spends 12 evaluations an iteration).  The
+        selector-only options ``record_actions``, ``env_options``,
+        ``on_step`` and ``initial_points`` are those of
+        :func:`agents.episode.run_episode`.
         """
-        from agents.runner import run_agent
-
-        if budget_mode == "evaluations":
-            return run_agent(
-                self,
-                scenario,
-                int(seed),
-                budget=budget,
-                max_steps=20 * budget,
-                n_control_points=n_control_points,
-                record_actions=False,
-            )
-        if budget_mode == "iterations":
-            return run_agent(
-                self,
-                scenario,
-                int(seed),
-                budget=None,
-                max_steps=budget,
-                n_control_points=n_control_points,
-                record_actions=False,
-            )
-        raise ValueError(f"budget_mode must be 'evaluations' or 'iterations', got {budget_mode!r}")
+        check_choice(budget_mode, "budget_mode", ("evaluations", "iterations"))
+        check_positive_int(budget, "budget")
+        evaluations = budget_mode == "evaluations"
+        return run_episode(
+            self,
+            scenario,
+            int(seed),
+            budget=budget if evaluations else None,
+            max_steps=20 * budget if evaluations else budget,
+            n_control_points=n_control_points,
+            record_actions=record_actions,
+            env_options=env_options,
+            on_step=on_step,
+            initial_points=initial_points,
+        )
 
     def reset(self, rng: np.random.Generator | None = None) -> None:
         """Start an episode: forget what was learnt and take a new generator.

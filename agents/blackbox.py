@@ -7,7 +7,7 @@ path, with the same cost model (SPEC §4 totals, the scenario's
 agent (:class:`agents.solver.Solver`).
 
 Encoding
-    ``n`` control points, ``n = uavpath_env.rules.ga_control_points(scenario)``
+    ``n`` control points, ``n = uavpath_env.model.rules.ga_control_points(scenario)``
     (8 on rough terrain, 5 on smooth: the GA's rule) unless ``n_control_points``
     is given (an integer >= 3); the source and destination are fixed, the
     ``n - 2`` interior points are the ``3 (n - 2)`` decision variables, each
@@ -80,16 +80,17 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from scipy.optimize import differential_evolution
 
 from agents.ga_common import Tracker
-from agents.runner import RunResult
+from agents.result import RunResult
 from agents.solver import evaluation_budget
-from uavpath_env.cost import CostModel, search_model
-from uavpath_env.datasets import resolve_scenario
-from uavpath_env.pathbox import PathBox
-from uavpath_env.rules import ga_control_points
-from uavpath_env.scenario import Scenario
-from uavpath_env.validation import check_choice, check_int, check_number, check_seed
+from uavpath_env.model.cost import CostModel, search_model
+from uavpath_env.model.datasets import resolve_scenario
+from uavpath_env.model.rules import ga_control_points
+from uavpath_env.model.scenario import Scenario
+from uavpath_env.model.validation import check_choice, check_int, check_number, check_seed
+from uavpath_env.search.pathbox import PathBox
 
 __all__ = [
     "BLACKBOX_AGENTS",
@@ -203,7 +204,7 @@ def _start(
     """Set up a run of either optimizer.
 
     Returns the scenario, the encoding, the search's cost model (with its
-    margins, :func:`uavpath_env.cost.search_model`), the tracker of exactly
+    margins, :func:`uavpath_env.model.cost.search_model`), the tracker of exactly
     ``budget`` evaluations, and the start time.
     """
     scen = resolve_scenario(scenario)
@@ -278,8 +279,6 @@ def run_de(
     config: DEConfig | None = None,
 ) -> _Run:
     """Differential evolution (scipy) for exactly ``budget`` evaluations (module doc)."""
-    from scipy.optimize import differential_evolution
-
     cfg = config or DEConfig()
     scen, box, model, tr, t0 = _start(scenario, seed, budget, n_control_points)
     seeds = np.random.SeedSequence(int(seed))

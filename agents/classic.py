@@ -41,7 +41,7 @@ from typing import Any
 import numpy as np
 
 from agents.base import HEURISTIC_NAMES, N_HEURISTICS, Selector
-from uavpath_env.validation import is_int
+from uavpath_env.model.validation import is_int
 
 __all__ = [
     "ChoiceFunctionSelector",

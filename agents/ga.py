@@ -13,7 +13,7 @@ One *generation* (the paper's "iteration"):
    ``"random"``: one of the two drawn with probability 1/2), otherwise the
    offspring are copies of the parents;
 3. each offspring is mutated with probability ``mutation_rate`` by the
-   low-level heuristic of :mod:`uavpath_env.heuristics` that matches
+   low-level heuristic of :mod:`uavpath_env.search.heuristics` that matches
    ``mutation`` and ``mutation_point`` (:data:`MUTATION_ACTIONS`): the
    knowledge-based variants (K1, K4, K5, K6) pick the worst control point or
    segment by its §5 cost, the random ones (R1, R4, R5, R6) a uniform one;
@@ -45,7 +45,7 @@ Decisions where the paper is loose
   the probes.
 - *Trace.*  ``trace[i]`` is the best fixed total over the first ``i + 1``
   evaluations (initial individuals in order, probes, offspring).
-- *Initial population* (§5.1.1): :func:`uavpath_env.paths.initial_path`,
+- *Initial population* (§5.1.1): :func:`uavpath_env.model.paths.initial_path`,
   ``n_control_points`` each (``"auto"``: 5 on smooth terrain, 8 on rough,
   ``terrain.ruggedness() >= 1`` meaning rough, as the paper's §6.1).
 - Offspring that would hold more than ``n_cap`` control points (the
@@ -83,13 +83,13 @@ from agents.ga_common import (
     make_rng,
     selection_cost,
 )
-from uavpath_env.cost import BatchCost, CostModel, population_totals, search_model
-from uavpath_env.datasets import resolve_scenario
-from uavpath_env.heuristics import HeuristicContext, Solution, apply_heuristic
-from uavpath_env.paths import initial_path
-from uavpath_env.rules import ga_control_points
-from uavpath_env.scenario import Scenario
-from uavpath_env.validation import check_bool
+from uavpath_env.model.cost import BatchCost, CostModel, population_totals, search_model
+from uavpath_env.model.datasets import resolve_scenario
+from uavpath_env.model.paths import initial_path
+from uavpath_env.model.rules import ga_control_points
+from uavpath_env.model.scenario import Scenario
+from uavpath_env.model.validation import check_bool
+from uavpath_env.search.heuristics import HeuristicContext, Solution, apply_heuristic
 
 __all__ = [
     "CROSSOVERS",
@@ -129,7 +129,7 @@ MUTATION_ACTIONS: dict[tuple[str, str], int] = {
 def auto_control_points(scenario: Scenario) -> int:
     """Initial control points the paper uses for its GA (§6.1): 8 rough, 5 smooth.
 
-    The rule's one home is :func:`uavpath_env.rules.ga_control_points`.
+    The rule's one home is :func:`uavpath_env.model.rules.ga_control_points`.
     """
     return ga_control_points(scenario)
 

@@ -14,8 +14,8 @@ from typing import Any
 
 import numpy as np
 
-from uavpath_env.cost import BatchCost, Cost, CostModel, population_totals
-from uavpath_env.validation import (
+from uavpath_env.model.cost import BatchCost, Cost, CostModel, population_totals
+from uavpath_env.model.validation import (
     check_choice,
     check_int,
     check_number,
@@ -111,7 +111,7 @@ def selection_cost(
     """(N,) cost that selection minimises: fixed totals or Eq. 10 totals.
 
     Eq. 10 totals follow the scenario's ``constraints`` (SPEC §4:
-    :func:`uavpath_env.cost.population_totals`; ``feasible`` is needed for
+    :func:`uavpath_env.model.cost.population_totals`; ``feasible`` is needed for
     ``"feasibility_first"``).
     """
     if normalization == "fixed":

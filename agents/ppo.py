@@ -8,9 +8,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import yaml
 
-from agents.base import Selector
-from uavpath_env.wide_env import ENV_IDS, make_env
+from agents.base import ACCEPTANCE, Selector
+from uavpath_env.envs.wide_env import ENV_IDS, make_env
 
 __all__ = [
     "DEFAULT_POLICY",
@@ -65,8 +66,6 @@ def _find_config(folder: Path) -> dict[str, Any]:
     A config that cannot be read, is not a mapping, or has a ``masks``,
     ``normalize`` or ``acceptance`` of the wrong kind raises ``ValueError``.
     """
-    import yaml
-
     for cand in (folder / "config.yaml", folder.parent / "config.yaml"):
         if not cand.is_file():
             continue
@@ -87,8 +86,6 @@ def _find_config(folder: Path) -> dict[str, Any]:
                     f"policy config {cand}: {key} must be true or false, got {data[key]!r}"
                 )
         if "acceptance" in data:
-            from agents.base import ACCEPTANCE
-
             if data["acceptance"] not in ACCEPTANCE:
                 raise ValueError(
                     f"policy config {cand}: acceptance must be one of "
@@ -294,8 +291,8 @@ class PPOSelector(Selector):
     def make_env(self, scenario: Any, **kwargs: Any) -> Any:
         """The env this policy was trained on, over ``scenario`` (``kwargs``: env arguments).
 
-        ``UAVPath-v0``'s :class:`~uavpath_env.env.UAVPathEnv`, or
-        ``UAVPathWide-v0``'s :class:`~uavpath_env.wide_env.UAVPathWideEnv`
+        ``UAVPath-v0``'s :class:`~uavpath_env.envs.env.UAVPathEnv`, or
+        ``UAVPathWide-v0``'s :class:`~uavpath_env.envs.wide_env.UAVPathWideEnv`
         with the run's ``wide`` options; the policy's acceptance unless given.
         """
         kwargs.setdefault("acceptance", self.acceptance)

@@ -33,7 +33,7 @@ One generation (generational model):
 
 Decisions where the paper is loose
 ----------------------------------
-- The initial population is :func:`uavpath_env.paths.initial_path` (``x, y``
+- The initial population is :func:`uavpath_env.model.paths.initial_path` (``x, y``
   uniform over the extent, ``z`` in the feasible band), as for the paper's GA.
 - ``n_control_points="auto"`` uses the GA's 5 (smooth) / 8 (rough), so both
   GAs search paths of the same size.
@@ -72,12 +72,12 @@ from agents.ga_common import (
     make_rng,
     selection_cost,
 )
-from uavpath_env.cost import search_model
-from uavpath_env.datasets import resolve_scenario
-from uavpath_env.paths import initial_path
-from uavpath_env.rules import control_point_cap, ga_control_points
-from uavpath_env.scenario import Scenario
-from uavpath_env.validation import check_number
+from uavpath_env.model.cost import search_model
+from uavpath_env.model.datasets import resolve_scenario
+from uavpath_env.model.paths import initial_path
+from uavpath_env.model.rules import control_point_cap, ga_control_points
+from uavpath_env.model.scenario import Scenario
+from uavpath_env.model.validation import check_number
 
 __all__ = ["ROULETTE_FITNESS", "ReferenceGAConfig", "heuristic_crossover", "run_reference_ga"]
 

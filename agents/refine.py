@@ -3,7 +3,7 @@
 The learned policy's strongest single move, applied at every step with IE
 acceptance and intensity 1 (one CMA-ES generation a step), from the straight
 start line, in the same env the shipped PPO policy runs in
-(:mod:`uavpath_env.wide_env`).  It answers "does the policy's learned
+(:mod:`uavpath_env.envs.wide_env`).  It answers "does the policy's learned
 choice add anything to its best move?"; it is the CMA-ES agent's optimizer
 on the hyper-heuristic's own path (5 control points on smooth terrain, 7 on
 rough) with the refinement's step-size carry-over.
@@ -16,6 +16,8 @@ from typing import Any
 import numpy as np
 
 from agents.base import Selector
+from uavpath_env.envs.wide_env import REFINE, STARTS, UAVPathWideEnv
+from uavpath_env.model.validation import check_choice
 
 __all__ = ["RefineOnly"]
 
@@ -30,9 +32,6 @@ class RefineOnly(Selector):
     selector = "REFINE"
 
     def __init__(self, start: str = "line", *, rng: np.random.Generator | None = None) -> None:
-        from uavpath_env.validation import check_choice
-        from uavpath_env.wide_env import STARTS
-
         self.start = check_choice(start, "start", STARTS)
         super().__init__("IE", rng=rng, use_masks=False)
 
@@ -43,8 +42,6 @@ class RefineOnly(Selector):
 
     def make_env(self, scenario: Any, **kwargs: Any) -> Any:
         """The wide env with refinement and intensity on, over ``scenario``."""
-        from uavpath_env.wide_env import UAVPathWideEnv
-
         return UAVPathWideEnv(scenario, start=self.start, **kwargs)
 
     def predict(
@@ -55,8 +52,6 @@ class RefineOnly(Selector):
         deterministic: bool = False,
     ) -> tuple[np.ndarray, None]:
         """``(refine, IE, k = 1)``: ``array([12, 0, 0])``."""
-        from uavpath_env.wide_env import REFINE
-
         self._pending = REFINE
         return np.array([REFINE, 0, 0], dtype=np.int64), None
 

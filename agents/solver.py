@@ -1,4 +1,4 @@
-"""The one interface :mod:`experiments.evaluation` compares agents through.
+"""The one interface :mod:`experiments.runs.evaluation` compares agents through.
 
 Every agent — a heuristic selector (classic, FIXED, PPO) or a solver that is
 not a selector (the paper's GA, the reference GA) — has a ``name`` and
@@ -15,9 +15,11 @@ from __future__ import annotations
 
 from typing import Any, Protocol, runtime_checkable
 
-from agents.runner import RunResult
-from uavpath_env.scenario import Scenario
-from uavpath_env.validation import check_choice
+from agents.ga import GAConfig, run_ga
+from agents.reference_ga import run_reference_ga
+from agents.result import RunResult
+from uavpath_env.model.scenario import Scenario
+from uavpath_env.model.validation import check_choice
 
 __all__ = [
     "BUDGET_MODES",
@@ -45,15 +47,13 @@ def evaluation_budget(budget: int, budget_mode: str) -> int:
     (the paper's), the evaluations of ``budget`` steady-state GA generations
     (2 each) on top of the paper GA's initial population: ``200 + 2 * budget``.
     """
-    from agents.ga import GAConfig
-
     check_choice(budget_mode, "budget_mode", BUDGET_MODES)
     return budget if budget_mode == "evaluations" else GAConfig().population + 2 * budget
 
 
 @runtime_checkable
 class Solver(Protocol):
-    """What an agent offers :func:`experiments.evaluation.evaluate`."""
+    """What an agent offers :func:`experiments.runs.evaluation.evaluate`."""
 
     @property
     def name(self) -> str:
@@ -113,9 +113,6 @@ class GeneticSolver:
         n_control_points: int | str = "auto",
     ) -> RunResult:
         """Run the GA once; the result in the runner's fields (``steps``: generations)."""
-        from agents.ga import run_ga
-        from agents.reference_ga import run_reference_ga
-
         fn = run_ga if self._algorithm == "GA" else run_reference_ga
         kw = dict(self.params)
         if n_control_points != "auto":

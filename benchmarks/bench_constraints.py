@@ -33,8 +33,9 @@ import gymnasium as gym  # noqa: E402
 import numpy as np  # noqa: E402
 
 import uavpath_env as ue  # noqa: E402
-from uavpath_env.paths import as_control_points  # noqa: E402
-from uavpath_env.rules import hyper_heuristic_control_points  # noqa: E402
+from uavpath_env.model.paths import as_control_points  # noqa: E402
+from uavpath_env.model.rules import hyper_heuristic_control_points  # noqa: E402
+from uavpath_env.model.scenario import MAX_SAMPLES  # noqa: E402
 
 
 def paths_of(s: ue.Scenario, count: int) -> list[np.ndarray]:
@@ -100,7 +101,7 @@ def main(argv: list[str] | None = None) -> None:
         ff = ue.CostModel(s)
         M = np.array([ff.evaluate(P).constraint_samples for P in Ps])
         t_ff = per_eval(ff, Ps, args.seconds)
-        m_eq = int(min(round(M.mean()), ue.scenario.MAX_SAMPLES))
+        m_eq = int(min(round(M.mean()), MAX_SAMPLES))
         w = ue.CostModel(s.with_(constraints="weighted", n_samples=m_eq))
         t_w = per_eval(w, Ps, args.seconds)
         print(

@@ -30,8 +30,8 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 
 import uavpath_env as ue  # noqa: E402
-from uavpath_env.datasets import default_scenario  # noqa: E402
-from uavpath_env.paths import design_matrix  # noqa: E402
+from uavpath_env.model.datasets import default_scenario  # noqa: E402
+from uavpath_env.model.paths import design_matrix  # noqa: E402
 
 
 def _bilinear(H: np.ndarray, cell: float, x: np.ndarray, y: np.ndarray) -> np.ndarray:

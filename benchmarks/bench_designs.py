@@ -29,7 +29,7 @@ def _load() -> str:
 
 def main() -> None:
     """Time both slices and print the extrapolations."""
-    from experiments.designs import GA_SETTINGS, run_table2, run_table3
+    from experiments.studies.designs import GA_SETTINGS, run_table2, run_table3
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0] if __doc__ else "")
     ap.add_argument("--table3-seeds", type=int, default=1)

@@ -25,7 +25,7 @@ import gymnasium as gym
 import numpy as np
 
 import uavpath_env  # noqa: F401  (registers UAVPath-v0)
-from uavpath_env.env import UAVPathEnv
+from uavpath_env.envs.env import UAVPathEnv
 
 
 def random_steps(env: gym.Env, n: int, seed: int = 0) -> float:
@@ -48,7 +48,7 @@ def evaluation_share(n: int, seed: int = 0) -> tuple[float, float]:
     (``heuristics.propose_evaluate``); that call is timed, together with any
     evaluation on the other paths (reset, lookahead).
     """
-    import uavpath_env.env as env_mod
+    import uavpath_env.envs.env as env_mod
 
     env = UAVPathEnv()
     env.reset(seed=seed)
@@ -89,8 +89,8 @@ def protocol(seeds: int, n_jobs: int, results: str = "") -> tuple[float, int]:
     Table 4 is formatted from them by ``tools/paper_tables.py``).
     """
     from agents.registry import CLASSIC_AGENTS
-    from experiments.evaluation import run_jobs
-    from uavpath_env.datasets import benchmark_scenarios, data_path
+    from experiments.runs.evaluation import run_jobs
+    from uavpath_env.model.datasets import benchmark_scenarios, data_path
 
     sfile = str(data_path("scenarios", "benchmark.yaml"))
     # the paper's protocol runs the paper's cost: the weighted sum (SPEC §4)

@@ -35,8 +35,8 @@ import pandas as pd
 
 import uavpath_env as ue
 from agents.registry import CLASSIC_AGENTS, FIXED_AGENTS
-from experiments.evaluation import EvalConfig, evaluate
-from experiments.pool import run_many
+from experiments.runs.evaluation import EvalConfig, evaluate
+from experiments.runs.pool import run_many
 
 _NO_MARGINS = {"search_margins": False}
 ABLATION = (

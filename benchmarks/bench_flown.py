@@ -1,6 +1,6 @@
 """Honest feasibility: are the paths eval.py calls feasible safe as flown?
 
-Runs agents as ``eval.py`` does (``experiments.evaluation.run_job``: the
+Runs agents as ``eval.py`` does (``experiments.runs.evaluation.run_job``: the
 agent's own ``solve``, no planner repair) on the shipped test set (five
 generated scenarios and Christmas Island) and re-samples every returned
 curve densely with an implementation of its own, written from the
@@ -32,7 +32,7 @@ import numpy as np
 from scipy.interpolate import BSpline
 
 import uavpath_env as ue
-from experiments.evaluation import run_jobs
+from experiments.runs.evaluation import run_jobs
 
 
 def dense_curve(P: np.ndarray, count: int) -> np.ndarray:

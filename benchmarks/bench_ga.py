@@ -30,7 +30,7 @@ import numpy as np  # noqa: E402
 
 from agents.ga import GAResult, run_ga  # noqa: E402
 from agents.reference_ga import run_reference_ga  # noqa: E402
-from uavpath_env.datasets import default_scenario  # noqa: E402
+from uavpath_env.model.datasets import default_scenario  # noqa: E402
 
 
 def _best_of(fn, repeats: int) -> GAResult:

@@ -33,9 +33,9 @@ import numpy as np
 
 import uavpath_env as ue
 from agents import make_agent, run_agent
-from experiments import app
-from experiments.app import DEFAULT_AGENT, DEFAULT_BUDGET
-from experiments.planner import plan_certified
+from experiments.runs import app
+from experiments.runs.app import DEFAULT_AGENT, DEFAULT_BUDGET
+from experiments.runs.planner import plan_certified
 
 
 def plan_set(seeds: int, budget: int) -> None:

@@ -30,7 +30,7 @@ from tqdm.auto import tqdm
 
 def protocol_jobs(seeds: int) -> list[tuple]:
     from agents.registry import CLASSIC_AGENTS
-    from uavpath_env.datasets import benchmark_scenarios, data_path
+    from uavpath_env.model.datasets import benchmark_scenarios, data_path
 
     sfile = str(data_path("scenarios", "benchmark.yaml"))
     opts = {
@@ -48,13 +48,13 @@ def protocol_jobs(seeds: int) -> list[tuple]:
 
 
 def run_ray(jobs: list[tuple], cpus: int, batch_size: int | None, desc: str) -> tuple[float, list]:
-    from experiments.evaluation import _weight
-    from experiments.ray_backend import run_eval_jobs
+    from experiments.cluster.ray_backend import run_eval_jobs
+    from experiments.runs.jobs import job_weight
 
     bar = tqdm(total=len(jobs), desc=desc, unit="run", dynamic_ncols=True)
     t0 = time.perf_counter()
     res = run_eval_jobs(
-        jobs, cpus, weight=_weight, batch_size=batch_size, on_done=lambda i, r: bar.update(1)
+        jobs, cpus, weight=job_weight, batch_size=batch_size, on_done=lambda i, r: bar.update(1)
     )
     wall = time.perf_counter() - t0
     bar.close()
@@ -74,12 +74,12 @@ def main(argv: list[str] | None = None) -> int:
         "--batch-seeds", type=int, default=3, help="seeds of the batch-size comparison (0: skip it)"
     )
     args = ap.parse_args(argv)
-    from experiments.ray_backend import auto_batch_size, ray_available, ray_session
+    from experiments.cluster.ray_backend import auto_batch_size, ray_available, ray_session
 
     if not ray_available():
         print("bench_ray: Ray is not installed (pip install -e '.[ray]'); skipped")
         return 0
-    from experiments.evaluation import run_jobs
+    from experiments.runs.evaluation import run_jobs
 
     jobs = protocol_jobs(args.seeds)
     print(

@@ -1,18 +1,18 @@
 """PPO training speed on UAVPath-v0 against a null env with the same spaces.
 
 Both sides are built the way ``train.py`` builds its training run
-(``experiments.training``): ``DummyVecEnv`` of ``--envs`` envs, each wrapped in
+(``experiments.runs.training``): ``DummyVecEnv`` of ``--envs`` envs, each wrapped in
 ``TimeLimit`` (the episode budget) and ``Monitor``, ``VecNormalize``, PPO
-``MlpPolicy`` from :func:`experiments.training.new_model` with the default
+``MlpPolicy`` from :func:`experiments.runs.training.new_model` with the default
 ``TrainConfig`` (one torch thread).  The UAVPath side is
-:func:`experiments.training.make_training_envs` over the shipped training set (16
+:func:`experiments.runs.training.make_training_envs` over the shipped training set (16
 scenarios); the null env returns a constant observation and reward at once.
 So the difference is what UAVPath-v0 itself adds.  The two are measured for
 the same number of steps, in the same process, alternating ``--repeats``
 times; the best of each is kept.
 
 Two PPO settings are measured: the project's training defaults
-(``experiments.training.PPOConfig``: 256-step rollouts, batch 256; the target is
+(``experiments.runs.training.PPOConfig``: 256-step rollouts, batch 256; the target is
 set on this one) and stable-baselines3's own PPO defaults (2048-step
 rollouts, batch 64), whose update is heavier.
 
@@ -30,8 +30,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from experiments.training import TrainConfig, make_training_envs, new_model
-from uavpath_env.env import UAVPathEnv
+from experiments.runs.training import TrainConfig, make_training_envs, new_model
+from uavpath_env.envs.env import UAVPathEnv
 
 
 class NullEnv(gym.Env):
@@ -54,7 +54,7 @@ class NullEnv(gym.Env):
 
 
 def null_vec_env(n_envs: int, seed: int, budget: int) -> Any:
-    """``n_envs`` null envs in the wrappers of :func:`experiments.training.make_training_envs`."""
+    """``n_envs`` null envs in the wrappers of ``experiments.runs.training.make_training_envs``."""
     from stable_baselines3.common.monitor import Monitor
     from stable_baselines3.common.vec_env import DummyVecEnv
 

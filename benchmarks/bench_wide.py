@@ -21,8 +21,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from uavpath_env.env import UAVPathEnv
-from uavpath_env.wide_env import REFINE, UAVPathWideEnv
+from uavpath_env.envs.env import UAVPathEnv
+from uavpath_env.envs.wide_env import REFINE, UAVPathWideEnv
 
 
 def run(

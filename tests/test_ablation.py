@@ -1,10 +1,10 @@
-"""experiments.ablation: the table against a naive computation, config checks, end to end."""
+"""experiments.studies.ablation: the table against a naive computation, configs, end to end."""
 
 import numpy as np
 import pandas as pd
 import pytest
 
-from experiments.ablation import VARIANTS, AblationConfig, ablation_table, train_config
+from experiments.studies.ablation import VARIANTS, AblationConfig, ablation_table, train_config
 
 
 def _naive_mean_rank(df, agents):
@@ -84,7 +84,7 @@ def test_cli_bad_input_exits_2(capsys):
 
 @pytest.mark.slow
 def test_tiny_ablation_end_to_end_and_resume(tmp_path):
-    from experiments.ablation import run_ablation
+    from experiments.studies.ablation import run_ablation
 
     cfg = AblationConfig(
         variants=["full", "UAVPath-v0"],

@@ -16,13 +16,14 @@ from agents import (
     RandomPermutationDescent,
     RankedChoiceFunction,
     RouletteChoiceFunction,
+    Selector,
     SimpleRandom,
     StraightChoiceFunction,
     make_agent,
     parse_agent_name,
 )
-from uavpath_env.env import UAVPathEnv
-from uavpath_env.heuristics import N_HEURISTICS
+from uavpath_env.envs.env import UAVPathEnv
+from uavpath_env.search.heuristics import N_HEURISTICS
 
 OBS = np.zeros(57, dtype=np.float32)
 
@@ -95,6 +96,72 @@ def test_unknown_name_lists_valid(bad):
     msg = str(exc.value)
     for valid in ("SR", "RPD", "OCF", "AM", "OI", "IE", "K1", "R6"):
         assert valid in msg
+
+
+# ---------------------------------------------------------------- one registry, one interface
+EVERY_KIND = [
+    "SCF-IE",
+    "FIXED-K1",
+    "GR-SA",
+    "GA",
+    "REF-GA",
+    "CMA-ES",
+    "DE",
+    "REFINE",
+    "PPO",
+    "PPO-12",
+]
+
+
+@pytest.mark.parametrize("name", EVERY_KIND)
+def test_make_agent_builds_every_kind_and_solve_runs(name):
+    """Before: make_agent("PPO") raised "unknown selector 'PPO'" (eval.py special-cased it)."""
+    from agents import run_agent
+    from uavpath_env import benchmark_scenarios
+
+    scen = benchmark_scenarios().get("A-smooth")
+    agent = make_agent(name)
+    r = agent.solve(scen, 3, budget=120)
+    assert r.agent == agent.name and r.scenario == "A-smooth" and r.seed == 3
+    assert 1 <= r.evaluations <= 120 and r.trace.shape == (r.trace.shape[0],)
+    assert np.all(np.diff(r.trace) <= 0)  # the best total never rises
+    if isinstance(agent, Selector):  # solve's episode: up to 20 steps an evaluation
+        again = run_agent(name, scen, 3, budget=120, max_steps=2400, record_actions=False)
+    else:
+        again = run_agent(name, scen, 3, budget=120)
+    assert again.agent == r.agent
+    assert np.array_equal(again.trace, r.trace)  # one way to run, the same run
+
+
+def test_policy_agents_share_the_model_not_the_state():
+    a, b = make_agent("PPO"), make_agent("PPO")
+    assert a is not b and a.model is b.model and a.name == "PPO"
+    a.rng.random()
+    assert a.rng.bit_generator.state != b.rng.bit_generator.state
+    assert make_agent("ppo-12").name == "PPO-12"
+
+
+def test_run_agent_refuses_selector_options_for_a_solver():
+    from agents import run_agent
+
+    with pytest.raises(ValueError, match="initial_points"):
+        run_agent("CMA-ES", "A-smooth", 0, budget=50, initial_points=np.zeros((5, 3)))
+    with pytest.raises(ValueError, match="budget"):
+        run_agent("GA", "A-smooth", 0)
+    with pytest.raises(ValueError, match="agent"):
+        run_agent(object(), "A-smooth", 0, budget=50)
+
+
+def test_unknown_agent_message_comes_from_the_registry():
+    from agents import expand_agents
+    from agents.registry import GROUPS, REFINE_AGENTS
+
+    with pytest.raises(ValueError) as exc:
+        expand_agents(["NOPE"])
+    msg = str(exc.value)
+    for valid in ("CMA-ES", "REF-GA", *REFINE_AGENTS, "PPO-12", "PPO:<run dir", *GROUPS):
+        assert valid in msg
+    assert expand_agents(["ga", "GA", "ppo", "classic"])[:3] == ["GA", "REF-GA", "PPO"]
 
 
 def test_bad_parameters():

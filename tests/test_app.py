@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 import uavpath_env as ue
-from experiments import app
-from uavpath_env.export import read_path_json
+from experiments.runs import app
+from uavpath_env.export.plan import read_path_json
 
 CHRISTMAS = ue.data_path("scenarios", "christmas.yaml")
 BENCH = ue.data_path("scenarios", "benchmark.yaml")
@@ -105,7 +105,7 @@ def test_view_reopens_a_plan(tmp_path, capsys):
 def test_bad_input_is_one_line_and_exit_2(tmp_path, argv, words):
     argv = [a.replace("OUT", str(tmp_path / "o")) for a in argv]
     p = subprocess.run(
-        [sys.executable, "-m", "experiments.app", *argv],
+        [sys.executable, "-m", "experiments.runs.app", *argv],
         capture_output=True,
         text=True,
         timeout=120,
@@ -122,7 +122,7 @@ def test_a_broken_path_file_is_one_line(tmp_path):
     bad = tmp_path / "path.json"
     bad.write_text("{not json")
     p = subprocess.run(
-        [sys.executable, "-m", "experiments.app", "view", str(bad)],
+        [sys.executable, "-m", "experiments.runs.app", "view", str(bad)],
         capture_output=True,
         text=True,
         timeout=120,

@@ -8,8 +8,9 @@ import pytest
 import uavpath_env as ue
 from agents import BLACKBOX_AGENTS, BlackBoxSolver, make_agent
 from agents import blackbox as bb
-from experiments.evaluation import RESULT_COLUMNS, expand_agents, run_job
-from uavpath_env.rules import ga_control_points
+from agents.registry import expand_agents
+from experiments.runs.jobs import RESULT_COLUMNS, run_job
+from uavpath_env.model.rules import ga_control_points
 
 BENCH = ue.benchmark_scenarios()
 

@@ -32,7 +32,7 @@ import numpy as np
 import pytest
 
 import uavpath_env as ue
-from uavpath_env import view3d
+from uavpath_env.views import view3d
 
 WINDOW = (1200, 900)
 #: Render-time target for the Christmas Island view (issue 13), seconds.
@@ -408,7 +408,7 @@ def test_directory_mode_pages_render(browser, tmp_path):
 
 def test_eval_report_and_its_views_render(browser, tmp_path):
     """An eval.py report in the browser: no script error, every image loads, its 3-D view draws."""
-    from experiments.evaluation import EvalConfig, evaluate
+    from experiments.runs.evaluation import EvalConfig, evaluate
 
     out = tmp_path / "ev"
     bench = ue.data_path("scenarios", "benchmark.yaml")

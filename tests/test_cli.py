@@ -1,4 +1,4 @@
-"""train.py / eval.py / python -m experiments.mainjob: exit codes and messages (subprocesses)."""
+"""train.py / eval.py / python -m experiments.runs.mainjob: exit codes and messages."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ import pandas as pd
 import pytest
 import yaml
 
-from experiments import cli
+from experiments.runs import cli
 from uavpath_env import ScenarioSet, random_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -235,7 +235,7 @@ def test_train_resume_finished_run(train_run):
 
 
 def test_train_resume_with_override_keeps_run_total(tmp_path, monkeypatch):
-    import experiments.training
+    import experiments.runs.training
 
     run_dir = tmp_path / "run"
     run_dir.mkdir()
@@ -244,9 +244,9 @@ def test_train_resume_with_override_keeps_run_total(tmp_path, monkeypatch):
 
     def fake_train(cfg=None, *, resume=None, command=None):
         seen["cfg"], seen["resume"] = cfg, resume
-        return experiments.training.TrainResult(run_dir, run_dir / "model.zip", 0, 0.0, False)
+        return experiments.runs.training.TrainResult(run_dir, run_dir / "model.zip", 0, 0.0, False)
 
-    monkeypatch.setattr(experiments.training, "train", fake_train)
+    monkeypatch.setattr(cli, "train", fake_train)
     assert cli.train_main(["--resume", str(run_dir), "progress=false"]) == 0
     assert seen["resume"] == str(run_dir)
     assert seen["cfg"] is None or seen["cfg"].total_timesteps == 256
@@ -267,15 +267,15 @@ def test_guarded_exit_codes(capsys):
 
 
 def test_train_main_in_process_passes_config(tmp_path, monkeypatch):
-    import experiments.training
+    import experiments.runs.training
 
     seen = {}
 
     def fake_train(cfg=None, *, resume=None, command=None):
         seen.update(cfg=cfg, resume=resume, command=command)
-        return experiments.training.TrainResult(tmp_path, tmp_path / "model.zip", 7, 0.0, True)
+        return experiments.runs.training.TrainResult(tmp_path, tmp_path / "model.zip", 7, 0.0, True)
 
-    monkeypatch.setattr(experiments.training, "train", fake_train)
+    monkeypatch.setattr(cli, "train", fake_train)
     f = tmp_path / "c.yaml"
     f.write_text("seed: 4\n")
     # an interrupted run exits 130, like Ctrl-C
@@ -289,7 +289,7 @@ def test_train_main_in_process_passes_config(tmp_path, monkeypatch):
 def test_mainjob_bad_input(tmp_path):
     p = run(
         "-m",
-        "experiments.mainjob",
+        "experiments.runs.mainjob",
         "--timesteps",
         "0",
         "--runs",
@@ -306,7 +306,7 @@ def test_mainjob_bad_input_keeps_previous_run(tmp_path):
     (runs / "keep.txt").write_text("previous run")
     p = run(
         "-m",
-        "experiments.mainjob",
+        "experiments.runs.mainjob",
         "--timesteps",
         "0",
         "--runs",

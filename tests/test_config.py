@@ -1,4 +1,4 @@
-"""experiments.config: typed configs from YAML and key=value overrides (safe YAML, no eval)."""
+"""experiments.runs.config: typed configs from YAML and key=value overrides (safe YAML, no eval)."""
 
 from __future__ import annotations
 
@@ -8,9 +8,9 @@ from pathlib import Path
 import pytest
 import yaml
 
-from experiments.config import from_mapping, load_config, parse_overrides, to_mapping
-from experiments.evaluation import EvalConfig
-from experiments.training import PPOConfig, TrainConfig
+from experiments.runs.config import from_mapping, load_config, parse_overrides, to_mapping
+from experiments.runs.evaluation import EvalConfig
+from experiments.runs.training import PPOConfig, TrainConfig
 
 
 def write(path: Path, text: str) -> Path:
@@ -236,7 +236,7 @@ def test_python_tags_rejected_in_overrides(tmp_path):
     "tag",
     [
         "!!python/object/apply:os.getcwd []",
-        "!!python/object:experiments.training.PPOConfig {}",
+        "!!python/object:experiments.runs.training.PPOConfig {}",
         "!!python/name:os.system",
     ],
 )

@@ -20,7 +20,8 @@ from scipy.interpolate import BSpline
 from test_cost import TOL, assert_cost_matches, make_pair, random_case
 
 import uavpath_env as ue
-from uavpath_env.paths import degree, knot_vector
+from uavpath_env.model.paths import degree, knot_vector
+from uavpath_env.search.heuristics import HeuristicContext
 
 PROP = settings(max_examples=40, deadline=None)
 NS = [2, 3, 4, 5, 7, 10]
@@ -99,7 +100,7 @@ def test_detail_matches_reference(n, seed):
     cols = [0, 1, 2, 3, 5]
     np.testing.assert_allclose(d.sample_terms.sum(axis=0)[cols], d.cost.normalized[cols], **TOL)
     # the Solution the heuristics see holds the same segment costs
-    sol = ue.heuristics.HeuristicContext(sc, cm).solution(P)
+    sol = HeuristicContext(sc, cm).solution(P)
     np.testing.assert_array_equal(sol.segment_cost, d.segment_cost)
 
 

@@ -11,7 +11,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 import uavpath_env as ue
-from uavpath_env.cost import population_normalized
+from uavpath_env.model.cost import population_normalized
 
 TOL = {"rtol": 1e-9, "atol": 1e-9}
 NS = [2, 3, 4, 5, 7, 10]

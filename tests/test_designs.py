@@ -10,8 +10,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from experiments.anova import chi2_by_factor, fit, fit_summary, press
-from experiments.designs import (
+from experiments.studies.anova import chi2_by_factor, fit, fit_summary, press
+from experiments.studies.designs import (
     GA_FACTORS,
     GA_SETTINGS,
     PAPER_GA_SETTING,
@@ -93,8 +93,8 @@ def test_table3_scenarios() -> None:
         assert (s.weights[5] > 0) == (mission == "LOS")
         assert sum(s.weights) == pytest.approx(1.0)
     # W3 under the shortest-path mission is exactly the benchmark scenario (table4's rows)
-    from uavpath_env.datasets import data_path
-    from uavpath_env.scenario import load_scenario_set
+    from uavpath_env.model.datasets import data_path
+    from uavpath_env.model.scenario_io import load_scenario_set
 
     base = load_scenario_set(data_path("scenarios", "benchmark.yaml")).get("A-smooth")
     assert ss.get("A-smooth.W3.SP") == base.with_(name="A-smooth.W3.SP", constraints="weighted")

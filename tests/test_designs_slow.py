@@ -68,7 +68,7 @@ def test_table2_one_replication(tmp_path: Path) -> None:
 
 def test_ray_backend_gives_the_same_rows(tmp_path: Path) -> None:
     pytest.importorskip("ray")
-    from experiments.designs import run_table2, run_table3
+    from experiments.studies.designs import run_table2, run_table3
 
     kw3 = dict(seeds=1, agents=["SR-IE", "GR-AM"], terrains=("C-rough",), jobs=2, progress=False)
     a = pd.read_csv(run_table3(tmp_path / "p3", **kw3))

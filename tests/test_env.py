@@ -18,8 +18,8 @@ from gymnasium.utils.env_checker import check_env as gym_check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import uavpath_env as ue
-from uavpath_env.env import ACCEPTANCE, OBS_NAMES, REWARDS, UAVPathEnv
-from uavpath_env.heuristics import N_HEURISTICS, can_act
+from uavpath_env.envs.env import ACCEPTANCE, OBS_NAMES, REWARDS, UAVPathEnv
+from uavpath_env.search.heuristics import N_HEURISTICS, can_act
 
 BENCH_FILE = ue.data_path("scenarios", "benchmark.yaml")
 STEP_KEYS = {
@@ -684,7 +684,7 @@ def test_docstring_table_is_the_observation_layout():
     """The table in UAVPathEnv's docstring names every entry of OBS_NAMES, with its bounds."""
     import re
 
-    from uavpath_env.observation import OBS_HIGH, OBS_LOW, OBS_SIZE
+    from uavpath_env.envs.observation import OBS_HIGH, OBS_LOW, OBS_SIZE
 
     rows = re.findall(
         r"^\s+(\d+)(?:–(\d+))?\s+(\S+)\s+(-?\d+)\s+(-?\d+)\s", UAVPathEnv.__doc__, re.M

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import uavpath_env  # noqa: F401  (registers UAVPath-v0)
-from uavpath_env.env import UAVPathEnv
+from uavpath_env.envs.env import UAVPathEnv
 
 
 @pytest.mark.parametrize(

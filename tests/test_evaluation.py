@@ -1,4 +1,4 @@
-"""experiments.evaluation: equal-work evaluation runs, their files, agent names, PPO agents."""
+"""experiments.runs.evaluation: equal-work evaluation runs, their files, agent names, PPO agents."""
 
 from __future__ import annotations
 
@@ -11,20 +11,18 @@ import pytest
 import yaml
 
 from agents.ppo import PPOSelector
-from agents.registry import CLASSIC_AGENTS, FIXED_AGENTS
+from agents.registry import CLASSIC_AGENTS, FIXED_AGENTS, agent_label, expand_agents
 from agents.runner import run_agent
-from experiments.config import load_config
-from experiments.evaluation import (
+from experiments.runs.config import load_config
+from experiments.runs.evaluation import (
     GA_AGENTS,
     RESULT_COLUMNS,
     EvalConfig,
-    agent_label,
     evaluate,
-    expand_agents,
 )
-from experiments.training import PPOConfig, TrainConfig, train
+from experiments.runs.training import PPOConfig, TrainConfig, train
 from uavpath_env import ScenarioSet, random_scenario
-from uavpath_env.scenario import load_scenario_set
+from uavpath_env.model.scenario_io import load_scenario_set
 
 SCEN = "s3"
 

@@ -1,7 +1,7 @@
 """Plan files (issue 13): path.json round trip, waypoints.csv, GeoJSON, KML, QGroundControl.
 
 Expected values come from the cost model itself (``CostModel.evaluate_detailed``),
-from :mod:`uavpath_env.geo` and, for WGS84, from pyproj on EPSG:28348 directly.
+from :mod:`uavpath_env.model.geo` and, for WGS84, from pyproj on EPSG:28348 directly.
 """
 
 from __future__ import annotations
@@ -16,7 +16,8 @@ import numpy as np
 import pytest
 
 import uavpath_env as ue
-from uavpath_env import export, geo
+from uavpath_env.export import plan as export
+from uavpath_env.model import geo
 
 KML = "{http://www.opengis.net/kml/2.2}"
 

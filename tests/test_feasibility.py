@@ -17,11 +17,16 @@ from scipy import stats
 import uavpath_env as ue
 from agents.ga import run_ga
 from agents.runner import run_agent
-from uavpath_env import _kernels
-from uavpath_env.cost import population_totals
-from uavpath_env.env import OBS_NAMES, UAVPathEnv
-from uavpath_env.heuristics import HeuristicContext, apply_heuristic
-from uavpath_env.scenario import band_floor, lift_to_band, place_threats, random_endpoints
+from uavpath_env.envs.env import OBS_NAMES, UAVPathEnv
+from uavpath_env.model import _kernels
+from uavpath_env.model.cost import population_totals
+from uavpath_env.model.placement import (
+    band_floor,
+    lift_to_band,
+    place_threats,
+    random_endpoints,
+)
+from uavpath_env.search.heuristics import HeuristicContext, apply_heuristic
 
 PROP = settings(max_examples=60, deadline=None)
 
@@ -247,9 +252,9 @@ def test_xy_clearance_endpoint_is_lifted_to_pass_the_3x3_test():
     assert z > 5.0 and not point_fails(
         ue.Scenario(terrain=t, source=(10.0, 10.0, z), destination=(0.0, 0.0, 20.0)), (10, 10, z)
     )
-    from uavpath_env.scenario import _endpoint
+    from uavpath_env.model.scenario_io import endpoint_from_spec
 
-    p = _endpoint({"xy": [10.0, 10.0], "clearance": 5.0}, t, "source", "here", 5.0)
+    p = endpoint_from_spec({"xy": [10.0, 10.0], "clearance": 5.0}, t, "source", "here", 5.0)
     assert p[2] == pytest.approx(z) and d
 
 

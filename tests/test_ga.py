@@ -19,8 +19,8 @@ from agents.ga import (
 )
 from agents.reference_ga import ReferenceGAConfig, heuristic_crossover, run_reference_ga
 from uavpath_env import CostModel, benchmark_scenarios
-from uavpath_env.heuristics import HeuristicContext, apply_heuristic
-from uavpath_env.paths import initial_path
+from uavpath_env.model.paths import initial_path
+from uavpath_env.search.heuristics import HeuristicContext, apply_heuristic
 
 RUNNERS = {"GA": run_ga, "REF-GA": run_reference_ga}
 # small populations keep the tests fast (20 left the steady-state GA on seed 0 without a

@@ -16,8 +16,8 @@ import pytest
 import tifffile
 
 import uavpath_env as ue
-from uavpath_env import geo
-from uavpath_env.geo import GeoRef
+from uavpath_env.model import geo, georef
+from uavpath_env.model.georef import GeoRef
 
 CHRISTMAS_TIF = ue.data_path("terrains", "christmas.tif")
 TIE = (566710.0, 8842640.0)
@@ -187,7 +187,7 @@ def test_terrain_georef_argument_checked():
 def test_parse_geokeys_christmas():
     with tifffile.TiffFile(CHRISTMAS_TIF) as tif:
         tags = {t.name: t.value for t in tif.pages[0].tags.values()}
-    keys = geo.parse_geokeys(
+    keys = georef.parse_geokeys(
         tags["GeoKeyDirectoryTag"], tags["GeoDoubleParamsTag"], tags["GeoAsciiParamsTag"]
     )
     assert keys[1024] == 1 and keys[1025] == 1  # projected, RasterPixelIsArea
@@ -225,20 +225,20 @@ def test_parse_geokeys_christmas():
     ],
 )
 def test_crs_from_geokeys_epsg(keys, expected):
-    assert geo.crs_from_geokeys(keys)[0] == expected
+    assert georef.crs_from_geokeys(keys)[0] == expected
 
 
 def test_crs_from_geokeys_proj_strings():
     # UTM on an unknown datum with its ellipsoid given: a PROJ string
-    crs, _n, note = geo.crs_from_geokeys(
+    crs, _n, note = georef.crs_from_geokeys(
         {1024: 1, 3072: 32767, 2048: 32767, 2050: 32767, 2057: 6378388.0, 2059: 297.0, 3074: 16131}
     )
     assert crs.startswith("+proj=utm +zone=31 +south +a=6378388.0 +rf=297.0") and "PROJ" in note
     # GDA94 UTM zone 47 south has no EPSG code: a PROJ string on GRS80
-    crs, _n, _ = geo.crs_from_geokeys({1024: 1, 3072: 32767, 2050: 6283, 3074: 16147})
+    crs, _n, _ = georef.crs_from_geokeys({1024: 1, 3072: 32767, 2050: 6283, 3074: 16147})
     assert crs.startswith("+proj=utm +zone=47 +south +ellps=GRS80")
     # a transverse Mercator that is no UTM zone
-    crs, _n, _ = geo.crs_from_geokeys(
+    crs, _n, _ = georef.crs_from_geokeys(
         {
             1024: 1,
             3072: 32767,
@@ -257,9 +257,9 @@ def test_crs_from_geokeys_proj_strings():
 
 
 def test_crs_from_geokeys_unknown_gives_none_with_note():
-    crs, _n, note = geo.crs_from_geokeys({1024: 1, 3072: 32767, 3075: 7})
+    crs, _n, note = georef.crs_from_geokeys({1024: 1, 3072: 32767, 3075: 7})
     assert crs is None and "not recognised" in note
-    crs, _n, note = geo.crs_from_geokeys({})
+    crs, _n, note = georef.crs_from_geokeys({})
     assert crs is None and "GTModelTypeGeoKey" in note
 
 

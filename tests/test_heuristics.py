@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 from scipy import stats
 
 import uavpath_env as ue
-from uavpath_env.heuristics import (
+from uavpath_env.search.heuristics import (
     HEURISTIC_NAMES,
     HEURISTICS,
     N_HEURISTICS,
@@ -593,7 +593,7 @@ def test_can_act_agrees_with_apply():
 
 def _new_point(ctx: HeuristicContext, x: float, y: float, rng: np.random.Generator):
     """Clamp to the extent, then the altitude ``h(x, y) + U(d_min, d_max)`` under the ceiling."""
-    from uavpath_env._kernels import _bilinear1
+    from uavpath_env.model._kernels import _bilinear1
 
     x = min(max(x, 0.0), ctx.x_max)
     y = min(max(y, 0.0), ctx.y_max)
@@ -658,8 +658,8 @@ def test_compiled_moves_match_python_reference(i, n, action, path_seed, seed):
 @PROP
 @MOVES
 def testpropose_evaluate_matches_apply_then_evaluate(i, n, action, path_seed, seed):
-    from uavpath_env.cost import Cost
-    from uavpath_env.heuristics import propose_evaluate
+    from uavpath_env.model.cost import Cost
+    from uavpath_env.search.heuristics import propose_evaluate
 
     ctx, sol = solution(i, n, path_seed)
     r1, r2 = np.random.default_rng(seed), np.random.default_rng(seed)
@@ -684,7 +684,7 @@ def testpropose_evaluate_matches_apply_then_evaluate(i, n, action, path_seed, se
 @pytest.mark.parametrize("action", range(6, 12), ids=HEURISTIC_NAMES[6:])
 def test_random_heuristics_read_only_the_points(action):
     """R1–R6 need no costs: a points-only Solution (as the GA builds) gives the same move."""
-    from uavpath_env.heuristics import Solution
+    from uavpath_env.search.heuristics import Solution
 
     for i in range(N_SCEN):
         for n in (2, 3, 6, 12):
@@ -698,7 +698,7 @@ def test_random_heuristics_read_only_the_points(action):
 
 def test_solution_with_segment_costs_of_another_path_is_refused():
     """A knowledge-based move needs one cost per segment of these points (no silent misread)."""
-    from uavpath_env.heuristics import Solution, propose_evaluate
+    from uavpath_env.search.heuristics import Solution, propose_evaluate
 
     ctx, sol = solution(0, 6, 1)
     for seg in (np.zeros(150), np.zeros(4), np.zeros(6), None):

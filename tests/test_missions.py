@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from uavpath_env.datasets import data_path
-from uavpath_env.missions import (
+from uavpath_env.model.datasets import data_path
+from uavpath_env.model.missions import (
     LOS_WEIGHT,
     MISSIONS,
     OBSERVER_CLEARANCE,
@@ -17,7 +17,8 @@ from uavpath_env.missions import (
     mission_scenario,
     mission_weights,
 )
-from uavpath_env.scenario import WEIGHT_PRESETS, load_scenario_set
+from uavpath_env.model.scenario import WEIGHT_PRESETS
+from uavpath_env.model.scenario_io import load_scenario_set
 
 LOS_FILES = ("benchmark", "train", "validation", "test")
 
@@ -68,8 +69,8 @@ def test_shipped_los_sets(stem: str) -> None:
 
 
 def test_los_variant_changes_f6_weighting() -> None:
-    from uavpath_env.cost import CostModel
-    from uavpath_env.paths import initial_path
+    from uavpath_env.model.cost import CostModel
+    from uavpath_env.model.paths import initial_path
 
     s = load_scenario_set(data_path("scenarios", "benchmark.yaml")).get("A-smooth")
     v = los_variant(s)

@@ -1,4 +1,4 @@
-"""uavpath_env.paths against SPEC §3 and §5 and the naive reference."""
+"""uavpath_env.model.paths against SPEC §3 and §5 and the naive reference."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import reference as ref  # tests/ is on pytest's pythonpath (pyproject.toml)
 
-from uavpath_env import paths
+from uavpath_env.model import paths
 
 NS = list(range(2, 13))
 MS = [2, 3, 50]

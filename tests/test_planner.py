@@ -1,4 +1,4 @@
-"""The certifying planner (experiments.planner) and the certificate repair (uavpath_env.repair)."""
+"""The certifying planner (experiments.runs.planner) and the repair (uavpath_env.search.repair)."""
 
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ import pytest
 
 import uavpath_env as ue
 from agents.runner import RunResult
-from experiments import app, planner
-from uavpath_env.repair import refit, repair_certificate, shortfall
+from experiments.runs import app, planner
+from uavpath_env.search.repair import refit, repair_certificate, shortfall
 
 
 def _grazing() -> tuple[ue.Scenario, np.ndarray]:
@@ -141,7 +141,7 @@ def test_plan_searches_again_with_margins_when_the_repair_fails(monkeypatch):
 
 
 def _no_repair(model, pts):
-    from uavpath_env.repair import RepairResult
+    from uavpath_env.search.repair import RepairResult
 
     P = np.array(pts)
     return RepairResult(P, model.evaluate(P), model.flown_check(P), 0, 0, 0)

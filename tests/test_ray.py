@@ -20,8 +20,8 @@ import pandas as pd
 import pytest
 import yaml
 
-from experiments import ray_backend
-from experiments.evaluation import EvalConfig, evaluate, run_job, run_jobs
+from experiments.cluster import ray_backend
+from experiments.runs.evaluation import EvalConfig, evaluate, run_job, run_jobs
 from uavpath_env import ScenarioSet, random_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -68,7 +68,7 @@ def one_error_line(err: str, *words: str) -> str:
 
 # ------------------------------------------------------------------ without Ray
 _NO_RAY = (
-    "import sys; sys.modules['ray'] = None\nfrom experiments.cli import {fn}\n"
+    "import sys; sys.modules['ray'] = None\nfrom experiments.runs.cli import {fn}\n"
     "sys.exit({fn}(sys.argv[1:]))"
 )
 
@@ -357,9 +357,9 @@ def test_sigkill_of_eval_leaves_no_ray_process_and_rerun_continues(two, tmp_path
 # ------------------------------------------------------------------ Ray Tune
 @needs_ray
 def test_two_trial_tune_sweep_writes_run_dirs_and_summary(local_ray, tmp_path):
-    from experiments.config import load_config
-    from experiments.training import TrainConfig
-    from experiments.tune import SweepConfig, run_sweep
+    from experiments.cluster.tune import SweepConfig, run_sweep
+    from experiments.runs.config import load_config
+    from experiments.runs.training import TrainConfig
 
     sweep = tmp_path / "sweep.yaml"
     sweep.write_text(
@@ -434,7 +434,7 @@ def test_sweep_space_errors_are_one_line(tmp_path):
 def test_a_ray_session_restores_the_signal_handlers():
     """ray.init installs SIGINT/SIGTERM handlers and shutdown leaves them; the session
     restores the process's own (a later training's Ctrl-C handling relies on them)."""
-    from experiments.ray_backend import ray_session
+    from experiments.cluster.ray_backend import ray_session
 
     before = (signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM))
     with ray_session("", num_cpus=1):

@@ -18,10 +18,11 @@ import pandas as pd
 import pytest
 import yaml
 
-import experiments.evaluation as evaluation
-from experiments import cli
-from experiments.evaluation import RESULT_COLUMNS, EvalConfig, evaluate
-from experiments.training import PPOConfig, TrainConfig, train
+import experiments.runs.evaluation as evaluation
+from agents.registry import clear_policy_cache
+from experiments.runs import cli
+from experiments.runs.evaluation import RESULT_COLUMNS, EvalConfig, evaluate
+from experiments.runs.training import PPOConfig, TrainConfig, train
 from uavpath_env import ScenarioSet, random_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -166,7 +167,7 @@ def test_worker_exits_when_its_parent_dies(tmp_path):
     ready = tmp_path / "ready"
     code = (
         "import os, subprocess, sys, time\n"
-        "child = subprocess.Popen([sys.executable, '-c', 'from experiments.jobstore import "
+        "child = subprocess.Popen([sys.executable, '-c', 'from experiments.runs.store import "
         "watch_parent; import pathlib, sys, time; watch_parent(0.1); "
         "pathlib.Path(sys.argv[1]).touch(); time.sleep(60)', sys.argv[1]])\n"
         "print(child.pid, flush=True)\n"
@@ -427,7 +428,7 @@ def test_broken_policy_files(ppo_run, one, tmp_path, capsys, spoil, words):
     shutil.rmtree(model / "best")  # the final model, in the folder with config.yaml
     assert cli.eval_main(eval_args(one, tmp_path / "ok", f"agents=[PPO:{model}]")) == 0
     capsys.readouterr()
-    evaluation._ppo.cache_clear()  # loaded again, as a new eval.py process would
+    clear_policy_cache()  # loaded again, as a new eval.py process would
     spoil(model)
     assert cli.eval_main(eval_args(one, tmp_path / "out", f"agents=[PPO:{model}]")) == 2
     one_error_line(capsys.readouterr().err, *words)

@@ -20,11 +20,11 @@ import yaml
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 
-import experiments.training as training
+import experiments.runs.training as training
 from agents.ppo import PPOSelector
-from experiments import cli
-from experiments.config import load_config, to_mapping
-from experiments.training import PPOConfig, TrainConfig, train
+from experiments.runs import cli
+from experiments.runs.config import load_config, to_mapping
+from experiments.runs.training import PPOConfig, TrainConfig, train
 from uavpath_env import ScenarioSet, random_scenario
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -1,4 +1,4 @@
-"""Tests of uavpath_env.render: files written, arrays shaped, artists truthful."""
+"""Tests of uavpath_env.views.render: files written, arrays shaped, artists truthful."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 import uavpath_env as ue
-from uavpath_env import render
+from uavpath_env.views import render
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 

@@ -325,7 +325,7 @@ def test_report_summary_csv_best_feasible_total(written_ff):
 
 
 def test_report_best_path_says_why_infeasible(written_ff):
-    from uavpath_env import render
+    from uavpath_env.views import render
 
     _, out, paths, scen, cp = written_ff
     v = render.violations(scen, cp)

@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import agents.runner as runner
+import agents.episode as episode
 from agents import RunResult, make_agent, run_agent
-from experiments.pool import run_many
+from experiments.runs.pool import run_many
 from uavpath_env import Cost, CostModel, benchmark_scenarios
-from uavpath_env.env import UAVPathEnv
+from uavpath_env.envs.env import UAVPathEnv
 
 
 def same(r1: RunResult, r2: RunResult) -> bool:
@@ -92,7 +92,7 @@ def test_acceptance_wiring(monkeypatch, acceptance):
             infos.append(out[-1])
             return out
 
-    monkeypatch.setattr(runner, "UAVPathEnv", Recording)
+    monkeypatch.setattr(episode, "UAVPathEnv", Recording)
     run_agent(f"SR-{acceptance}", "D-rough", 2, max_steps=150)
     acted = [i for i in infos if i["acted"]]
     assert len(infos) == 150 and len(acted) > 100

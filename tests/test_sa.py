@@ -20,9 +20,10 @@ from agents import (
     make_agent,
     run_agent,
 )
-from experiments.evaluation import RESULT_COLUMNS, expand_agents, run_job
-from uavpath_env import rules
-from uavpath_env.env import UAVPathEnv
+from agents.registry import expand_agents
+from experiments.runs.jobs import RESULT_COLUMNS, run_job
+from uavpath_env.envs.env import UAVPathEnv
+from uavpath_env.search import acceptance
 
 
 def _last_draw(gen: np.random.Generator) -> float:
@@ -33,9 +34,9 @@ def _last_draw(gen: np.random.Generator) -> float:
 
 
 def _naive_t(t0: float, p: float) -> float:
-    w = rules.SA_WARMUP
+    w = acceptance.SA_WARMUP
     x = min(1.0, max(0.0, (p - w) / (1.0 - w)))
-    return t0 * rules.SA_END_RATIO**x
+    return t0 * acceptance.SA_END_RATIO**x
 
 
 @pytest.mark.parametrize("scenario,seed", [("A-smooth", 1), ("D-rough", 4)])
@@ -52,8 +53,8 @@ def test_sa_matches_a_naive_reference(scenario, seed):
         if info["acted"]:
             d = info["delta"]
             p = info["evaluations"] / budget
-            warm = p <= rules.SA_WARMUP or (
-                len(warm_deltas) < rules.SA_MIN_WORSE and p <= rules.SA_WARMUP_MAX
+            warm = p <= acceptance.SA_WARMUP or (
+                len(warm_deltas) < acceptance.SA_MIN_WORSE and p <= acceptance.SA_WARMUP_MAX
             )
             if d <= 0.0:
                 assert info["accepted"]
@@ -148,8 +149,8 @@ def test_paper_acceptances_bit_for_bit(name, scen, best, tsum, evals, steps, etf
 
 
 def test_paper_tuple_and_groups_unchanged():
-    assert ACCEPTANCE == rules.ACCEPTANCE == ("AM", "OI", "IE")
-    assert rules.ACCEPTANCE_PLUS == ("AM", "OI", "IE", "SA")
+    assert ACCEPTANCE == acceptance.ACCEPTANCE == ("AM", "OI", "IE")
+    assert acceptance.ACCEPTANCE_PLUS == ("AM", "OI", "IE", "SA")
     assert len(CLASSIC_AGENTS) == 21 and not any(a.endswith("-SA") for a in CLASSIC_AGENTS)
     assert CLASSIC_PLUS_AGENTS == tuple(f"{s}-SA" for s in SELECTOR_NAMES)
     assert CLASSIC_PLUS_AGENTS[0] == "SR-SA" and CLASSIC_PLUS_AGENTS[-1] == "OCF-SA"
@@ -179,11 +180,11 @@ def test_sa_env_checks_and_observation():
 
 
 def test_sa_temperature_schedule():
-    w = rules.SA_WARMUP
-    assert rules.sa_temperature(2.0, w) == 2.0
-    assert rules.sa_temperature(2.0, 0.0) == 2.0
-    assert rules.sa_temperature(2.0, 1.0) == pytest.approx(2.0 * rules.SA_END_RATIO)
-    ts = [rules.sa_temperature(1.0, p) for p in np.linspace(w, 1.0, 11)]
+    w = acceptance.SA_WARMUP
+    assert acceptance.sa_temperature(2.0, w) == 2.0
+    assert acceptance.sa_temperature(2.0, 0.0) == 2.0
+    assert acceptance.sa_temperature(2.0, 1.0) == pytest.approx(2.0 * acceptance.SA_END_RATIO)
+    ts = [acceptance.sa_temperature(1.0, p) for p in np.linspace(w, 1.0, 11)]
     assert all(a > b for a, b in zip(ts, ts[1:]))
 
 

@@ -1,4 +1,4 @@
-"""uavpath_env.scenario against SPEC §2, §4 (f6 raster), §9 and §10.
+"""uavpath_env.model.scenario against SPEC §2, §4 (f6 raster), §9 and §10.
 
 Expected values come from the SPEC's tables, from the naive references of
 ``tests/reference.py`` (scalar bilinear interpolation, the f6
@@ -353,7 +353,7 @@ def test_visibility_default_observer_is_source_and_cached():
 
 def test_visibility_shared_between_loads_of_the_same_terrain(tmp_path: Path):
     """Sets loaded twice share one raster (traced once); other observers get their own."""
-    from uavpath_env.visibility import compute_visibility
+    from uavpath_env.model.visibility import compute_visibility
 
     f = tmp_path / "set.yaml"
     f.write_text("""
@@ -920,7 +920,7 @@ def test_random_scenario_round_trips_through_file(tmp_path):
 
 # ----------------------------------------------------------------- split
 def test_split_is_seeded_disjoint_and_complete():
-    from uavpath_env.datasets import data_path
+    from uavpath_env.model.datasets import data_path
 
     sset = load_scenario_set(data_path("scenarios", "train.yaml"))
     train, test = sset.split(0.25, seed=3)

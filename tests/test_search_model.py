@@ -13,8 +13,8 @@ from test_constraint_samples import _certified_case, ff_case
 
 import uavpath_env as ue
 from agents import make_agent
-from uavpath_env import rules
-from uavpath_env.cost import SearchMargins
+from uavpath_env.model import rules
+from uavpath_env.model.cost import SearchMargins
 
 PROP = settings(max_examples=40, deadline=None)
 NS = [2, 3, 4, 5, 7, 10]
@@ -94,7 +94,7 @@ def test_what_the_search_calls_feasible_is_certified(agent):
 
 
 def test_the_env_can_search_without_margins():
-    from uavpath_env.env import UAVPathEnv
+    from uavpath_env.envs.env import UAVPathEnv
 
     plain = UAVPathEnv(budget=50, search_margins=False)
     plain.reset(seed=0)

@@ -1,4 +1,4 @@
-"""uavpath_env.terrain against SPEC §1 (terrain, generators, loading).
+"""uavpath_env.model.terrain against SPEC §1 (terrain, generators, loading).
 
 Expected values come from naive references (scalar bilinear interpolation
 from ``tests/reference.py``, a loop ruggedness statistic written here), from
@@ -678,7 +678,7 @@ def test_huge_generated_terrain_refused_before_allocation(monkeypatch):
     """A 10^10-cell terrain is refused at once, naming the field, not after a 128 GiB malloc."""
     import time
 
-    from uavpath_env.terrain import MAX_TERRAIN_CELLS
+    from uavpath_env.model.terrain import MAX_TERRAIN_CELLS
 
     assert MAX_TERRAIN_CELLS == 10**8
     calls = []

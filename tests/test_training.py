@@ -1,4 +1,4 @@
-"""experiments.training and agents.ppo: tiny PPO runs, run directories, resume, PPOSelector."""
+"""experiments.runs.training and agents.ppo: tiny PPO runs, run directories, resume, PPOSelector."""
 
 from __future__ import annotations
 
@@ -15,11 +15,11 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 
 from agents.ppo import PPOSelector, policy_probabilities, resolve_policy_dir
-from experiments.config import load_config
-from experiments.training import PPOConfig, TrainConfig, train
+from experiments.runs.config import load_config
+from experiments.runs.training import PPOConfig, TrainConfig, train
 from uavpath_env import ScenarioSet, random_scenario
-from uavpath_env.env import ACCEPTANCE, REWARDS, UAVPathEnv
-from uavpath_env.scenario import load_scenario_set
+from uavpath_env.envs.env import ACCEPTANCE, REWARDS, UAVPathEnv
+from uavpath_env.model.scenario_io import load_scenario_set
 
 
 # ------------------------------------------------------------------ fixtures and helpers

@@ -1,4 +1,4 @@
-"""uavpath_env.validation: the shared argument checks, and the messages they give."""
+"""uavpath_env.model.validation: the shared argument checks, and the messages they give."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from uavpath_env.validation import (
+from uavpath_env.model.validation import (
     check_bool,
     check_choice,
     check_int,
@@ -177,8 +177,8 @@ def test_check_seed():
 def test_messages_of_the_callers():
     """The package's checks reject bools and keep their wording."""
     import uavpath_env as ue
-    from uavpath_env.paths import knot_vector
-    from uavpath_env.terrain import as_generator
+    from uavpath_env.model.paths import knot_vector
+    from uavpath_env.model.terrain import as_generator
 
     with pytest.raises(ValueError, match=r"n must be an integer >= 2, got True"):
         knot_vector(True)

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import uavpath_env as ue
-from uavpath_env import view3d
+from uavpath_env.views import view3d
 
 pytest.importorskip("plotly")
 

@@ -9,17 +9,17 @@ from gymnasium.utils.env_checker import check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import uavpath_env as ue
-from uavpath_env.env import UAVPathEnv
-from uavpath_env.generators import INSTANCE_SIZES, random_instance
-from uavpath_env.heuristics import N_HEURISTICS, propose_evaluate
-from uavpath_env.observation import OBS_SIZE
-from uavpath_env.wide_env import (
+from uavpath_env.envs.env import UAVPathEnv
+from uavpath_env.envs.observation import OBS_SIZE
+from uavpath_env.envs.wide_env import (
     ACCEPT_LEVELS,
     EXTRA_OBS_NAMES,
     INTENSITIES,
     REFINE,
     UAVPathWideEnv,
 )
+from uavpath_env.model.generators import INSTANCE_SIZES, random_instance
+from uavpath_env.search.heuristics import N_HEURISTICS, propose_evaluate
 
 LEVERS = [
     {},
@@ -97,7 +97,7 @@ def test_budget_trace_and_best_are_exact(start):
 
 
 def test_line_start_is_the_straight_line():
-    from uavpath_env.pathbox import PathBox
+    from uavpath_env.search.pathbox import PathBox
 
     env = UAVPathWideEnv("B-smooth", start="line")
     env.reset(seed=0)

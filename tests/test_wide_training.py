@@ -8,8 +8,8 @@ import yaml
 
 from agents.ppo import PPOSelector, policy_probabilities, sample_action
 from agents.runner import run_agent
-from experiments.config import from_mapping
-from experiments.training import TrainConfig, train
+from experiments.runs.config import from_mapping
+from experiments.runs.training import TrainConfig, train
 
 
 @pytest.fixture(scope="module")
@@ -88,7 +88,7 @@ def test_a_policy_whose_config_names_another_env_is_rejected(wide_run, tmp_path)
 
 
 def test_eval_runs_a_wide_policy(wide_run, tmp_path):
-    from experiments.evaluation import EvalConfig, evaluate
+    from experiments.runs.evaluation import EvalConfig, evaluate
 
     out = evaluate(
         EvalConfig(
@@ -120,7 +120,7 @@ def test_bad_train_config_names_the_field(bad, field):
 
 def test_refine_only_agent_is_the_refine_loop():
     from agents.registry import make_agent
-    from uavpath_env.wide_env import REFINE, UAVPathWideEnv
+    from uavpath_env.envs.wide_env import REFINE, UAVPathWideEnv
 
     a = make_agent("refine")
     assert a.name == "REFINE" and make_agent("REFINE-random").name == "REFINE-random"

@@ -1,7 +1,7 @@
-"""The issue-12 ablation of the learned selector (:mod:`experiments.ablation`).
+"""The issue-12 ablation of the learned selector (:mod:`experiments.studies.ablation`).
 
 Run from the repository root, ``key=value`` overrides of
-:class:`experiments.ablation.AblationConfig`:
+:class:`experiments.studies.ablation.AblationConfig`:
 
     .venv/bin/python tools/ablation.py                                   # everything
     .venv/bin/python tools/ablation.py steps=200000 seeds=[0,1,2] out=reports/ablation
@@ -15,8 +15,8 @@ from __future__ import annotations
 
 import sys
 
-from experiments.ablation import config_from_args, run_ablation
-from experiments.cli import guarded
+from experiments.runs.cli import guarded
+from experiments.studies.ablation import config_from_args, run_ablation
 
 
 @guarded

@@ -14,7 +14,7 @@ Every scenario is drawn with a fixed seed, so the files come out identical.
 Beside them, the line-of-sight sets (the paper's second mission, Obj2):
 ``benchmark_los.yaml``, ``train_los.yaml``, ``validation_los.yaml`` and
 ``test_los.yaml`` hold every scenario of the set of the same stem as its
-line-of-sight variant (:func:`uavpath_env.missions.los_variant`): name
+line-of-sight variant (:func:`uavpath_env.model.missions.los_variant`): name
 ``<name>-los``, the paper's line-of-sight weights ``(0.30, 0.10, 0.30, 0.15,
 0.10, 0.05)`` and an observer on the ground station at the source, 2 m above
 the terrain.  The other sets are left as they are.
@@ -25,10 +25,10 @@ from __future__ import annotations
 import numpy as np
 
 import uavpath_env as ue
-from uavpath_env.generators import lift_to_band, place_threats
-from uavpath_env.missions import los_variant
-from uavpath_env.scenario import ScenarioSet, load_scenario_set
-from uavpath_env.scenario_io import read_mapping
+from uavpath_env.model.missions import los_variant
+from uavpath_env.model.placement import lift_to_band, place_threats
+from uavpath_env.model.scenario import ScenarioSet
+from uavpath_env.model.scenario_io import load_scenario_set, read_mapping
 
 #: The sets that get a line-of-sight variant file ``<stem>_los.yaml``.
 LOS_SETS = ("benchmark", "train", "validation", "test")

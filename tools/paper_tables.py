@@ -15,7 +15,7 @@ and the reference GA on the same terrains, 30 runs each at an equal budget
 of cost evaluations, with one-way ANOVA and Tukey HSD per terrain type.
 ``table3``: the paper's full Table 3 factorial (terrain x weights x mission x
 21 hyper-heuristics x 30, 15,120 runs), Table 4 averaged over it and the
-ANOVA of the total (``experiments.designs``, ``experiments.design_report``).
+ANOVA of the total (``experiments.studies.designs``, ``experiments.studies.design_report``).
 ``table2``: the GA's 648 settings x 4 terrains x 30 at 1,000 generations
 (77,760 runs), the best settings beside the paper's and the ANOVA.  Both
 resume when run again with the same ``--out``, and take ``--backend ray``.
@@ -30,7 +30,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from experiments.design_report import PAPER_T4, T4_ORDER
+from experiments.studies.design_report import PAPER_T4, T4_ORDER
 
 ORDER = list(T4_ORDER)
 __all__ = ["ORDER", "PAPER_T4", "TERRAINS", "main", "table4", "table567"]
@@ -49,8 +49,8 @@ def _run(
 ) -> Path:
     """Run the agents on the benchmark set; the paper's tables use the paper's cost
     (``constraints="weighted"``, set as an override: benchmark.yaml keeps the default)."""
-    from experiments.evaluation import EvalConfig, evaluate
-    from uavpath_env.datasets import data_path
+    from experiments.runs.evaluation import EvalConfig, evaluate
+    from uavpath_env.model.datasets import data_path
 
     cfg = EvalConfig(
         agents=agents,
@@ -71,7 +71,7 @@ def table4(csv: Path) -> str:
     """Markdown: our mean final cost per terrain with rank, the paper's value beside it."""
     import pandas as pd
 
-    from experiments.design_report import table4_markdown
+    from experiments.studies.design_report import table4_markdown
 
     return table4_markdown(pd.read_csv(csv))
 
@@ -136,7 +136,7 @@ def _ga_params(text: str) -> dict[str, Any]:
 
 
 def _write(out: Path, name: str, text: str) -> None:
-    from uavpath_env.atomic import atomic_write_text
+    from uavpath_env.model.atomic import atomic_write_text
 
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_text(out / f"{name}.md", text + "\n")
@@ -163,7 +163,7 @@ def _timing(csv: Path, name: str) -> None:
 
 def _main(args: argparse.Namespace) -> int:
     if args.table in ("table3", "table2") and not args.from_results:
-        from experiments.anova import require_statsmodels
+        from experiments.studies.anova import require_statsmodels
 
         require_statsmodels()  # before a long sweep, not after it
     if args.table == "table4":
@@ -201,8 +201,8 @@ def _main(args: argparse.Namespace) -> int:
     elif args.table == "table3":
         import pandas as pd
 
-        from experiments.design_report import table3_markdown
-        from experiments.designs import run_table3
+        from experiments.studies.design_report import table3_markdown
+        from experiments.studies.designs import run_table3
 
         out = Path(args.out or f"reports/table3-{args.constraints}")
         csv = (
@@ -225,8 +225,8 @@ def _main(args: argparse.Namespace) -> int:
     else:
         import pandas as pd
 
-        from experiments.design_report import table2_markdown
-        from experiments.designs import run_table2
+        from experiments.studies.design_report import table2_markdown
+        from experiments.studies.designs import run_table2
 
         out = Path(args.out or "reports/table2")
         csv = (

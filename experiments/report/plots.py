@@ -9,7 +9,7 @@ boxplot
 best_path_plot
     Plan view and clearance profile of a scenario's best path.
 
-Every PNG is written atomically (:func:`uavpath_env.render.save_figure`).
+Every PNG is written atomically (:func:`uavpath_env.views.render.save_figure`).
 """
 
 from __future__ import annotations
@@ -29,6 +29,7 @@ from matplotlib.patches import Patch
 from matplotlib.ticker import LogFormatter
 
 from experiments.report.stats import check_results, finite, is_classic
+from uavpath_env.views.render import plot_clearance, plot_scenario, save_figure, violations
 
 __all__ = ["best_path_plot", "boxplot", "convergence_plot"]
 
@@ -64,7 +65,6 @@ def _family(agent: str, focus: Sequence[str]) -> str:
 
 
 def _save(fig: Figure, path: Path) -> Path:
-    from uavpath_env.render import save_figure
 
     return save_figure(fig, path)
 
@@ -325,7 +325,7 @@ def best_path_plot(
     """Draw the plan view and clearance profile of a best path, violating samples marked.
 
     Both panels mark the cost samples that violate C1–C4 with red crosses
-    (:func:`uavpath_env.render.violations`); the title says feasible or
+    (:func:`uavpath_env.views.render.violations`); the title says feasible or
     infeasible and which constraints fail.  On a line-of-sight scenario
     (``w6 > 0``) the plan view also marks the samples the observer cannot see
     (black open squares) and those it can (green dots); the title counts the
@@ -349,11 +349,9 @@ def best_path_plot(
     Returns
     -------
     tuple
-        ``(path, violations)``, the :class:`uavpath_env.render.Violations` of
+        ``(path, violations)``, the :class:`uavpath_env.views.render.Violations` of
         the drawn path.
     """
-    from uavpath_env.render import plot_clearance, plot_scenario, violations
-
     pts = np.asarray(points, dtype=float)
     viol = violations(scenario_obj, pts)
     cost = viol.detail.cost

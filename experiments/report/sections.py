@@ -37,7 +37,8 @@ from experiments.report.stats import (
     summarize,
     unique,
 )
-from uavpath_env.atomic import atomic_write_text
+from uavpath_env.model.atomic import atomic_write_text
+from uavpath_env.views.view3d import view_html
 
 __all__ = ["ReportPaths", "write_report"]
 
@@ -547,7 +548,6 @@ def _view_blocks(r: _Report, scen: str, slug: str) -> list[Block]:
     paths = (r.views or {}).get(scen)
     if not paths or scen not in r.lookup:
         return []
-    from uavpath_env.view3d import view_html
 
     target = r.plots_dir / f"view_{slug}.html"
     view_html(
@@ -619,7 +619,7 @@ def write_report(
     ``out_dir/plots/*.png``: per scenario a boxplot, a convergence plot (the
     focus agents, the scenario's ``curve_agents`` best agents by mean rank and
     SR-IE when present) and, with ``best_paths`` and ``scenarios``, the best
-    path drawn with :func:`uavpath_env.render.plot_scenario`.
+    path drawn with :func:`uavpath_env.views.render.plot_scenario`.
 
     Parameters
     ----------

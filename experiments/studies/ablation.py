@@ -1,0 +1,292 @@
+"""The learned-selector ablation of issue 12: which lever of ``UAVPathWide-v0`` helps.
+
+Each *variant* is a training configuration: the full design (``UAVPathWide-v0``
+on the instance stream, ``log_best`` reward, every lever on, episodes starting
+from the straight line as the ``CMA-ES`` agent's do) with one lever
+changed, plus the paper's ``UAVPath-v0`` design (:data:`VARIANTS`).  Every
+variant is trained with each of ``seeds`` (short runs, ``steps`` PPO steps;
+the ``best/`` checkpoint by the in-run validation score), then all models
+are run on the validation set at ``budget`` evaluations,
+``eval_seeds`` seeds each, next to reference agents (GR-AM, CMA-ES by
+default), through :func:`experiments.runs.evaluation.evaluate`.
+
+The table ranks every run in its (scenario, seed) block among all runs of
+the block (totals order feasibility first, so a feasible run always ranks
+above an infeasible one); a variant's mean rank averages the runs of all its
+training seeds.  Trainings already finished in ``out/runs`` are kept
+(``model.zip`` and the same ``config.yaml``), so an interrupted ablation
+resumes where it stopped.
+
+Outputs in ``out``: ``runs/<variant>-s<seed>/`` (training runs),
+``eval/`` (an ``eval.py`` report), ``ablation.csv`` and ``ablation.md``
+(the table), ``ablation.json`` (config, wall times, versions).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+from tqdm.auto import tqdm
+
+from agents.registry import agent_label
+from experiments.runs.config import from_mapping, merge_mappings, parse_overrides, to_mapping
+from experiments.runs.evaluation import EvalConfig, evaluate
+from experiments.runs.pool import run_pool
+from experiments.runs.provenance import package_versions
+from experiments.runs.train_config import TrainConfig
+from experiments.runs.training import train
+from uavpath_env.model.atomic import atomic_write_text
+from uavpath_env.model.datasets import data_path
+
+__all__ = ["AblationConfig", "BASE", "VARIANTS", "ablation_table", "run_ablation"]
+
+#: The full design every variant starts from (TrainConfig fields).
+BASE: dict[str, Any] = {
+    "env": "UAVPathWide-v0",
+    "scenarios": "stream",
+    "reward": "log_best",
+    "wide": {"start": "line"},
+    "eval_episodes": 8,
+    "progress": False,
+}
+#: Variant name -> the TrainConfig fields it changes from :data:`BASE`.
+VARIANTS: dict[str, dict[str, Any]] = {
+    "full": {},
+    "no-acceptance": {"wide": {"acceptance_control": False}},
+    "no-intensity": {"wide": {"intensity_control": False}},
+    "no-refine": {"wide": {"refine": False}},
+    "no-stream": {"scenarios": ""},
+    "reward-new_best": {"reward": "new_best"},
+    "no-extra-obs": {"wide": {"extra_obs": False}},
+    "start-random": {"wide": {"start": "random"}},
+    "UAVPath-v0": {"env": "UAVPath-v0", "wide": {}},
+}
+
+
+@dataclass
+class AblationConfig:
+    """What :func:`run_ablation` runs.
+
+    :param variants: names of :data:`VARIANTS` (default: all).
+    :param seeds: training seeds per variant.
+    :param more_seeds: further training seeds for some variants (e.g. ``{"full": [2]}``).
+    :param steps: PPO steps per training.
+    :param eval_freq: steps between in-run validations (``best/`` selection).
+    :param budget: cost evaluations per episode, in training and evaluation.
+    :param eval_seeds: seeds per validation scenario in the final comparison.
+    :param references: non-learned agents run beside the models.
+    :param scenarios: the comparison's scenario set (``""``: the shipped validation set).
+    :param workers: trainings (and evaluation processes) at once.
+    :param out: output folder.
+    :param train: further TrainConfig fields for every variant (e.g. ``{"ppo": {...}}``).
+    """
+
+    variants: list[str] = field(default_factory=lambda: list(VARIANTS))
+    seeds: list[int] = field(default_factory=lambda: [0, 1, 2])
+    more_seeds: dict[str, list[int]] = field(default_factory=dict)
+    steps: int = 200_000
+    eval_freq: int = 50_000
+    budget: int = 1000
+    eval_seeds: int = 5
+    references: list[str] = field(default_factory=lambda: ["GR-AM", "CMA-ES"])
+    scenarios: str = ""
+    workers: int = 2
+    out: str = "reports/ablation"
+    train: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        bad = [v for v in self.variants if v not in VARIANTS]
+        if bad or not self.variants:
+            raise ValueError(f"variants: unknown {bad or '(none)'}; valid: {list(VARIANTS)}")
+        if not self.seeds or any(not isinstance(s, int) or s < 0 for s in self.seeds):
+            raise ValueError(f"seeds must be non-negative integers, got {self.seeds!r}")
+        for v, extra in self.more_seeds.items():
+            if v not in self.variants or any(not isinstance(s, int) or s < 0 for s in extra):
+                raise ValueError(
+                    f"more_seeds: {v!r}: must name a variant of this run and list "
+                    f"non-negative integers, got {extra!r}"
+                )
+        for name in ("steps", "eval_freq", "budget", "eval_seeds", "workers"):
+            v = getattr(self, name)
+            if not isinstance(v, int) or isinstance(v, bool) or v <= 0:
+                raise ValueError(f"{name} must be a positive integer, got {v!r}")
+
+
+def train_config(cfg: AblationConfig, variant: str, seed: int) -> Any:
+    """The :class:`~experiments.runs.train_config.TrainConfig` of one (variant, seed) training."""
+    data = merge_mappings(merge_mappings(BASE, cfg.train), VARIANTS[variant])
+    data.update(
+        seed=seed,
+        total_timesteps=cfg.steps,
+        eval_freq=cfg.eval_freq,
+        checkpoint_freq=cfg.eval_freq,
+        budget=cfg.budget,
+        run_dir=str(Path(cfg.out) / "runs" / f"{variant}-s{seed}"),
+    )
+    return from_mapping(TrainConfig, data)
+
+
+def _finished(tc: Any) -> bool:
+
+    run = Path(tc.run_dir)
+    if not (run / "model.zip").is_file() or not (run / "config.yaml").is_file():
+        return False
+    saved = yaml.safe_load((run / "config.yaml").read_text(encoding="utf-8"))
+    return bool(saved == to_mapping(tc))
+
+
+def _train_one(tc: Any) -> tuple[str, float]:
+    """Train one configuration (a worker); returns its run dir and wall seconds."""
+    run = Path(tc.run_dir)
+    if run.exists():  # an unfinished run of an interrupted ablation: start it again
+        shutil.rmtree(run)
+    t0 = time.perf_counter()
+    train(tc)
+    return tc.run_dir, time.perf_counter() - t0
+
+
+def run_ablation(cfg: AblationConfig, *, command: list[str] | None = None) -> Path:
+    """Train every (variant, seed), evaluate them all, write the table; returns ``ablation.md``."""
+    out = Path(cfg.out)
+    out.mkdir(parents=True, exist_ok=True)
+    jobs = [
+        (v, s, train_config(cfg, v, s))
+        for v in cfg.variants
+        for s in sorted(set(cfg.seeds) | set(cfg.more_seeds.get(v, [])))
+    ]
+    todo = [i for i, (_, _, tc) in enumerate(jobs) if not _finished(tc)]
+    walls: dict[str, float] = {}
+    meta_path = out / "ablation.json"
+    if meta_path.is_file():
+        walls = dict(json.loads(meta_path.read_text(encoding="utf-8")).get("train_seconds", {}))
+    bar = tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc="trainings", unit="run")
+
+    def done(i: int, res: tuple[str, float]) -> None:
+        walls[f"{jobs[i][0]}-s{jobs[i][1]}"] = res[1]
+        bar.update(1)
+        _write_meta(meta_path, cfg, walls, command, package_versions())
+
+    try:
+        run_pool(_train_one, [tc for _, _, tc in jobs], cfg.workers, on_done=done, todo=todo)
+    finally:
+        bar.close()
+    specs = [f"PPO:{tc.run_dir}" for _, _, tc in jobs]
+    ecfg = EvalConfig(
+        agents=specs + list(cfg.references),
+        scenarios=cfg.scenarios or str(_validation_file()),
+        seeds=cfg.eval_seeds,
+        budget=cfg.budget,
+        n_jobs=cfg.workers,
+        out=str(out / "eval"),
+        title="issue 12 ablation: validation set",
+    )
+    evaluate(ecfg, command=command)
+    import pandas as pd
+
+    df = pd.read_csv(out / "eval" / "results.csv")
+    labels = {_label(tc.run_dir): (v, s) for v, s, tc in jobs}
+    table = ablation_table(df, labels, walls)
+    atomic_write_text(out / "ablation.csv", table.to_csv(index=False))
+    md = _markdown(table, cfg)
+    atomic_write_text(out / "ablation.md", md)
+    _write_meta(meta_path, cfg, walls, command, package_versions())
+    return out / "ablation.md"
+
+
+def _validation_file() -> Path:
+
+    return data_path("scenarios", "validation.yaml")
+
+
+def _label(run_dir: str) -> str:
+
+    return agent_label(f"PPO:{run_dir}")
+
+
+def ablation_table(df: Any, labels: dict[str, tuple[str, int]], walls: dict[str, float]) -> Any:
+    """One row per variant (and per reference agent) from an evaluation's results.
+
+    :param df: ``results.csv`` rows (``agent``, ``scenario``, ``seed``, ``total``,
+        ``feasible``, ``objective``).
+    :param labels: result label of each model -> (variant, training seed).
+    :param walls: ``"<variant>-s<seed>"`` -> training wall seconds.
+    :returns: a DataFrame with ``variant``, ``seeds``, ``mean_rank`` (over the
+        variant's runs; ranks within (scenario, seed) blocks of all runs),
+        ``rank_sd_seeds`` (spread of the per-seed mean ranks), ``feasible``
+        (fraction), ``mean_J`` (objective of the feasible runs),
+        ``train_minutes`` (mean per training), sorted by mean rank.
+    """
+    import pandas as pd
+
+    d = df.copy()
+    d["rank"] = d.groupby(["scenario", "seed"])["total"].rank()
+    d["variant"] = [labels.get(a, (a, -1))[0] for a in d["agent"]]
+    d["tseed"] = [labels.get(a, (a, -1))[1] for a in d["agent"]]
+    rows = []
+    for v, g in d.groupby("variant", sort=False):
+        per_seed = g.groupby("tseed")["rank"].mean()
+        feas = g["feasible"].astype(bool)
+        mins = [walls[k] / 60 for k in walls if k.rsplit("-s", 1)[0] == v]
+        rows.append(
+            {
+                "variant": v,
+                "seeds": int((per_seed.index >= 0).sum()),
+                "mean_rank": float(g["rank"].mean()),
+                "rank_sd_seeds": float(per_seed.std(ddof=1)) if len(per_seed) > 1 else np.nan,
+                "feasible": float(feas.mean()),
+                "mean_J": float(g.loc[feas, "objective"].mean()) if feas.any() else np.nan,
+                "train_minutes": float(np.mean(mins)) if mins else np.nan,
+            }
+        )
+    return pd.DataFrame(rows).sort_values("mean_rank").reset_index(drop=True)
+
+
+def _markdown(table: Any, cfg: AblationConfig) -> str:
+    lines = [
+        f"Validation set, {cfg.eval_seeds} seeds, {cfg.budget} evaluations; "
+        f"trainings of {cfg.steps:,} steps, seeds {cfg.seeds} (more: {cfg.more_seeds or 'none'}); "
+        "ranks within "
+        "(scenario, seed) blocks of all runs.",
+        "",
+        "| variant | training seeds | mean rank | sd over seeds | feasible | mean J (feasible) "
+        "| minutes / training |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for r in table.itertuples():
+        sd = "" if math.isnan(r.rank_sd_seeds) else f"{r.rank_sd_seeds:.2f}"
+        mins = "" if math.isnan(r.train_minutes) else f"{r.train_minutes:.1f}"
+        seeds = str(r.seeds) if r.seeds else "(reference)"
+        lines.append(
+            f"| {r.variant} | {seeds} | {r.mean_rank:.2f} | {sd} | {100 * r.feasible:.0f} % "
+            f"| {r.mean_J:.5f} | {mins} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def _write_meta(
+    path: Path,
+    cfg: AblationConfig,
+    walls: dict[str, float],
+    command: list[str] | None,
+    versions: dict[str, str],
+) -> None:
+    data = {
+        "config": to_mapping(cfg),
+        "train_seconds": walls,
+        "command": command,
+        "versions": versions,
+    }
+    atomic_write_text(path, json.dumps(data, indent=2))
+
+
+def config_from_args(items: list[str]) -> AblationConfig:
+    """An :class:`AblationConfig` from ``key=value`` overrides (``ValueError`` on bad input)."""
+    return from_mapping(AblationConfig, parse_overrides(items))

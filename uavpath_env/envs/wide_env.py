@@ -1,0 +1,405 @@
+"""``UAVPathWide-v0``: the improvement loop with a wider action (issue 12).
+
+``UAVPath-v0`` (:class:`uavpath_env.envs.env.UAVPathEnv`) keeps the paper's design:
+one of twelve heuristics a step under a fixed acceptance.  Here the agent also
+picks *how* a move is accepted and *how hard* it searches, the levers that
+made learned hyper-heuristics beat strong baselines (DR-ALNS, Reijnen et al.
+2024; DRLH, Kallestad et al. 2023; Sobotka et al. 2025):
+
+``MultiDiscrete([13, 4, 4])`` — (move, acceptance level, intensity):
+
+- *move* 0–11: the heuristics K1–R6 (as ``UAVPath-v0``); 12 ``refine``: a
+  continuous refinement of all interior control points, generations of a
+  CMA-ES (the ``cma`` package) on the path's :class:`~uavpath_env.search.pathbox.PathBox`
+  encoding (``REFINE_POPSIZE`` candidates a generation, bounded to the box).
+  The strategy's state (mean, step size, covariance) carries over from one
+  refine step to the next as long as the current path is the one it last
+  left (its accepted best candidate or its unchanged start); after another
+  move changed the path, the next refine restarts from the new current path
+  with step size ``min(sigma, REFINE_SIGMA0)`` (the old ``sigma`` when the
+  number of control points is unchanged, else ``REFINE_SIGMA0``).
+- *acceptance level* 0–3 (:data:`ACCEPT_LEVELS`): ``IE`` (accept when not
+  worse), ``SA-low`` / ``SA-high`` (accept a worse candidate with
+  probability ``exp(-delta / T)``, ``T = tau * |current total|``, ``tau`` =
+  :data:`SA_TAU`, 0.002 or 0.02: one ``np_random.random()`` per worsening
+  candidate, drawn after the move's own draws), ``AM`` (accept all).
+- *intensity* 0–3 (:data:`INTENSITIES`, ``k`` = 1, 2, 4, 12): a heuristic is
+  applied ``k`` times to the current path and the best of the ``k``
+  candidates is the step's candidate (comma selection, as GR does over the
+  twelve heuristics); ``refine`` runs ``k`` generations.  Every candidate is
+  a counted evaluation; no step passes the budget (a step is cut where the
+  budget ends).
+
+Each lever can be switched off (an ablation, or a narrower design):
+``acceptance_control=False`` makes the second component ``Discrete(1)`` and
+uses the env's ``acceptance`` (AM, OI, IE or SA, as ``UAVPath-v0``);
+``intensity_control=False`` makes the third ``Discrete(1)`` (``k = 1``);
+``refine=False`` leaves 12 moves.
+
+Observation: ``UAVPath-v0``'s 60 entries (a refine step leaves the heuristic
+one-hot at zero) and, with ``extra_obs=True`` (default), the
+:data:`EXTRA_OBS_NAMES` (13 more, all in ``[0, 1]`` but the gain's ``[-1,
+1]``): the last move was refine; refine's success and gain EMAs (as the
+heuristics' ones); one-hots of the last acceptance level and intensity;
+the refinement's step size ``sigma / REFINE_SIGMA0`` (0 without one) and
+whether it is in step with the current path.
+
+``start``: ``"random"`` (the paper's initial path, as ``UAVPath-v0``) or
+``"line"`` (the straight line between the endpoints at mid clearance band,
+:meth:`PathBox.start`, the start of the ``CMA-ES`` agent), with the same
+number of control points.
+
+Every other argument, the rewards, the info and the episode end are
+``UAVPath-v0``'s; :meth:`lookahead` is not offered (intensity replaces it).
+Same seed, same episode: the refinement draws its normal deviates from its
+own generator, seeded by one ``np_random.integers`` draw when it (re)starts,
+never from ``numpy.random``'s global state.
+
+Example
+-------
+>>> import gymnasium as gym, uavpath_env
+>>> env = gym.make("UAVPathWide-v0", budget=1000)
+>>> obs, info = env.reset(seed=0)
+>>> obs, reward, terminated, truncated, info = env.step([12, 0, 1])  # refine, IE, 2 generations
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+
+from uavpath_env.envs.env import UAVPathEnv, _solution
+from uavpath_env.envs.observation import OBS_HIGH, OBS_LOW, OBS_NAMES, OBS_SIZE
+from uavpath_env.model.scenario import Scenario
+from uavpath_env.model.validation import check_bool, check_choice, is_int
+from uavpath_env.search.heuristics import N_HEURISTICS, Solution
+from uavpath_env.search.pathbox import PathBox
+
+__all__ = [
+    "ACCEPT_LEVELS",
+    "ENV_IDS",
+    "EXTRA_OBS_NAMES",
+    "INTENSITIES",
+    "REFINE",
+    "REFINE_POPSIZE",
+    "REFINE_SIGMA0",
+    "SA_TAU",
+    "STARTS",
+    "UAVPathWideEnv",
+    "WIDE_OBS_NAMES",
+    "make_env",
+]
+
+#: The env ids :func:`make_env` builds: the paper's design and the widened action set.
+ENV_IDS = ("UAVPath-v0", "UAVPathWide-v0")
+#: Move index of the continuous refinement.
+REFINE = N_HEURISTICS
+#: The acceptance levels of the second action component.
+ACCEPT_LEVELS = ("IE", "SA-low", "SA-high", "AM")
+#: Relative SA temperatures of the levels (``T = tau * |current total|``; IE 0, AM inf).
+SA_TAU = (0.0, 0.002, 0.02, math.inf)
+#: Candidates per step (heuristics) or generations (refine) of the third component.
+INTENSITIES = (1, 2, 4, 12)
+#: The refinement's CMA-ES: initial step size (fraction of the box) and population,
+#: the ``CMA-ES`` agent's tuned settings (:mod:`agents.blackbox`).
+REFINE_SIGMA0 = 0.075
+REFINE_POPSIZE = 8
+#: Initial paths of ``start``.
+STARTS = ("random", "line")
+#: The observation entries ``extra_obs`` adds after ``UAVPath-v0``'s 60.
+EXTRA_OBS_NAMES: tuple[str, ...] = (
+    "last_refine",
+    "success_refine",
+    "gain_refine",
+    *(f"last_accept_{a}" for a in ACCEPT_LEVELS),
+    *(f"last_k{k}" for k in INTENSITIES),
+    "refine_sigma",
+    "refine_in_step",
+)
+#: All observation names with ``extra_obs=True``.
+WIDE_OBS_NAMES: tuple[str, ...] = (*OBS_NAMES, *EXTRA_OBS_NAMES)
+_N_EXTRA = len(EXTRA_OBS_NAMES)
+_EMA = 0.1
+
+
+class UAVPathWideEnv(UAVPathEnv):
+    """``UAVPath-v0`` with a ``MultiDiscrete`` (move, acceptance, intensity) action.
+
+    See the module docstring for the action, observation and options.
+
+    :param scenario: as :class:`UAVPathEnv` (``"stream"``: the instance stream).
+    :param refine: offer move 12, the CMA-ES refinement.
+    :param acceptance_control: the agent picks the acceptance level; ``False``:
+        the env's ``acceptance`` for every step.
+    :param intensity_control: the agent picks ``k``; ``False``: ``k = 1``.
+    :param extra_obs: append :data:`EXTRA_OBS_NAMES` to the observation.
+    :param start: ``"random"`` or ``"line"`` (:data:`STARTS`).
+    :param kwargs: every other :class:`UAVPathEnv` argument.
+    """
+
+    def __init__(
+        self,
+        scenario: Any = None,
+        *,
+        refine: bool = True,
+        acceptance_control: bool = True,
+        intensity_control: bool = True,
+        extra_obs: bool = True,
+        start: str = "random",
+        **kwargs: Any,
+    ) -> None:
+        super().__init__(scenario, **kwargs)
+        self.refine = check_bool(refine, "refine")
+        self.acceptance_control = check_bool(acceptance_control, "acceptance_control")
+        self.intensity_control = check_bool(intensity_control, "intensity_control")
+        self.extra_obs = check_bool(extra_obs, "extra_obs")
+        self.start = check_choice(start, "start", STARTS)
+        self.nvec = np.array(
+            [
+                N_HEURISTICS + (1 if self.refine else 0),
+                len(ACCEPT_LEVELS) if self.acceptance_control else 1,
+                len(INTENSITIES) if self.intensity_control else 1,
+            ],
+            dtype=np.int64,
+        )
+        self.action_space = spaces.MultiDiscrete(self.nvec)
+        size = OBS_SIZE + (_N_EXTRA if self.extra_obs else 0)
+        lo = np.concatenate([OBS_LOW, np.zeros(_N_EXTRA, np.float32)])[:size]
+        hi = np.concatenate([OBS_HIGH, np.ones(_N_EXTRA, np.float32)])[:size]
+        if self.extra_obs:
+            lo[OBS_SIZE + 2] = -1.0  # gain_refine
+        self.observation_space = spaces.Box(lo, hi, dtype=np.float32)
+        self._obs = np.zeros(OBS_SIZE + _N_EXTRA, dtype=np.float32)
+        self._es: Any = None
+
+    # -------------------------------------------------------------- episode
+    def _initial_points(self, s: Scenario, n: int) -> np.ndarray:
+        if self.start == "line":
+            return PathBox(s, n).start("terrain")
+        return super()._initial_points(s, n)
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """As :meth:`UAVPathEnv.reset`; also forgets the refinement's state."""
+        self._es = None
+        self._es_anchor: Solution | None = None
+        self._es_box: PathBox | None = None
+        self._es_rng: np.random.Generator | None = None
+        self._r_succ = 0.0
+        self._r_gain = 0.0
+        self._last = (-1, -1, -1)
+        obs, info = super().reset(seed=seed, options=options)
+        return self._wide_obs(obs), info
+
+    def lookahead(self, actions: Any = None) -> np.ndarray:
+        """Not offered: the intensity component (best of ``k``) takes its place."""
+        raise RuntimeError("UAVPathWide-v0 has no lookahead(); use the intensity (best of k)")
+
+    def action_masks(self) -> np.ndarray:
+        """``(sum(nvec),)`` bool, one block per component (MaskablePPO's layout).
+
+        The move block is :meth:`UAVPathEnv.action_masks` plus refine (possible
+        with an interior point); every acceptance level and intensity is possible.
+        """
+        moves = super().action_masks()
+        if self.refine:
+            moves = np.append(moves, self.current.n > 2)
+        return np.concatenate([moves, np.ones(int(self.nvec[1] + self.nvec[2]), dtype=bool)])
+
+    def _check_wide(self, action: Any) -> tuple[int, int, int]:
+        a = np.asarray(action)
+        if a.shape == (1, 3):
+            a = a.reshape(3)
+        ok = a.shape == (3,) and (
+            a.dtype.kind in "iu" or (a.dtype.kind == "O" and all(is_int(v) for v in a))
+        )
+        if not ok or not all(0 <= int(v) < int(m) for v, m in zip(a, self.nvec, strict=True)):
+            raise ValueError(
+                f"action must be 3 integers (move, acceptance, intensity) below "
+                f"{self.nvec.tolist()}, got {action!r}"
+            )
+        return int(a[0]), int(a[1]), int(a[2])
+
+    # ----------------------------------------------------------------- step
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """Apply (move, acceptance level, intensity); Gymnasium's 5-tuple."""
+        if self._current is None:
+            raise RuntimeError("call reset() before step()")
+        move, level, ik = self._check_wide(action)
+        k = INTENSITIES[ik] if self.intensity_control else 1
+        cur = self._current
+        prev_best = self._best.cost.total
+        prev_cur = cur.cost.total
+        if move == REFINE:
+            op, cand = self._refine(k)
+        else:
+            op, cand = self._best_of(move, cur, k)
+        step_evals = self._pending_evals
+        self._pending_evals = 0
+        self.steps += 1
+        acted = cand is not None
+        delta, accepted, improved = 0.0, False, False
+        if cand is not None:
+            ct = cand.cost.total
+            delta = ct - prev_cur
+            improved = delta < 0.0
+            accepted = self._accept(delta, level, prev_cur)
+            if accepted:
+                self._current = cand
+                if move == REFINE:
+                    self._es_anchor = cand  # the strategy goes on from its own candidate
+                if ct < prev_best:
+                    self._new_best(cand, self.evaluations)
+        reward, improved_best = self._close_step(prev_best, prev_cur, step_evals)
+        if move == REFINE and acted:
+            self._r_succ += _EMA * ((1.0 if improved else 0.0) - self._r_succ)
+            self._r_gain += _EMA * (-delta / self._scale - self._r_gain)
+        self._last = (move, level, ik)
+        self._observe(
+            move if move < N_HEURISTICS else -1,
+            acted and move < N_HEURISTICS,
+            improved,
+            delta,
+            accepted,
+            improved_best,
+        )
+        left = self._budget_left()
+        info = self._info()
+        info.update(
+            action=(move, level, ik),
+            acted=acted,
+            op=op,
+            accepted=accepted,
+            improved=improved,
+            delta=delta,
+            step_evaluations=step_evals,
+            intensity=k,
+            acceptance_level=ACCEPT_LEVELS[level] if self.acceptance_control else self.acceptance,
+        )
+        truncated = left is not None and left <= 0
+        return self._wide_obs(self._obs), float(reward), False, truncated, info
+
+    def _accept(self, delta: float, level: int, prev_cur: float) -> bool:
+        if not self.acceptance_control:
+            return self._accept_fixed(delta)
+        if delta <= 0.0:
+            return True
+        tau = SA_TAU[level]
+        if tau == 0.0:
+            return False
+        if math.isinf(tau):
+            return True
+        t = tau * max(abs(prev_cur), 1e-12)
+        u = float(self.np_random.random())  # one draw per worsening candidate
+        return u < math.exp(-delta / t)
+
+    def _best_of(self, move: int, cur: Solution, k: int) -> tuple[str, Solution | None]:
+        """The best of ``k`` applications of heuristic ``move`` to ``cur`` (``None``: none)."""
+        best: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+        op = "none"
+        for _ in range(k):
+            left = self._budget_left()
+            if left is not None and left <= 0:
+                break
+            o, pts, res, pen = self._move(move, cur)
+            if res is None:
+                break  # the heuristic cannot act on this path
+            if best is None or res[12] < best[1][12]:
+                best, op = (pts, res, pen), o
+        return op, (None if best is None else _solution(*best))
+
+    def _randn(self, *shape: int) -> np.ndarray:
+        assert self._es_rng is not None
+        return self._es_rng.standard_normal(shape)
+
+    def _start_es(self, cur: Solution) -> bool:
+        import cma
+
+        sigma = REFINE_SIGMA0
+        if self._es is not None and self._es_box is not None and self._es_box.n == cur.n:
+            sigma = min(float(self._es.sigma), REFINE_SIGMA0)
+        box = PathBox(self.scenario, cur.n)  # type: ignore[arg-type]
+        if box.dim == 0:
+            return False
+        self._es_rng = np.random.default_rng(int(self.np_random.integers(2**63 - 1)))
+        opts = {
+            "bounds": [0.0, 1.0],
+            "popsize": REFINE_POPSIZE,
+            "seed": float("nan"),  # no numpy.random seeding: deviates come from _randn
+            "randn": self._randn,
+            "verbose": -9,
+            "verb_log": 0,
+            "verb_disp": 0,
+        }
+        self._es = cma.CMAEvolutionStrategy(box.encode(cur.points), sigma, opts)
+        self._es_box = box
+        self._es_anchor = cur
+        return True
+
+    def _refine(self, k: int) -> tuple[str, Solution | None]:
+        """``k`` CMA-ES generations from the current path; the best candidate or ``None``."""
+        cur = self._current
+        assert cur is not None
+        if (self._es is None or self._es_anchor is not cur or self._es.stop()) and not (
+            self._start_es(cur)
+        ):
+            return "none", None
+        es, box = self._es, self._es_box
+        assert box is not None
+        best: Solution | None = None
+        for _ in range(k):
+            left = self._budget_left()
+            if left is not None and left <= 0:
+                break
+            xs = es.ask()
+            m = len(xs) if left is None else min(len(xs), left)
+            paths = box.decode(np.asarray(xs[:m]))
+            sols = [self._evaluate(np.ascontiguousarray(p)) for p in paths]
+            for sol in sols:
+                if best is None or sol.cost.total < best.cost.total:
+                    best = sol
+            if m < len(xs):
+                break
+            es.tell(xs, [sol.cost.total for sol in sols])
+            if es.stop():
+                break
+        return ("refine" if best is not None else "none"), best
+
+    # ---------------------------------------------------------- observation
+    def _wide_obs(self, base: np.ndarray) -> np.ndarray:
+        if not self.extra_obs:
+            return np.array(base[:OBS_SIZE], dtype=np.float32)
+        o = self._obs
+        x = o[OBS_SIZE:]
+        x[:] = 0.0
+        move, level, ik = self._last
+        x[0] = 1.0 if move == REFINE else 0.0
+        x[1] = self._r_succ
+        x[2] = min(max(self._r_gain, -1.0), 1.0)
+        if level >= 0:
+            x[3 + (level if self.acceptance_control else 0)] = 1.0
+            x[7 + (ik if self.intensity_control else 0)] = 1.0
+        if self._es is not None:
+            x[11] = min(float(self._es.sigma) / REFINE_SIGMA0, 1.0)
+            x[12] = 1.0 if self._es_anchor is self._current else 0.0
+        return o.copy()
+
+
+def make_env(
+    env_id: str, scenario: Any, options: dict[str, Any] | None = None, **kwargs: Any
+) -> UAVPathEnv:
+    """An unwrapped env of ``env_id`` (:data:`ENV_IDS`) on ``scenario``.
+
+    ``options`` are :class:`UAVPathWideEnv`'s own arguments (``refine``,
+    ``start``, ...; ignored for ``UAVPath-v0``), ``kwargs`` every other env
+    argument.  An unknown ``env_id`` raises ``ValueError``.
+    """
+    if env_id == "UAVPathWide-v0":
+        return UAVPathWideEnv(scenario, **(options or {}), **kwargs)
+    if env_id != "UAVPath-v0":
+        raise ValueError(f"env must be one of {ENV_IDS}, got {env_id!r}")
+    return UAVPathEnv(scenario, **kwargs)
