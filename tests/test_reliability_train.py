@@ -414,13 +414,11 @@ def test_resumed_run_ends_where_an_uninterrupted_one_does(sets, tmp_path, monkey
     assert res.timesteps == whole.timesteps == 768
 
 
-def test_sigint_during_validation_keeps_its_result(sets, tmp_path, monkeypatch, request):
+def test_sigint_during_validation_keeps_its_result(sets, tmp_path, monkeypatch):
     """Before: Ctrl-C during a validation lost its result (no row, no best/)."""
-    # the deferral takes over only from Python's default handler (as in a fresh
-    # train.py process); an earlier test's library may have left another one installed
-    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
-    if previous is not None:
-        request.addfinalizer(lambda: signal.signal(signal.SIGINT, previous))
+    # the deferral takes over only from Python's default handler, as in a fresh
+    # train.py process; conftest's fixture makes every earlier test leave it so
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
     real = training.validate
     calls = []
 
