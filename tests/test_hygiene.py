@@ -6,7 +6,7 @@ from pathlib import Path
 
 pytest_plugins = ["pytester"]
 
-LEAKY = '''
+LEAKY = """
 import signal
 
 def test_leaks():
@@ -18,7 +18,7 @@ def test_after_the_leak_sees_the_default():
 def test_restores():
     old = signal.signal(signal.SIGTERM, lambda *a: None)
     signal.signal(signal.SIGTERM, old)
-'''
+"""
 
 
 def test_fixture_fails_a_leaking_test_and_restores(pytester):
