@@ -32,7 +32,7 @@ import numpy as np
 
 from agents.episode import run_episode
 from agents.result import RunResult
-from uavpath_env.model.validation import check_choice, check_positive_int
+from uavpath_env.model.validation import MAX_BUDGET, check_choice, check_positive_int
 from uavpath_env.search.acceptance import ACCEPTANCE  # the acceptance criteria's one home
 from uavpath_env.search.heuristics import HEURISTIC_NAMES, N_HEURISTICS
 
@@ -133,7 +133,7 @@ class Selector:
         :func:`agents.episode.run_episode`.
         """
         check_choice(budget_mode, "budget_mode", ("evaluations", "iterations"))
-        check_positive_int(budget, "budget")
+        check_positive_int(budget, "budget", high=MAX_BUDGET)
         evaluations = budget_mode == "evaluations"
         return run_episode(
             self,

@@ -89,7 +89,13 @@ from uavpath_env.model.cost import CostModel, search_model
 from uavpath_env.model.datasets import resolve_scenario
 from uavpath_env.model.rules import ga_control_points
 from uavpath_env.model.scenario import Scenario
-from uavpath_env.model.validation import check_choice, check_int, check_number, check_seed
+from uavpath_env.model.validation import (
+    MAX_BUDGET,
+    check_choice,
+    check_int,
+    check_number,
+    check_seed,
+)
 from uavpath_env.search.pathbox import PathBox
 
 __all__ = [
@@ -209,7 +215,7 @@ def _start(
     """
     scen = resolve_scenario(scenario)
     check_seed(seed)
-    budget = check_int(budget, "budget", low=1)
+    budget = check_int(budget, "budget", low=1, high=MAX_BUDGET)
     t0 = time.perf_counter()
     box = PathBox(scen, _n_points(scen, n_control_points))
     return scen, box, search_model(scen), Tracker(budget), t0
@@ -355,7 +361,7 @@ class BlackBoxSolver:
         n_control_points: int | str = "auto",
     ) -> RunResult:
         """One seeded run; ``iterations`` mode gets the GA's count, ``200 + 2 * budget``."""
-        budget = check_int(budget, "budget", low=1)
+        budget = check_int(budget, "budget", low=1, high=MAX_BUDGET)
         evals = evaluation_budget(budget, budget_mode)
         if self._algorithm == "CMA-ES":
             assert isinstance(self.config, CMAConfig)

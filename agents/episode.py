@@ -21,7 +21,7 @@ from uavpath_env.envs.env import UAVPathEnv
 from uavpath_env.model.cost import CostModel
 from uavpath_env.model.datasets import resolve_scenario
 from uavpath_env.model.scenario import Scenario
-from uavpath_env.model.validation import check_positive_int, check_seed
+from uavpath_env.model.validation import MAX_BUDGET, check_positive_int, check_seed
 
 if TYPE_CHECKING:
     from agents.base import Selector
@@ -66,7 +66,7 @@ def run_episode(
         option; the seed still drives every later draw).
     """
     if budget is not None:
-        check_positive_int(budget, "budget")
+        check_positive_int(budget, "budget", high=MAX_BUDGET)
     check_positive_int(max_steps, "max_steps")
     check_seed(seed)
     scen = resolve_scenario(scenario)

@@ -16,6 +16,7 @@ import numpy as np
 
 from uavpath_env.model.cost import BatchCost, Cost, CostModel, population_totals
 from uavpath_env.model.validation import (
+    MAX_BUDGET,
     check_choice,
     check_int,
     check_number,
@@ -66,7 +67,12 @@ def check_n_points(value: Any) -> int | str:
 
 def check_budget(budget: Any) -> int:
     """A positive number of cost evaluations."""
-    return check_positive_int(budget, "budget", expected="a positive integer (cost evaluations)")
+    return check_positive_int(
+        budget,
+        "budget",
+        high=MAX_BUDGET,
+        expected=f"an integer in [1, {MAX_BUDGET:,}] (cost evaluations)",
+    )
 
 
 def generation_capacity(
@@ -88,7 +94,7 @@ def generation_capacity(
         raise ValueError(
             f"give budget or generations, not both (budget={budget!r}, generations={generations!r})"
         )
-    g = check_positive_int(generations, "generations", expected="a positive integer")
+    g = check_positive_int(generations, "generations", high=MAX_BUDGET)
     return population + per_generation * g, g
 
 

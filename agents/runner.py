@@ -18,7 +18,7 @@ from agents.result import RunResult
 from agents.solver import Solver
 from uavpath_env.model.datasets import resolve_scenario
 from uavpath_env.model.scenario import Scenario
-from uavpath_env.model.validation import check_positive_int, check_seed
+from uavpath_env.model.validation import MAX_BUDGET, check_positive_int, check_seed
 
 __all__ = ["RunResult", "resolve_scenario", "run_agent"]
 
@@ -88,7 +88,7 @@ def run_agent(
         )
     if budget is None:
         raise ValueError(f"budget: {agent.name} needs a budget of cost evaluations")
-    check_positive_int(budget, "budget")
+    check_positive_int(budget, "budget", high=MAX_BUDGET)
     return agent.solve(
         resolve_scenario(scenario), int(seed), budget=budget, n_control_points=n_control_points
     )

@@ -25,15 +25,15 @@ import time
 from pathlib import Path
 from typing import Any
 
-from experiments.runs.cli import OneLineParser, eval_main, guarded, train_main
+from tqdm.auto import tqdm
+
 from agents.base import Selector
 from agents.registry import make_agent
+from experiments.runs.cli import OneLineParser, eval_main, guarded, train_main
 from experiments.runs.planner import plan_certified
-from tqdm.auto import tqdm
-from uavpath_env.export.plan import describe_violations
-from uavpath_env.export.plan import read_path_json
-from uavpath_env.export.plan import write_plan
+from uavpath_env.export.plan import describe_violations, read_path_json, write_plan
 from uavpath_env.model.scenario import Scenario
+from uavpath_env.model.validation import MAX_BUDGET, MAX_SEED
 from uavpath_env.views.view3d import view_html
 
 __all__ = ["DEFAULT_AGENT", "DEFAULT_BUDGET", "main", "plan_main", "view_main"]
@@ -81,9 +81,7 @@ def _plan_parser() -> argparse.ArgumentParser:
 
 
 def _solve(agent: Any, scenario: Any, seed: int, budget: int, progress: bool) -> Any:
-    """The certifying planner's run (:func:`experiments.runs.planner.plan_certified`), with a bar."""
-
-
+    """The certifying planner's run (``experiments.runs.planner.plan_certified``), with a bar."""
     with tqdm(
         total=budget,
         unit="eval",
@@ -110,7 +108,6 @@ def summary(result: Any, detail: Any, wall: float, files: Any, outcome: Any = No
     FEASIBLE only for a certified path (SPEC §4's flown check); a path that is
     feasible at its constraint samples but not certified is NOT CERTIFIED.
     """
-
     c = detail.cost
     flown = files.flown
     certified = flown is not None and flown.certified
@@ -173,10 +170,12 @@ def plan_main(argv: list[str]) -> int:
     from uavpath_env.views.render import scenario_overview
 
     args = _plan_parser().parse_args(argv)
-    if args.budget <= 0:
-        raise ValueError(f"--budget must be a positive number of evaluations, got {args.budget}")
-    if args.seed < 0:
-        raise ValueError(f"--seed must be a non-negative integer, got {args.seed}")
+    if not 0 < args.budget <= MAX_BUDGET:
+        raise ValueError(
+            f"--budget must be a number of evaluations in [1, {MAX_BUDGET:,}], got {args.budget}"
+        )
+    if not 0 <= args.seed <= MAX_SEED:
+        raise ValueError(f"--seed must be a non-negative integer below 2**63, got {args.seed}")
     # n_max by the auto rule unless the file sets it (rules.auto_n_max)
     scen = Scenario.from_file(args.scenario_file, name=args.scenario, defaults={"n_max": "auto"})
     agent = make_agent(args.agent)

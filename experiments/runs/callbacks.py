@@ -36,10 +36,16 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList, EventCallback
-
-from experiments.runs.rundir import best_so_far, read_json, save_bundle, save_checkpoint, write_state
-from uavpath_env.model.atomic import atomic_write_text
 from tqdm.auto import tqdm
+
+from experiments.runs.rundir import (
+    best_so_far,
+    read_json,
+    save_bundle,
+    save_checkpoint,
+    write_state,
+)
+from uavpath_env.model.atomic import atomic_write_text
 
 if TYPE_CHECKING:
     from experiments.runs.train_config import TrainConfig

@@ -13,6 +13,7 @@ import os
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
+
 from experiments.cluster.tune import sweep_main
 from experiments.runs.config import load_config
 from experiments.runs.evaluation import EvalConfig, evaluate
@@ -77,7 +78,6 @@ class OneLineParser(argparse.ArgumentParser):
 def train_main(argv: list[str]) -> int:
     """Train a PPO heuristic selector on a scenario set (or run a Ray Tune sweep)."""
     if any(a.startswith("sweep=") for a in argv) and not any(a in ("-h", "--help") for a in argv):
-
         return sweep_main(argv)
 
     ap = OneLineParser(
@@ -134,7 +134,6 @@ def train_main(argv: list[str]) -> int:
 @guarded
 def eval_main(argv: list[str]) -> int:
     """Evaluate agents on a scenario set at equal budget and write a report."""
-
     ap = OneLineParser(
         prog="eval.py",
         description="Compare heuristic selectors at equal work.",

@@ -35,44 +35,43 @@ import os
 import sys
 import time
 from dataclasses import dataclass, field
-from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+import yaml
+from tqdm.auto import tqdm
 
+from agents.ga import GAConfig
+from agents.ga_common import config_from
+from agents.reference_ga import ReferenceGAConfig
 from agents.registry import (
-    BLACKBOX_AGENTS,
     CLASSIC_AGENTS,
-    CLASSIC_PLUS_AGENTS,
-    FIXED_AGENTS,
     GA_AGENTS,
     expand_agents,
     is_learned,
-    make_agent,
 )
+from experiments.cluster.ray_backend import require_ray, run_eval_jobs
 from experiments.runs.config import to_mapping
-from experiments.runs.store import ResultStore, StoredJob, clean_previous
-from experiments.runs.jobs import RESULT_COLUMNS, Job, job_weight, run_job
+from experiments.runs.jobs import RESULT_COLUMNS, job_weight, run_job
 from experiments.runs.pool import run_pool
 from experiments.runs.provenance import package_versions
+from experiments.runs.store import ResultStore, StoredJob, clean_previous
 from uavpath_env.model.atomic import (
     atomic_save,
     atomic_write_text,
     check_output_dir,
     prepare_output_dir,
 )
-from uavpath_env.model.cost import CostModel
 from uavpath_env.model.datasets import data_path
-from uavpath_env.model.scenario import Scenario
 from uavpath_env.model.scenario_io import load_scenario_set
-from agents.ga import GAConfig
-from agents.ga_common import config_from
-from agents.reference_ga import ReferenceGAConfig
-from experiments.cluster.ray_backend import require_ray
-from experiments.cluster.ray_backend import run_eval_jobs
-from tqdm.auto import tqdm
-import yaml
+from uavpath_env.model.validation import (
+    MAX_BUDGET,
+    MAX_JOBS,
+    MAX_SEED,
+    MAX_SEEDS,
+    check_int,
+)
 
 __all__ = [
     "RESULT_COLUMNS",
@@ -142,19 +141,15 @@ class EvalConfig:
     agent_params: dict[str, dict[str, Any]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        if self.seeds <= 0:
-            raise ValueError(f"seeds must be > 0, got {self.seeds}")
-        if self.seed_offset < 0:
-            raise ValueError(f"seed_offset must be >= 0, got {self.seed_offset}")
-        if self.budget <= 0:
-            raise ValueError(f"budget must be > 0, got {self.budget}")
+        check_int(self.seeds, "seeds", low=1, high=MAX_SEEDS)
+        check_int(self.seed_offset, "seed_offset", low=0, high=MAX_SEED - MAX_SEEDS)
+        check_int(self.budget, "budget", low=1, high=MAX_BUDGET)
         if self.budget_mode not in EVAL_BUDGET_MODES:
             raise ValueError(
                 f"budget_mode must be one of {EVAL_BUDGET_MODES} ('generations': GAs only), "
                 f"got {self.budget_mode!r}"
             )
-        if self.n_jobs < 0:
-            raise ValueError(f"n_jobs must be >= 0, got {self.n_jobs}")
+        check_int(self.n_jobs, "n_jobs", low=0, high=MAX_JOBS)
         if not self.agents:
             raise ValueError("agents must name at least one agent")
         if self.backend not in ("processes", "ray"):
@@ -204,7 +199,6 @@ def run_jobs(
     (:class:`experiments.runs.store.ResultStore`), and runs already stored there by
     an interrupted call with the same jobs are reused, not run again.
     """
-
     results: list[Any] = [None] * len(jobs)
     store = None
     if partial is not None:
@@ -240,7 +234,6 @@ def run_jobs(
 
     try:
         if backend == "ray":
-
             run_eval_jobs(
                 jobs, n_jobs, address=ray_address, on_done=done, weight=job_weight, todo=todo
             )
@@ -296,7 +289,6 @@ def evaluate(cfg: EvalConfig, *, command: list[str] | None = None) -> EvalOutput
     sset = load_scenario_set(sfile)  # validates the file (and raises on an empty set)
     out = Path(cfg.out) if cfg.out else _default_out()
     if cfg.backend == "ray":  # before anything is written: one line if Ray is missing
-
         require_ray()
     check_output_dir(out, "out")
     prepare_output_dir(out, "out")
@@ -321,7 +313,6 @@ def evaluate(cfg: EvalConfig, *, command: list[str] | None = None) -> EvalOutput
     seeds = range(cfg.seed_offset, cfg.seed_offset + cfg.seeds)
     params = {str(k).upper(): dict(v) for k, v in cfg.agent_params.items()}
     for name, p in params.items():  # checked before anything runs (ValueError naming a field)
-
         config_from(GAConfig if name == "GA" else ReferenceGAConfig, None, p)
     jobs = [
         (

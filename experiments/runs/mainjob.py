@@ -20,13 +20,14 @@ import time
 from pathlib import Path
 from typing import Any
 
-from experiments.runs.cli import OneLineParser, guarded
+import yaml
+
 from agents.ppo import DEFAULT_POLICY
+from experiments.runs.cli import OneLineParser, guarded
 from experiments.runs.config import from_mapping
 from experiments.runs.evaluation import EvalConfig, evaluate
 from experiments.runs.training import TrainConfig, train
 from uavpath_env.model.atomic import check_output_dir
-import yaml
 
 __all__ = ["RECIPE_KEYS", "main", "shipped_recipe"]
 
@@ -46,8 +47,6 @@ RECIPE_KEYS = (
 
 def shipped_recipe() -> dict[str, Any]:
     """The training recipe of the shipped default policy (``RECIPE_KEYS`` of its config)."""
-
-
     data = yaml.safe_load((DEFAULT_POLICY / "config.yaml").read_text(encoding="utf-8")) or {}
     return {k: data[k] for k in RECIPE_KEYS if k in data}
 
@@ -55,7 +54,6 @@ def shipped_recipe() -> dict[str, Any]:
 @guarded
 def main(argv: list[str]) -> int:
     """Train a short PPO run and compare it with every classic selector."""
-
     ap: argparse.ArgumentParser = OneLineParser(
         prog="python -m experiments.runs.mainjob", description=__doc__.splitlines()[0]
     )

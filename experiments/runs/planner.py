@@ -42,9 +42,9 @@ from agents.base import Selector
 from agents.runner import RunResult, run_agent
 from uavpath_env.model.certificate import FlownCheck
 from uavpath_env.model.cost import Cost, CostModel
-from uavpath_env.search.repair import repair_certificate
 from uavpath_env.model.scenario import Scenario
 from uavpath_env.model.threat import Threat
+from uavpath_env.search.repair import repair_certificate
 
 __all__ = ["MARGIN_STAGES", "PlanOutcome", "Stage", "margin_scenario", "plan_certified"]
 

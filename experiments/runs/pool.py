@@ -17,10 +17,11 @@ from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Any, TypeVar
 
+from tqdm.auto import tqdm
+
 from agents.base import Selector
 from agents.runner import RunResult, run_agent
 from experiments.runs.store import watch_parent
-from tqdm.auto import tqdm
 from uavpath_env.model.validation import check_positive_int
 
 __all__ = ["init_worker", "run_many", "run_pool"]
@@ -114,7 +115,6 @@ def run_many(
     :param progress: show a tqdm progress bar.
     :param run_kwargs: passed to :func:`agents.run_agent` (``budget``, ``max_steps``, ...).
     """
-
     triples = [tuple(j) for j in jobs]
     for j in triples:
         if len(j) != 3:

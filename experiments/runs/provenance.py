@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-import platform
 import importlib.metadata as md
+import platform
 
 __all__ = ["package_versions"]
 
@@ -22,7 +22,6 @@ PACKAGES = (
 
 def package_versions() -> dict[str, str]:
     """Versions of Python, the platform and the packages a run depends on."""
-
     out = {"python": platform.python_version(), "platform": platform.platform()}
     for name in PACKAGES:
         try:

@@ -31,11 +31,13 @@ it dies, so a killed ``eval.py`` leaves no worker behind.
 from __future__ import annotations
 
 import csv
+import ctypes
 import hashlib
 import io
 import json
 import os
 import shutil
+import signal
 import sys
 import threading
 import time
@@ -46,8 +48,6 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from uavpath_env.model.atomic import atomic_save, atomic_write_text
-import ctypes
-import signal
 
 __all__ = [
     "PREVIOUS_OUTPUTS",

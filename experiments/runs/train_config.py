@@ -16,12 +16,19 @@ from pathlib import Path
 from typing import Any
 
 from experiments.runs.config import to_mapping
-from uavpath_env.model.datasets import data_path
-from uavpath_env.model.validation import check_int, check_number, is_int
-from uavpath_env.envs.wide_env import ENV_IDS, make_env
 from uavpath_env.envs.env import ACCEPTANCE, REWARDS
-from uavpath_env.envs.wide_env import STARTS
-from uavpath_env.model.validation import check_bool, check_choice
+from uavpath_env.envs.wide_env import ENV_IDS, STARTS, make_env
+from uavpath_env.model.datasets import data_path
+from uavpath_env.model.validation import (
+    MAX_BUDGET,
+    MAX_JOBS,
+    MAX_SEEDS,
+    check_bool,
+    check_choice,
+    check_int,
+    check_number,
+    is_int,
+)
 
 __all__ = [
     "ENVS",
@@ -165,9 +172,18 @@ class TrainConfig:
     wide: WideConfig = field(default_factory=WideConfig)
 
     def __post_init__(self) -> None:
-        for name in ("total_timesteps", "n_envs", "budget", "eval_episodes", "checkpoint_freq"):
+        limits = {
+            "total_timesteps": MAX_BUDGET,
+            "n_envs": MAX_JOBS,
+            "budget": MAX_BUDGET,
+            "eval_episodes": MAX_SEEDS,
+            "checkpoint_freq": MAX_BUDGET,
+        }
+        for name, high in limits.items():
             if getattr(self, name) <= 0:
                 raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
+            if getattr(self, name) > high:
+                raise ValueError(f"{name} must be <= {high:,}, got {getattr(self, name)}")
         if self.eval_freq < 0:
             raise ValueError(f"eval_freq must be >= 0, got {self.eval_freq}")
         if self.ppo.n_steps * self.n_envs < 2:

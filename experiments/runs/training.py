@@ -48,8 +48,11 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
+import yaml
 
+from agents.ppo import action_nvec, policy_probabilities, sample_action
 from experiments.runs.config import load_config, to_mapping
 from experiments.runs.rundir import (
     Diverged,
@@ -73,11 +76,8 @@ from experiments.runs.train_config import (
     resume_conflicts,
 )
 from uavpath_env.model.atomic import atomic_write_text, check_output_dir, prepare_output_dir
-from agents.ppo import action_nvec, policy_probabilities, sample_action
 from uavpath_env.model.scenario import ScenarioSet
 from uavpath_env.model.scenario_io import load_scenario_set
-import gymnasium as gym
-import yaml
 
 __all__ = [
     "PPOConfig",
@@ -116,7 +116,6 @@ def make_training_envs(
     """
     from stable_baselines3.common.monitor import Monitor
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
-
 
     sset: Any = (
         scenario_file
@@ -157,7 +156,6 @@ def validate(model: Any, cfg: TrainConfig, val_file: Any) -> float:
     statistics; env seeds ``10_000 + i``; actions sampled from the policy
     with ``numpy.random.default_rng(i)`` (as :class:`agents.ppo.PPOSelector` does).
     """
-
     sset = val_file if isinstance(val_file, ScenarioSet) else load_scenario_set(val_file)
     venv = model.get_env()
     env = make_env(cfg.env, sset, **env_kwargs(cfg))
@@ -342,7 +340,6 @@ def _start_run(
     has_ckpt: bool,
 ) -> dict[str, Any]:
     """Write ``config.yaml`` and ``run.json`` (the first files of a run); ``run.json``'s mapping."""
-
     if resumed and not has_ckpt:
         print(
             f"note: {run_dir} has no checkpoint (it stopped before its first one); training "

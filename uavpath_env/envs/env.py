@@ -20,6 +20,7 @@ from uavpath_env.model.rules import hyper_heuristic_control_points
 from uavpath_env.model.scenario import Scenario, ScenarioSet
 from uavpath_env.model.scenario_io import load_scenario_set
 from uavpath_env.model.validation import (
+    MAX_BUDGET,
     check_bool,
     check_int,
     check_positive_int,
@@ -335,7 +336,10 @@ class UAVPathEnv(gym.Env):
             )
         if budget is not None:
             budget = check_positive_int(
-                budget, "budget", expected="a positive number of evaluations"
+                budget,
+                "budget",
+                high=MAX_BUDGET,
+                expected=f"a number of evaluations in [1, {MAX_BUDGET:,}]",
             )
         check_positive_int(max_steps, "max_steps", expected="a positive number of steps")
         if n_control_points != "auto":

@@ -28,7 +28,13 @@ import numpy as np
 from uavpath_env.model import _csamples, _kernels, rules
 from uavpath_env.model.terrain import SeedLike, Terrain, as_generator
 from uavpath_env.model.threat import THREAT_SHAPES, Threat
-from uavpath_env.model.validation import as_point, check_choice, check_int, check_number
+from uavpath_env.model.validation import (
+    MAX_THREATS,
+    as_point,
+    check_choice,
+    check_int,
+    check_number,
+)
 from uavpath_env.model.visibility import visibility_raster
 
 if TYPE_CHECKING:
@@ -173,6 +179,8 @@ class Scenario:
             threats = tuple(threats)
         except TypeError as exc:
             raise ValueError(f"threats must be a sequence of Threat, got {threats!r}") from exc
+        if len(threats) > MAX_THREATS:
+            raise ValueError(f"threats: at most {MAX_THREATS:,}, got {len(threats):,}")
         for th in threats:
             if not isinstance(th, Threat):
                 raise ValueError(f"threats must hold Threat objects, got {th!r}")

@@ -30,6 +30,7 @@ from uavpath_env.model.scenario import Scenario, ScenarioSet, use_file_format
 from uavpath_env.model.terrain import Terrain, as_generator
 from uavpath_env.model.threat import THREAT_SHAPES, Threat
 from uavpath_env.model.validation import (
+    MAX_THREATS,
     as_point,
     check_choice,
     check_int,
@@ -236,6 +237,8 @@ def terrain_from_spec(spec: Any, base: Path, where: str) -> Terrain:
     kind = _terrain_kind(spec, where)
     cell = spec.get("cell_size")
     if kind == "file":
+        if not isinstance(spec["file"], str) or not spec["file"]:
+            raise ValueError(f"{where}: terrain file must be a path, got {spec['file']!r}")
         fp = Path(spec["file"])
         if not fp.is_absolute():
             fp = base / fp
@@ -318,10 +321,15 @@ def _threat_from_spec(t: Any, where: str) -> Threat:
     centre = t.get("centre", t.get("center"))
     if centre is None or "radius" not in t:
         raise ValueError(f"{where}: a threat needs 'centre' and 'radius'")
+    if not is_sequence(centre):
+        raise ValueError(f"{where}: threat centre must be finite (x, y, z), got {centre!r}")
     try:
         return Threat(centre=tuple(centre), radius=t["radius"], shape=t.get("shape", "sphere"))
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"{where}: {exc}") from exc
+        msg = str(exc)
+        if "centre" not in msg and "radius" not in msg and "shape" not in msg:
+            msg = f"threat centre must be finite (x, y, z) numbers, got {centre!r} ({msg})"
+        raise ValueError(f"{where}: {msg}") from exc
 
 
 def _random_threats_spec(spec: Mapping[str, Any], scenario: Scenario, where: str) -> list[Threat]:
@@ -331,7 +339,13 @@ def _random_threats_spec(spec: Mapping[str, Any], scenario: Scenario, where: str
             f"{where}: random threats need 'seed' (and optional 'count', "
             f"'shape'); unknown keys {sorted(unknown)}"
         )
-    count = check_int(spec.get("count", 1), f"{where}: threats count", integral_float=True)
+    count = check_int(
+        spec.get("count", 1),
+        f"{where}: threats count",
+        low=0,
+        high=MAX_THREATS,
+        integral_float=True,
+    )
     shape = check_choice(spec.get("shape", "sphere"), f"{where}: threat shape", THREAT_SHAPES)
     return place_threats(
         scenario, count, as_generator(spec["seed"], f"{where}: threats seed"), shape=shape
@@ -342,6 +356,10 @@ def _threats(spec: Any, probe: Scenario, where: str) -> list[Threat]:
     if isinstance(spec, Mapping):
         return _random_threats_spec(spec, probe, where)
     if isinstance(spec, Sequence) and not isinstance(spec, str):
+        if len(spec) > MAX_THREATS:
+            raise ValueError(
+                f"{where}: threats: at most {MAX_THREATS:,} threats, got {len(spec):,}"
+            )
         return [_threat_from_spec(t, f"{where}: threats[{i}]") for i, t in enumerate(spec)]
     raise ValueError(f"{where}: threats must be a list or a {{seed, count}} mapping")
 

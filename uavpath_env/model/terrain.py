@@ -25,12 +25,20 @@ from uavpath_env.model.georef import (
     georef_from_npz,
     geotiff_grid_problem,
 )
-from uavpath_env.model.validation import check_positive_int, check_seed, is_int
+from uavpath_env.model.validation import (
+    MAX_HILLS,
+    check_number,
+    check_positive_int,
+    check_seed,
+    is_int,
+)
 
 SeedLike = int | np.random.Generator | None
 
-__all__ = ["MAX_TERRAIN_CELLS", "Terrain", "as_generator", "max_terrain_cells"]
+__all__ = ["MAX_HEIGHT", "MAX_TERRAIN_CELLS", "Terrain", "as_generator", "max_terrain_cells"]
 
+#: Highest relief (metres) a generator may scale a terrain to (Everest is 8,849 m).
+MAX_HEIGHT = 100_000.0
 #: Most grid nodes a terrain may have (and a generator may work on), by default.
 #: ``$UAVPATH_MAX_TERRAIN_CELLS`` (a positive integer) raises or lowers it.
 MAX_TERRAIN_CELLS = 10**8
@@ -85,7 +93,7 @@ def _grid_shape(size: int | tuple[int, int], field: str = "size") -> tuple[int, 
     else:
         try:
             dims = tuple(int(s) for s in size)  # type: ignore[union-attr]
-        except (TypeError, ValueError) as exc:
+        except (TypeError, ValueError, OverflowError) as exc:
             raise ValueError(f"{field} must be an int or a (ny, nx) pair, got {size!r}") from exc
         if len(dims) != 2:
             raise ValueError(f"{field} must be an int or a (ny, nx) pair, got {size!r}")
@@ -333,9 +341,11 @@ class Terrain:
             Metres per cell.
         """
         ny, nx = _grid_shape(size)
-        r = float(roughness)
-        if not np.isfinite(r) or not (0.0 < r <= 1.0):
-            raise ValueError(f"roughness must be in (0, 1], got {roughness!r}")
+        r = check_number(
+            roughness, "roughness", low=0.0, strict=True, expected="a number in (0, 1]"
+        )
+        if r > 1.0:
+            raise ValueError(f"roughness must be a number in (0, 1], got {roughness!r}")
         mh = _check_max_height(max_height)
         rng = as_generator(seed)
         n = 1
@@ -411,7 +421,7 @@ class Terrain:
         cell_size : float
         """
         ny, nx = _grid_shape(size)
-        check_positive_int(n_hills, "n_hills")
+        check_positive_int(n_hills, "n_hills", high=MAX_HILLS)
         mh = _check_max_height(max_height)
         side = max(nx, ny)
         if radius_range is None:
@@ -547,8 +557,11 @@ def _check_max_height(max_height: float) -> float:
         mh = float(max_height)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"max_height must be a positive number, got {max_height!r}") from exc
-    if not np.isfinite(mh) or mh <= 0.0:
-        raise ValueError(f"max_height must be a positive finite number, got {max_height!r}")
+    if not np.isfinite(mh) or mh <= 0.0 or mh > MAX_HEIGHT:
+        raise ValueError(
+            f"max_height must be a positive number of metres <= {MAX_HEIGHT:,.0f}, "
+            f"got {max_height!r}"
+        )
     return mh
 
 

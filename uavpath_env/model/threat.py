@@ -35,11 +35,14 @@ class Threat:
 
     def __post_init__(self) -> None:
         """Validate and normalise the fields (centre as three floats)."""
-        c = (
-            np.array(self.centre, dtype=np.float64).reshape(-1)
-            if is_sequence(self.centre)
-            else None
-        )
+        try:
+            c = (
+                np.array(self.centre, dtype=np.float64).reshape(-1)
+                if is_sequence(self.centre)
+                else None
+            )
+        except (TypeError, ValueError):
+            c = None
         if c is not None and c.shape == (2,):
             c = np.append(c, 0.0)
         if c is None or c.shape != (3,) or not np.isfinite(c).all():

@@ -18,6 +18,13 @@ from typing import Any, TypeGuard
 import numpy as np
 
 __all__ = [
+    "LIMITS",
+    "MAX_BUDGET",
+    "MAX_HILLS",
+    "MAX_JOBS",
+    "MAX_SEED",
+    "MAX_SEEDS",
+    "MAX_THREATS",
     "as_point",
     "check_bool",
     "check_choice",
@@ -28,6 +35,34 @@ __all__ = [
     "is_int",
     "is_sequence",
 ]
+
+# ---------------------------------------------------------------------------- limits
+# Every count or size a scenario file or a command line gives has an upper
+# limit, so a mistaken or hostile value (count: 1e20) is a ValueError naming
+# the field, never a hang.  The terrain's cell limit is terrain.MAX_TERRAIN_CELLS,
+# n_samples' scenario.MAX_SAMPLES and n_max's rules.AUTO_N_MAX_LIMIT.
+
+#: Largest seed (a seed is a non-negative integer below 2**63).
+MAX_SEED = 2**63 - 1
+#: Most threats of one scenario (each is tested at every constraint sample).
+MAX_THREATS = 1_000
+#: Most hills of a hill-algorithm terrain (each adds one full grid).
+MAX_HILLS = 100_000
+#: Largest budget of one run (cost evaluations, iterations or generations).
+MAX_BUDGET = 10**9
+#: Most seeds (runs per agent and scenario) of one evaluation.
+MAX_SEEDS = 100_000
+#: Most worker processes of one evaluation or training.
+MAX_JOBS = 4_096
+#: The limits by field name, as the README lists them.
+LIMITS: dict[str, int] = {
+    "seed": MAX_SEED,
+    "threats count": MAX_THREATS,
+    "n_hills": MAX_HILLS,
+    "budget": MAX_BUDGET,
+    "seeds": MAX_SEEDS,
+    "n_jobs": MAX_JOBS,
+}
 
 
 def is_int(value: Any) -> TypeGuard[int | np.integer]:
@@ -141,8 +176,10 @@ def check_int(
     return v
 
 
-def check_positive_int(value: Any, field: str, *, expected: str | None = None) -> int:
-    """Check an integer ``>= 1``; see :func:`check_int`.
+def check_positive_int(
+    value: Any, field: str, *, high: int | None = None, expected: str | None = None
+) -> int:
+    """Check an integer ``>= 1`` (and ``<= high``, if given); see :func:`check_int`.
 
     Parameters
     ----------
@@ -164,6 +201,10 @@ def check_positive_int(value: Any, field: str, *, expected: str | None = None) -
     ValueError
         For a bool, a non-integer or a value below 1.
     """
+    if high is not None:
+        return check_int(
+            value, field, low=1, high=high, expected=expected or f"an integer in [1, {high:,}]"
+        )
     return check_int(value, field, low=1, expected=expected or "a positive integer")
 
 
@@ -303,9 +344,9 @@ def check_seed(
     Raises
     ------
     ValueError
-        For a bool, a non-integer or a negative integer.
+        For a bool, a non-integer, a negative integer or one above :data:`MAX_SEED`.
     """
     if value is None and allow_none:
         return None
-    desc = expected or f"{'None or ' if allow_none else ''}a non-negative integer"
-    return check_int(value, field, low=0, expected=desc)
+    desc = expected or f"{'None or ' if allow_none else ''}a non-negative integer below 2**63"
+    return check_int(value, field, low=0, high=MAX_SEED, expected=desc)

@@ -1,0 +1,1 @@
+"""The run machinery: configs, the CLIs, training, evaluation, the job store, the planner."""
