@@ -34,6 +34,7 @@ from experiments.runs.planner import plan_certified
 from uavpath_env.export.plan import describe_violations, read_path_json, write_plan
 from uavpath_env.model.scenario import Scenario
 from uavpath_env.model.validation import MAX_BUDGET, MAX_SEED
+from uavpath_env.model.visibility import save_partial
 from uavpath_env.views.view3d import view_html
 
 __all__ = ["DEFAULT_AGENT", "DEFAULT_BUDGET", "main", "plan_main", "view_main"]
@@ -199,6 +200,7 @@ def plan_main(argv: list[str]) -> int:
             "command": ["uavpath", "plan", *argv],
         },
     )
+    save_partial(scen.terrain, scen.observer_point)  # the next plan on this DEM starts here
     out = Path(args.out)
     detail = files.detail
     assert detail is not None and files.flown is not None  # write_plan evaluates the path

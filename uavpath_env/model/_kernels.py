@@ -60,7 +60,9 @@ from uavpath_env.model._csamples import (
     span_poly,
 )
 from uavpath_env.model._geometry import bilinear1 as _bilinear1
+from uavpath_env.model._geometry import bilinear_vis as _bilinear_vis
 from uavpath_env.model._geometry import rint as _rint
+from uavpath_env.model._geometry import trace_node as _trace_node
 
 RES_LEN = 17
 #: Codes of the ``constraints`` modes (SPEC §4 total cost).
@@ -258,6 +260,7 @@ def _terms(  # noqa: C901
     weights,
     threats,
     V,
+    obs,
     use_los,
     L0,
     terms,
@@ -356,7 +359,7 @@ def _terms(  # noqa: C901
         # f6: line of sight
         hid = 0.0
         if use_los:
-            if z < _bilinear1(V, cell, x, y):
+            if z < _bilinear_vis(V, H, cell, obs, x, y):
                 hid = 1.0
         f6 += hid
         # f5: length
@@ -454,6 +457,7 @@ def _ff_terms(  # noqa: C901
     weights,
     threats,
     V,
+    obs,
     use_los,
     L0,
     resolution,
@@ -615,7 +619,7 @@ def _ff_terms(  # noqa: C901
     for i in range(m):
         p3 = samp[i, 1]
         hid = 0.0
-        if use_los and S[i, 2] < _bilinear1(V, cell, S[i, 0], S[i, 1]):
+        if use_los and S[i, 2] < _bilinear_vis(V, H, cell, obs, S[i, 0], S[i, 1]):
             hid = 1.0
         f6 += hid
         if want_seg:
@@ -666,16 +670,17 @@ def _ff_terms(  # noqa: C901
 #: factors, the band share it may take at most, and the taper (resolutions).
 SMG_LEN = 5
 #: Layout of the cost kernels' scalar argument ``cprm`` (float64, :data:`CPRM_LEN`):
-#: cell, d_min, d_max, theta_min, L0, use_los (1/0), mode, resolution, M0, K, then the
-#: search margins.
-CPRM_LEN = 10 + SMG_LEN
+#: cell, d_min, d_max, theta_min, L0, use_los (1/0), mode, resolution, M0, K, the
+#: observer (x, y, z: the lazy visibility raster's rays start there), then the search margins.
+CPRM_LEN = 13 + SMG_LEN
 
 
 def cost_scalars(  # noqa: ANN201 - plain numbers in, an array out
-    cell, d_min, d_max, theta_min, L0, use_los, mode, resolution, m0, kcap, smg=None
+    cell, d_min, d_max, theta_min, L0, use_los, mode, resolution, m0, kcap, smg=None, obs=None
 ):  # noqa: ANN001
     """The ``cprm`` array of the cost kernels (:data:`CPRM_LEN`,) from the scenario's scalars."""
     head = [cell, d_min, d_max, theta_min, L0, 1.0 if use_los else 0.0, mode, resolution, m0, kcap]
+    head += [0.0, 0.0, 0.0] if obs is None else [float(v) for v in obs]
     tail = [0.0] * SMG_LEN if smg is None else [float(v) for v in smg]
     return np.array(head + tail, dtype=np.float64)
 
@@ -685,7 +690,8 @@ def _cost(P, xi, H, V, Gr, weights, threats, cprm, S, terms, samp, segc, store, 
     """The cost of ``P`` whose model samples are already in ``S``, by the mode in ``cprm``.
 
     ``Gr`` is the local slope bound per cell (``Terrain.slope_bounds``), read
-    only with a search margin (``cprm[10] > 0``, :data:`SMG_LEN`).
+    only with a search margin (``cprm[13] > 0``, :data:`SMG_LEN`).  ``V`` may be a
+    lazy raster (NaN where a node is not traced yet; the observer is ``cprm[10:13]``).
     """
     cell, d_min, d_max, theta_min, L0 = cprm[0], cprm[1], cprm[2], cprm[3], cprm[4]
     use_los = cprm[5] != 0.0
@@ -701,6 +707,7 @@ def _cost(P, xi, H, V, Gr, weights, threats, cprm, S, terms, samp, segc, store, 
             weights,
             threats,
             V,
+            cprm[10:13],
             use_los,
             L0,
             terms,
@@ -723,12 +730,13 @@ def _cost(P, xi, H, V, Gr, weights, threats, cprm, S, terms, samp, segc, store, 
             weights,
             threats,
             V,
+            cprm[10:13],
             use_los,
             L0,
             cprm[7],
             cprm[8],
             int(cprm[9]),
-            cprm[10:],
+            cprm[13:],
             Gr,
             samp,
             segc,
@@ -885,26 +893,22 @@ def feasible_points(H, cell, threats, x_max, y_max, d_min, d_max, xs, ys, uzs, o
 def visibility_raster(H, cell, ox, oy, oz, V):
     """Minimum visible height above each node from observer ``(ox, oy, oz)``.
 
-    SPEC §4 f6: ``K = max(2, ceil(|g - O|_xy / (0.5 cell)))``, ray samples
+    SPEC §4 f6, node by node (:func:`uavpath_env.model._geometry.trace_node`):
+    ``K = max(2, ceil(|g - O|_xy / (0.5 cell)))``, ray samples
     ``q_j = O + (j/K)(g - O)`` for ``j = 1..K-1`` and
     ``V = max(heights, max_j O_z + (h(q_j) - O_z) * K / j)``.
     """
     ny, nx = H.shape
-    half = 0.5 * cell
     for b in nb.prange(ny):
-        gy = b * cell
         for a in range(nx):
-            gx = a * cell
-            ddx = gx - ox
-            ddy = gy - oy
-            K = int(math.ceil(math.sqrt(ddx * ddx + ddy * ddy) / half))
-            if K < 2:
-                K = 2
-            best = H[b, a]
-            for j in range(1, K):
-                t = j / K
-                hq = _bilinear1(H, cell, ox + t * ddx, oy + t * ddy)
-                v = oz + (hq - oz) * K / j
-                if v > best:
-                    best = v
-            V[b, a] = best
+            V[b, a] = _trace_node(H, cell, ox, oy, oz, b, a)
+
+
+@nb.njit(cache=True, nogil=True, parallel=True)
+def fill_visibility(H, cell, ox, oy, oz, V):
+    """Trace the nodes of a lazy raster ``V`` that are still NaN (the others are kept)."""
+    ny, nx = H.shape
+    for b in nb.prange(ny):
+        for a in range(nx):
+            if V[b, a] != V[b, a]:
+                V[b, a] = _trace_node(H, cell, ox, oy, oz, b, a)

@@ -446,7 +446,7 @@ class CostModel:
         self.n_evaluations = 0
         t = s.terrain
         self._use_los = True
-        V = s.visibility
+        V = s.lazy_visibility  # traced node by node as the search reads it (SPEC §4)
         m = s.n_samples
         self.mode = (
             _kernels.MODE_WEIGHTED
@@ -471,6 +471,7 @@ class CostModel:
             float(s.m0),
             kcap,
             smg,
+            s.observer_point,
         )
         cprm.setflags(write=False)
         self.kernel_args = KernelArgs(

@@ -35,7 +35,7 @@ from uavpath_env.model.validation import (
     check_int,
     check_number,
 )
-from uavpath_env.model.visibility import visibility_raster
+from uavpath_env.model.visibility import lazy_visibility, visibility_raster
 
 if TYPE_CHECKING:
     from collections.abc import Mapping
@@ -390,6 +390,17 @@ class Scenario:
             arr.setflags(write=False)
             self._cache["threat_array"] = arr
         return self._cache["threat_array"]
+
+    @property
+    def lazy_visibility(self) -> np.ndarray:
+        """The visibility raster the cost kernels read: NaN at the nodes not traced yet.
+
+        ``(ny, nx)`` float64, metres; shared by every cost model of this
+        terrain and observer, traced node by node as the kernels read it
+        (:func:`uavpath_env.model.visibility.lazy_visibility`).  Values are
+        those of :attr:`visibility`, bit for bit.
+        """
+        return lazy_visibility(self.terrain, self.observer_point)
 
     @property
     def visibility(self) -> np.ndarray:

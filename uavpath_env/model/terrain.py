@@ -35,7 +35,15 @@ from uavpath_env.model.validation import (
 
 SeedLike = int | np.random.Generator | None
 
-__all__ = ["MAX_HEIGHT", "MAX_TERRAIN_CELLS", "Terrain", "as_generator", "max_terrain_cells"]
+__all__ = [
+    "BYTES_PER_NODE",
+    "MAX_HEIGHT",
+    "MAX_TERRAIN_CELLS",
+    "Terrain",
+    "as_generator",
+    "max_terrain_cells",
+    "memory_estimate",
+]
 
 #: Highest relief (metres) a generator may scale a terrain to (Everest is 8,849 m).
 MAX_HEIGHT = 100_000.0
@@ -58,13 +66,26 @@ def max_terrain_cells() -> int:
     return value
 
 
+#: Bytes a terrain needs per grid node while it is planned on: the heights, the
+#: line-of-sight raster, the slope bounds (float64 each), the file's own copy
+#: while it is read (float32 or float64) and the clearance test's scratch.
+BYTES_PER_NODE = 40
+
+
+def memory_estimate(ny: int, nx: int) -> int:
+    """Bytes a ``ny`` x ``nx`` terrain needs while it is planned on (:data:`BYTES_PER_NODE`)."""
+    return int(ny) * int(nx) * BYTES_PER_NODE
+
+
 def _check_cells(ny: int, nx: int, field: str, what: str = "") -> None:
     """``ValueError`` naming ``field`` if ``ny * nx`` exceeds the cell limit (before allocating)."""
     limit = max_terrain_cells()
     if int(ny) * int(nx) > limit:
         raise ValueError(
             f"{field}: {int(ny)} x {int(nx)} = {int(ny) * int(nx):,} cells{what} "
-            f"exceed the terrain limit of {limit:,} cells (set "
+            f"exceed the terrain limit of {limit:,} cells (about "
+            f"{memory_estimate(int(ny), int(nx)) / 2**30:,.1f} GiB of memory to plan on, "
+            f"against {memory_estimate(limit, 1) / 2**30:,.1f} GiB at the limit; set "
             "UAVPATH_MAX_TERRAIN_CELLS to raise it)"
         )
 
@@ -593,7 +614,14 @@ def _read_geotiff(path: Path) -> tuple[np.ndarray, float | None, GeoRef | None]:
             if problem is not None:
                 # SPEC §1: a square grid in metres; never take degrees (or feet) as metres
                 raise ValueError(f"terrain file {path}: {problem}; {REPROJECT_HINT}")
-            data = page.asarray()
+            try:
+                data = page.asarray()
+            except (KeyError, ImportError) as exc:  # a codec tifffile has not got
+                raise ValueError(
+                    f"terrain file {path} is compressed with {page.compression.name}, "
+                    f"which needs a codec tifffile lacks ({exc}); "
+                    "pip install 'uavpath[dem]' (imagecodecs)"
+                ) from exc
     finally:
         log.setLevel(level)
     heights = np.asarray(data, dtype=np.float64)
