@@ -1,4 +1,4 @@
-"""Large DEMs in (issue 22): compressed tiled GeoTIFFs read exactly; codecs and sizes checked first."""
+"""Large DEMs in (issue 22): compressed tiled GeoTIFFs read exactly; codecs and sizes first."""
 
 from __future__ import annotations
 

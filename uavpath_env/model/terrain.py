@@ -618,7 +618,8 @@ def _read_geotiff(path: Path) -> tuple[np.ndarray, float | None, GeoRef | None]:
                 data = page.asarray()
             except (KeyError, ImportError) as exc:  # a codec tifffile has not got
                 raise ValueError(
-                    f"terrain file {path} is compressed with {page.compression.name}, "
+                    f"terrain file {path} is compressed with "
+                    f"{getattr(page.compression, 'name', page.compression)}, "
                     f"which needs a codec tifffile lacks ({exc}); "
                     "pip install 'uavpath[dem]' (imagecodecs)"
                 ) from exc
