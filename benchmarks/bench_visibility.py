@@ -1,18 +1,20 @@
-"""Line of sight at real-DEM size: the lazy raster against the full one (issue 22).
+"""Line of sight at real-DEM size: the lazy raster against the full trace (issue 22).
 
-For square diamond-square DEMs of 513^2, 1025^2 and 3601^2 nodes at 30 m
-(an SRTM 1-arc-second tile is 3601^2), a line-of-sight scenario corner to
-corner with the observer in the middle, this prints:
+Synthetic georeferenced tiles of realistic relief at 30 m (diamond-square,
+900 m of relief; an SRTM 1-arc-second tile is 3601^2 nodes), a
+line-of-sight scenario (w6 = 0.15) corner to corner, observer mid-tile. For
+513^2, 1025^2, 2049^2 and 3601^2 nodes this prints, in seconds on this machine:
 
-- the time of the full raster (what every first plan waited for before),
-  measured at 513^2 and 1025^2 and extrapolated to 3601^2 as O(N^3) from
-  1025^2 (the 3601^2 raster is ~9 minutes on 2 cores; --full-3601 measures it);
-- the time of a first plan with the lazy raster: the cost model built and
-  GR-AM run for --budget evaluations, and the share of nodes it traced;
-- that the lazy raster's traced nodes equal the full raster's, bit for bit
-  (at 513^2 and 1025^2).
+- ``full trace``: the whole raster, what every first plan waited for before
+  this change (measured up to 2049^2; at 3601^2 only with --full-3601, ~7 min
+  on 2 cores, else extrapolated as O(N^3) from 2049^2 and marked so). The
+  issue measured 1.4 s at 513^2 and 11.9 s at 1025^2, so a slowed baseline shows;
+- ``first eval``: the cost model built and one path evaluated, lazily;
+- ``plan``: GR-AM for --budget evaluations (default 20,000), lazily, and the
+  share of nodes it traced;
+- that every traced node equals the full raster's, bit for bit (where it is traced).
 
-    python benchmarks/bench_visibility.py [--budget 1000] [--full-3601]
+    python benchmarks/bench_visibility.py [--budget 20000] [--full-3601]
 """
 
 from __future__ import annotations
@@ -56,19 +58,26 @@ def scenario(n: int) -> ue.Scenario:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--budget", type=int, default=1000)
+    ap.add_argument("--budget", type=int, default=20_000)
     ap.add_argument("--full-3601", action="store_true", help="also trace the whole 3601^2 raster")
     args = ap.parse_args()
     warm = scenario(65)
     run_agent("GR-AM", warm, 0, budget=50)  # compile the kernels first
     vis.compute_visibility(warm.terrain, warm.observer_point)
     full_t: dict[int, float] = {}
-    print(f"{'DEM':>10} {'full raster':>12} {'first plan (lazy)':>18} {'traced':>7} {'ratio':>7}")
-    for n in (513, 1025, 3601):
+    print(
+        f"{'DEM':>7} {'full trace':>16} {'first eval':>10} {'plan':>8} {'traced':>7} "
+        f"{'full / first eval':>17}"
+    )
+    for n in (513, 1025, 2049, 3601):
         s = scenario(n)
+        rng = np.random.default_rng(0)
+        t0 = time.perf_counter()
+        ue.CostModel(s).evaluate(ue.initial_path(s, 7, rng))
+        first_t = time.perf_counter() - t0
         t0 = time.perf_counter()
         r = run_agent("GR-AM", s, 0, budget=args.budget, record_actions=False)
-        lazy_t = time.perf_counter() - t0
+        plan_t = time.perf_counter() - t0
         frac = vis.traced_fraction(s.terrain, s.observer_point)
         if n < 3601 or args.full_3601:
             t0 = time.perf_counter()
@@ -77,16 +86,16 @@ def main() -> None:
             L = s.lazy_visibility
             m = ~np.isnan(L)
             assert np.array_equal(L[m], full[m]), "lazy raster differs from the full one"
-            note = ""
+            note = "  "
         else:
-            full_t[n] = full_t[1025] * (3601 / 1025) ** 3
-            note = " (extrapolated)"
+            full_t[n] = full_t[2049] * (3601 / 2049) ** 3
+            note = " *"
         print(
-            f"{n:>5}^2    {full_t[n]:>10.1f} s{note} {lazy_t:>14.1f} s {100 * frac:>6.2f}% "
-            f"{full_t[n] / lazy_t:>6.1f}x   best total {r.best_total:.4g}, "
-            f"feasible {r.best_cost.feasible}"
+            f"{n:>5}^2 {full_t[n]:>13.1f}{note} {first_t:>10.2f} {plan_t:>8.1f} "
+            f"{100 * frac:>6.2f}% {full_t[n] / first_t:>16.0f}x   (GR-AM best total "
+            f"{r.best_total:.4g}, feasible {r.best_cost.feasible})"
         )
-    print("ratio: the full raster's time over the lazy first plan's (plan included)")
+    print("* extrapolated as O(N^3) from 2049^2 (--full-3601 measures it)")
 
 
 if __name__ == "__main__":

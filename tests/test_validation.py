@@ -166,11 +166,13 @@ def test_check_seed():
     assert check_seed(None, allow_none=True) is None
     with pytest.raises(ValueError) as ei:
         check_seed(None)
-    assert str(ei.value) == "seed must be a non-negative integer, got None"
+    assert str(ei.value) == "seed must be a non-negative integer below 2**63, got None"
     for bad in (-1, True, 1.0, "1"):
         with pytest.raises(ValueError, match=r"^seed must be None or a non-negative integer"):
             check_seed(bad, allow_none=True)
-    with pytest.raises(ValueError, match=r"^rng must be a non-negative integer, got -2"):
+    with pytest.raises(
+        ValueError, match=r"^rng must be a non-negative integer below 2\*\*63, got -2"
+    ):
         check_seed(-2, "rng")
 
 
@@ -182,7 +184,7 @@ def test_messages_of_the_callers():
 
     with pytest.raises(ValueError, match=r"n must be an integer >= 2, got True"):
         knot_vector(True)
-    with pytest.raises(ValueError, match=r"n_hills must be a positive integer, got True"):
+    with pytest.raises(ValueError, match=r"n_hills must be an integer in \[1, 100,000\], got True"):
         ue.Terrain.hills(16, n_hills=True, seed=0)
     with pytest.raises(
         ValueError,

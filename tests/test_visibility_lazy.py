@@ -140,3 +140,43 @@ def test_partial_raster_is_saved_and_extended(tmp_path):
     vis.clear_memo()
     assert vis.traced_fraction(s.terrain, s.observer_point) == 0.0
     assert not np.isnan(s.lazy_visibility).any()  # the full raster, from disk
+
+
+@pytest.mark.slow
+def test_whole_plan_on_a_large_tile_is_the_same_path_lazily_and_fully_traced(tmp_path):
+    """A 1025^2 line-of-sight plan (the planner's default agent): lazily, then with the full
+    raster traced first; the same path, bit for bit (bench_plan_dem.py does 3601^2)."""
+    from agents import make_agent
+    from experiments.runs.planner import plan_certified
+
+    n, cell = 1025, 30.0
+    span = (n - 1) * cell
+    d = {
+        "name": "tile",
+        "terrain": {
+            "generator": "diamond_square",
+            "size": n,
+            "roughness": 0.55,
+            "max_height": 900.0,
+            "seed": 11,
+            "cell_size": cell,
+        },
+        "source": {"xy": [0.05 * span, 0.05 * span], "clearance": 150.0},
+        "destination": {"xy": [0.95 * span, 0.95 * span], "clearance": 150.0},
+        "observer": {"xy": [0.05 * span, 0.05 * span], "clearance": 150.0},
+        "d_min": 100.0,
+        "d_max": 400.0,
+        "weights": [0.2, 0.2, 0.2, 0.2, 0.15, 0.05],
+        "n_max": "auto",
+    }
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        s = ue.Scenario.from_dict(d)
+        lazy = plan_certified(make_agent("GR-AM"), s, 0, 5000)
+        frac = vis.traced_fraction(s.terrain, s.observer_point)
+        vis.clear_memo()
+        s.visibility  # noqa: B018 - the whole raster, traced before the plan
+        full = plan_certified(make_agent("GR-AM"), s, 0, 5000)
+    assert frac < 0.2
+    assert np.array_equal(lazy.result.best_points, full.result.best_points)
+    assert np.array_equal(lazy.result.trace, full.result.trace)
