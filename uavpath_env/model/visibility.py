@@ -51,6 +51,8 @@ DISK_MIN_NODES = 65536
 
 #: Rasters computed in this process, by ``(ny, nx, sha1 of heights, cell, observer)``.
 _MEMO: dict[tuple[int, int, str], np.ndarray] = {}
+#: The read-only views of the full rasters that callers get, by the same key.
+_VIEWS: dict[tuple[int, int, str], np.ndarray] = {}
 #: Lazy rasters of this process (NaN: not traced yet), by the same key.
 _LAZY: dict[tuple[int, int, str], np.ndarray] = {}
 
@@ -108,6 +110,7 @@ def clear_memo() -> None:
     """Forget this process's rasters, full and lazy (the disk cache stays)."""
     _MEMO.clear()
     _LAZY.clear()
+    _VIEWS.clear()
 
 
 def traced_fraction(terrain: Terrain, observer: np.ndarray) -> float:
@@ -141,7 +144,9 @@ def save_partial(terrain: Terrain, observer: np.ndarray) -> Path | None:
 
 def _remember(key: tuple[int, int, str], V: np.ndarray) -> None:
     while _MEMO and sum(v.nbytes for v in _MEMO.values()) + V.nbytes > MEMO_BYTES:
-        del _MEMO[next(iter(_MEMO))]  # oldest first
+        oldest = next(iter(_MEMO))  # oldest first
+        del _MEMO[oldest]
+        _VIEWS.pop(oldest, None)
     _MEMO[key] = V
 
 
@@ -207,8 +212,11 @@ def visibility_raster(terrain: Terrain, observer: np.ndarray) -> np.ndarray:
         lazy = _LAZY.pop(key, None)
         V = _from_disk_or_traced(t, observer, key[2], lazy)
         _remember(key, V)
-    out = V.view()  # the kernels keep the writable base; callers get a read-only view
-    out.setflags(write=False)
+    out = _VIEWS.get(key)
+    if out is None or out.base is not V:
+        out = V.view()  # the kernels keep the writable base; callers get a read-only view
+        out.setflags(write=False)
+        _VIEWS[key] = out
     return out
 
 
