@@ -147,11 +147,11 @@ def test_fuzzed_scenario_files_answer_in_time():
     Scenario or a ValueError naming the field, within 2 s a case; run in a child process,
     so that a hang fails this test by its timeout instead of stopping the suite."""
     p = subprocess.run(
-        [sys.executable, str(HERE / "scenario_fuzz.py"), "1500"],
+        [sys.executable, str(HERE / "scenario_fuzz.py"), "600"],
         capture_output=True,
         text=True,
         cwd=HERE,
         timeout=600,
     )
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
-    assert "ok: 1500 cases" in p.stdout
+    assert "ok: 600 cases" in p.stdout

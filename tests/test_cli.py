@@ -86,6 +86,7 @@ def test_eval_runs(files, tmp_path):
     assert meta["command"][0] == "eval.py" and "seeds=1" in meta["command"]
 
 
+@pytest.mark.slow  # a long end-to-end check: make test-slow
 def test_eval_parallel_compiles_in_fresh_workers(files, tmp_path):
     """Worker processes that compile the kernels themselves (an empty numba cache, as
     on a fresh checkout) must run: the first ``make run`` on a new machine does this."""

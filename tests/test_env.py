@@ -110,6 +110,7 @@ def test_sb3_check_env_without_warnings(kwargs):
         sb3_check_env(UAVPathEnv(**kwargs), warn=True)
 
 
+@pytest.mark.slow  # a long end-to-end check: make test-slow
 def test_check_env_round_robin():
     env = gym.make(
         "UAVPath-v0", scenario=ue.benchmark_scenarios(), scenario_selection="round_robin"

@@ -286,6 +286,7 @@ def mentioning(text: str) -> set[int]:
     return {p for p in _proc_table() if p != os.getpid() and text in _cmdline(p)}
 
 
+@pytest.mark.slow  # a long end-to-end check: make test-slow
 @needs_ray
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 def test_sigkill_of_eval_leaves_no_ray_process_and_rerun_continues(two, tmp_path):
