@@ -11,15 +11,19 @@ import math
 
 import numba as nb
 
-__all__ = ["bilinear1", "rint"]
+__all__ = ["bilinear1", "bilinear_cell", "bilinear_vis", "rint", "trace_node", "vis_node"]
 
 _jit = nb.njit(cache=True, nogil=True)
 
 
 @_jit
-def bilinear1(H, cell, x, y):
-    """Bilinear, border-clamped interpolation of the node raster ``H`` at ``(x, y)`` metres."""
-    ny, nx = H.shape
+def bilinear_cell(ny, nx, cell, x, y):
+    """The cell of a ``(ny, nx)`` node raster holding ``(x, y)`` metres, border-clamped.
+
+    Returns ``(i0, j0, tx, ty)``: the cell's lower-left node (column, row) and
+    the position's fractions in it, in ``[0, 1]``; :func:`bilinear1` and
+    :func:`bilinear_vis` weight the cell's four nodes with them.
+    """
     fx = x / cell
     fy = y / cell
     if fx < 0.0:
@@ -36,8 +40,14 @@ def bilinear1(H, cell, x, y):
         i0 = nx - 2
     if j0 > ny - 2:
         j0 = ny - 2
-    tx = fx - i0
-    ty = fy - j0
+    return i0, j0, fx - i0, fy - j0
+
+
+@_jit
+def bilinear1(H, cell, x, y):
+    """Bilinear, border-clamped interpolation of the node raster ``H`` at ``(x, y)`` metres."""
+    ny, nx = H.shape
+    i0, j0, tx, ty = bilinear_cell(ny, nx, cell, x, y)
     return (
         (1.0 - tx) * (1.0 - ty) * H[j0, i0]
         + tx * (1.0 - ty) * H[j0, i0 + 1]
@@ -102,24 +112,7 @@ def bilinear_vis(V, H, cell, obs, x, y):
     node traced by two threads at once gets the same value twice).
     """
     ny, nx = H.shape
-    fx = x / cell
-    fy = y / cell
-    if fx < 0.0:
-        fx = 0.0
-    elif fx > nx - 1:
-        fx = float(nx - 1)
-    if fy < 0.0:
-        fy = 0.0
-    elif fy > ny - 1:
-        fy = float(ny - 1)
-    i0 = int(math.floor(fx))
-    j0 = int(math.floor(fy))
-    if i0 > nx - 2:
-        i0 = nx - 2
-    if j0 > ny - 2:
-        j0 = ny - 2
-    tx = fx - i0
-    ty = fy - j0
+    i0, j0, tx, ty = bilinear_cell(ny, nx, cell, x, y)
     return (
         (1.0 - tx) * (1.0 - ty) * vis_node(V, H, cell, obs, j0, i0)
         + tx * (1.0 - ty) * vis_node(V, H, cell, obs, j0, i0 + 1)
