@@ -95,6 +95,9 @@ class Selector:
             raise ValueError(f"unknown acceptance {acceptance!r}; valid: {list(ACCEPTANCE)}")
         self.acceptance = acceptance.upper()
         self.use_masks = bool(use_masks)
+        #: Env keyword arguments of this agent's episodes (its tuned settings,
+        #: e.g. ``{"sa_accept0": 0.2}``); a call's ``env_options`` win over them.
+        self.env_options: dict[str, Any] = {}
         self.n_actions = N_HEURISTICS
         self.env: Any = None
         self.rng = rng if rng is not None else np.random.default_rng(0)
@@ -143,7 +146,7 @@ class Selector:
             max_steps=20 * budget if evaluations else budget,
             n_control_points=n_control_points,
             record_actions=record_actions,
-            env_options=env_options,
+            env_options={**self.env_options, **(env_options or {})},
             on_step=on_step,
             initial_points=initial_points,
         )

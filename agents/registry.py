@@ -37,6 +37,17 @@ from agents.refine import RefineOnly
 from agents.solver import GA_AGENTS, GeneticSolver
 from uavpath_env.search.acceptance import ACCEPTANCE_PLUS
 
+#: Env settings a selector's ``env_options`` may carry (:class:`agents.base.Selector`).
+SELECTOR_ENV_OPTIONS = (
+    "sa_accept0",
+    "sa_end_ratio",
+    "refine_sigma0",
+    "refine_popsize",
+    "feasible_moves",
+    "feasible_start",
+    "search_margins",
+)
+
 __all__ = [
     "ACCEPTANCE",
     "ACCEPTANCE_PLUS",
@@ -47,6 +58,7 @@ __all__ = [
     "GA_AGENTS",
     "LEARNED_PREFIX",
     "REFINE_AGENTS",
+    "SELECTOR_ENV_OPTIONS",
     "SELECTOR_NAMES",
     "agent_label",
     "agent_weight",
@@ -209,6 +221,20 @@ def parse_agent_name(name: str) -> tuple[str, str]:
     return parts[0], parts[1]
 
 
+def _check_env_options(up: str, name: str, env_options: Any) -> dict[str, Any] | None:
+    """``make_agent``'s ``env_options``: :data:`SELECTOR_ENV_OPTIONS` only, selectors only."""
+    if env_options is None:
+        return None
+    if up in GA_AGENTS or up in BLACKBOX_AGENTS or not isinstance(env_options, dict):
+        raise ValueError(f"env_options: a mapping of env settings for a selector, not for {name!r}")
+    bad = sorted(set(env_options) - set(SELECTOR_ENV_OPTIONS))
+    if bad:
+        raise ValueError(
+            f"env_options: unknown setting(s) {bad}; valid: {list(SELECTOR_ENV_OPTIONS)}"
+        )
+    return dict(env_options)
+
+
 def make_agent(
     name: str, *, rng: np.random.Generator | None = None, env: Any = None, **params: Any
 ) -> Any:
@@ -233,6 +259,7 @@ def make_agent(
         ``proportion`` for the choice-function selectors.
     """
     up = name.strip().upper() if isinstance(name, str) else ""
+    env_options = _check_env_options(up, name, params.pop("env_options", None))
     if up in GA_AGENTS:
         return GeneticSolver(up, **params)
     if up in BLACKBOX_AGENTS:
@@ -240,6 +267,8 @@ def make_agent(
     if up in REFINE_AGENTS:
         start = "random" if up.endswith("RANDOM") else "line"
         agent: Selector = RefineOnly(start, rng=rng, **params)
+        if env_options:
+            agent.env_options = {**agent.env_options, **env_options}
         if env is not None:
             agent.bind(env)
         return agent
@@ -255,6 +284,10 @@ def make_agent(
             agent.bind(env)
         return agent
     selector, acceptance = parse_agent_name(name)
+    if env_options and {"sa_accept0", "sa_end_ratio"} & set(env_options) and acceptance != "SA":
+        raise ValueError(
+            f"env_options: sa_accept0 and sa_end_ratio need an -SA agent, not {name!r}"
+        )
     # Selector validates against the paper's three; SA (not one of them) is set after.
     built = acceptance if acceptance in ACCEPTANCE else "IE"
     if selector.startswith("FIXED-"):
@@ -262,6 +295,8 @@ def make_agent(
     else:
         agent = SELECTORS[selector](built, rng=rng, **params)
     agent.acceptance = acceptance
+    if env_options:
+        agent.env_options = {**agent.env_options, **env_options}
     if env is not None:
         agent.bind(env)
     return agent

@@ -11,6 +11,13 @@ Every scenario is drawn with a fixed seed, so the files come out identical.
   a 100 x 100 grid with 80 hills, hills with cylinder (no-fly) threats,
   a rough terrain with three threats — and the real Christmas Island model.
 
+The real-terrain sets (issue 23; :func:`real_sets`), split by place so that
+no elevation model is in both: ``real_validation.yaml`` (Maunga Whau,
+Auckland, 10 m; Luxembourg, 750 m) for tuning, ``real_test.yaml`` (Olinda,
+Brazil, 90 m; Christmas Island, 5 m) held out.  Both missions, both threat
+shapes, routes from a few hundred metres to tens of kilometres, ``n_max:
+"auto"``; see :data:`REAL_SCENARIOS`.
+
 Beside them, the line-of-sight sets (the paper's second mission, Obj2):
 ``benchmark_los.yaml``, ``train_los.yaml``, ``validation_los.yaml`` and
 ``test_los.yaml`` hold every scenario of the set of the same stem as its
@@ -22,6 +29,8 @@ the terrain.  The other sets are left as they are.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 import uavpath_env as ue
@@ -29,6 +38,7 @@ from uavpath_env.model.missions import los_variant
 from uavpath_env.model.placement import lift_to_band, place_threats
 from uavpath_env.model.scenario import ScenarioSet
 from uavpath_env.model.scenario_io import load_scenario_set, read_mapping
+from uavpath_env.model.threat import Threat
 
 #: The sets that get a line-of-sight variant file ``<stem>_los.yaml``.
 LOS_SETS = ("benchmark", "train", "validation", "test")
@@ -65,6 +75,180 @@ def generated(
     return s.with_(threats=place_threats(s, n_threats, rng, shape=shape))
 
 
+#: The real-terrain scenarios: (set, name, terrain file under ``terrains/``,
+#: source and destination as fractions of the extent, clearance band
+#: ``(d_min, d_max)`` metres, threat count, threat shape, mission).  The
+#: bands follow the ground spacing and relief (a tenth to a half of the
+#: relief, never under two cells' worth of the 10 m grid).
+REAL_SCENARIOS: tuple[tuple, ...] = (
+    (
+        "real_validation",
+        "mw-crater",
+        "maunga_whau.tif",
+        (0.08, 0.15),
+        (0.92, 0.85),
+        (10.0, 50.0),
+        2,
+        "sphere",
+        "shortest_path",
+    ),
+    (
+        "real_validation",
+        "mw-flank",
+        "maunga_whau.tif",
+        (0.15, 0.80),
+        (0.60, 0.20),
+        (10.0, 50.0),
+        1,
+        "cylinder",
+        "line_of_sight",
+    ),
+    (
+        "real_validation",
+        "lux-north-south",
+        "luxembourg_utm32n.tif",
+        (0.25, 0.05),
+        (0.80, 0.95),
+        (50.0, 300.0),
+        3,
+        "cylinder",
+        "shortest_path",
+    ),
+    (
+        "real_validation",
+        "lux-west",
+        "luxembourg_utm32n.tif",
+        (0.05, 0.40),
+        (0.60, 0.70),
+        (50.0, 300.0),
+        2,
+        "sphere",
+        "line_of_sight",
+    ),
+    (
+        "real_validation",
+        "lux-short",
+        "luxembourg_utm32n.tif",
+        (0.45, 0.50),
+        (0.62, 0.62),
+        (50.0, 300.0),
+        1,
+        "sphere",
+        "shortest_path",
+    ),
+    (
+        "real_test",
+        "olinda-across",
+        "upstream/olinda_dem_utm25s.tif",
+        (0.06, 0.10),
+        (0.94, 0.90),
+        (30.0, 150.0),
+        3,
+        "sphere",
+        "shortest_path",
+    ),
+    (
+        "real_test",
+        "olinda-inland",
+        "upstream/olinda_dem_utm25s.tif",
+        (0.10, 0.75),
+        (0.70, 0.30),
+        (30.0, 150.0),
+        2,
+        "cylinder",
+        "line_of_sight",
+    ),
+    (
+        "real_test",
+        "olinda-short",
+        "upstream/olinda_dem_utm25s.tif",
+        (0.40, 0.55),
+        (0.55, 0.65),
+        (30.0, 150.0),
+        1,
+        "cylinder",
+        "shortest_path",
+    ),
+)
+
+
+def real_scenario(
+    name: str,
+    terrain: ue.Terrain,
+    src: tuple[float, float],
+    dst: tuple[float, float],
+    band: tuple[float, float],
+    n_threats: int,
+    shape: str,
+    mission: str,
+    rng: np.random.Generator,
+) -> ue.Scenario:
+    """One real-terrain scenario (endpoints at mid band, lifted where a margin needs it).
+
+    Threats lie across the straight route at ``[0.3, 0.7]`` of its length,
+    sideways up to a third of their radius, radius ``[0.08, 0.16]`` of the
+    route's length (not the terrain's diagonal: routes differ a hundredfold
+    here); shrunk to leave each endpoint 10 % outside.
+    """
+    t = terrain
+    ext = np.array([t.x_max, t.y_max])
+    a, b = np.array(src) * ext, np.array(dst) * ext
+    d_min, d_max = band
+    r = t.cell_size / 8.0
+    z = [
+        lift_to_band(
+            t, d_min, d_max, p[0], p[1], float(t.height(p[0], p[1])) + 0.5 * (d_min + d_max), r
+        )
+        for p in (a, b)
+    ]
+    s = ue.Scenario(
+        terrain=t,
+        source=(a[0], a[1], z[0]),
+        destination=(b[0], b[1], z[1]),
+        d_min=d_min,
+        d_max=d_max,
+        n_max="auto",
+        name=name,
+    )
+    length = float(math.hypot(*(b - a)))
+    perp = np.array([-(b - a)[1], (b - a)[0]]) / length
+    threats = []
+    for _ in range(n_threats):
+        f = rng.uniform(0.3, 0.7)
+        rad = rng.uniform(0.08, 0.16) * length
+        cxy = np.clip(a + f * (b - a) + rng.uniform(-1.0, 1.0) * rad / 3.0 * perp, 0.0, ext)
+        cz = float(z[0] + f * (z[1] - z[0])) if shape == "sphere" else 0.0
+        c = np.array([cxy[0], cxy[1], cz])
+        for e in (s.source, s.destination):
+            dist = (
+                float(np.hypot(*(e[:2] - c[:2])))
+                if shape == "cylinder"
+                else float(np.linalg.norm(e - c))
+            )
+            rad = min(rad, dist / 1.1)
+        threats.append(
+            Threat(centre=(float(c[0]), float(c[1]), cz), radius=float(rad), shape=shape)
+        )
+    s = s.with_(threats=threats)
+    return los_variant(s) if mission == "line_of_sight" else s
+
+
+def real_sets(root: object) -> None:
+    """Write ``real_validation.yaml`` and ``real_test.yaml`` (:data:`REAL_SCENARIOS`)."""
+    from pathlib import Path
+
+    root = Path(str(root))
+    terrains = root.parent / "terrains"
+    out: dict[str, list[ue.Scenario]] = {"real_validation": [], "real_test": []}
+    for i, (split, name, file, src, dst, band, k, shape, mission) in enumerate(REAL_SCENARIOS):
+        t = ue.Terrain.load(terrains / file)
+        rng = np.random.default_rng(4000 + i)
+        out[split].append(real_scenario(name, t, src, dst, band, k, shape, mission, rng))
+    out["real_test"].append(ue.Scenario.from_file(root / "christmas.yaml").with_(n_max="auto"))
+    for split, items in out.items():
+        ScenarioSet(items, name=split).to_file(root / f"{split}.yaml")
+
+
 def main() -> None:
     root = ue.DATA_DIR / "scenarios"
     for split, base, count in (("train", 1000, 16), ("validation", 2000, 4)):
@@ -91,7 +275,15 @@ def main() -> None:
     christmas = ue.Scenario.from_file(root / "christmas.yaml")
     ScenarioSet(test + [christmas], name="test").to_file(root / "test.yaml")
     write_los_sets(root)
-    for split in ("train", "validation", "test", *(f"{s}_los" for s in LOS_SETS)):
+    real_sets(root)
+    for split in (
+        "train",
+        "validation",
+        "test",
+        *(f"{s}_los" for s in LOS_SETS),
+        "real_validation",
+        "real_test",
+    ):
         data = read_mapping(root / f"{split}.yaml")
         print(split, len(data["scenarios"]), "scenarios")
 

@@ -23,6 +23,7 @@ from uavpath_env.model.validation import (
     MAX_BUDGET,
     check_bool,
     check_int,
+    check_number,
     check_positive_int,
     check_seed,
     is_int,
@@ -31,6 +32,7 @@ from uavpath_env.search.acceptance import (
     ACCEPTANCE,
     ACCEPTANCE_PLUS,
     SA_ACCEPT0,
+    SA_END_RATIO,
     SA_MIN_WORSE,
     SA_WARMUP,
     SA_WARMUP_MAX,
@@ -280,6 +282,12 @@ class UAVPathEnv(gym.Env):
         scenario is ``CostModel(scenario).evaluate(points)``, which
         :func:`agents.run_agent` reports.  ``False``: the scenario's own
         cost (an ablation switch).
+    :param sa_accept0: with ``acceptance="SA"``, the probability with which
+        the warm-up's mean worsening is accepted at the start temperature
+        (default :data:`~uavpath_env.search.acceptance.SA_ACCEPT0`, 0.5).
+    :param sa_end_ratio: with ``acceptance="SA"``, the temperature at the
+        budget's end over the start temperature (default
+        :data:`~uavpath_env.search.acceptance.SA_END_RATIO`, 1e-3).
 
     ## Version History
 
@@ -321,6 +329,8 @@ class UAVPathEnv(gym.Env):
         feasible_moves: bool = True,
         feasible_start: bool = True,
         search_margins: bool = True,
+        sa_accept0: float = SA_ACCEPT0,
+        sa_end_ratio: float = SA_END_RATIO,
     ) -> None:
         super().__init__()
         self._set: ScenarioSet | None = _scenario_set(scenario)
@@ -353,6 +363,8 @@ class UAVPathEnv(gym.Env):
         self.feasible_moves = check_bool(feasible_moves, "feasible_moves")
         self.feasible_start = check_bool(feasible_start, "feasible_start")
         self.search_margins = check_bool(search_margins, "search_margins")
+        self.sa_accept0 = check_number(sa_accept0, "sa_accept0", low=1e-6, high=1.0 - 1e-6)
+        self.sa_end_ratio = check_number(sa_end_ratio, "sa_end_ratio", low=1e-12, high=1.0)
         self.acceptance = acceptance
         self.reward_name = reward
         self.budget = budget
@@ -571,8 +583,8 @@ class UAVPathEnv(gym.Env):
             return True
         if self._sa_t0 is None:
             mean = self._sa_sum / self._sa_count if self._sa_count else 0.0
-            self._sa_t0 = mean / math.log(1.0 / SA_ACCEPT0)
-        t = sa_temperature(self._sa_t0, p)
+            self._sa_t0 = mean / math.log(1.0 / self.sa_accept0)
+        t = sa_temperature(self._sa_t0, p, self.sa_end_ratio)
         u = float(self.np_random.random())  # one draw per worsening candidate
         return t > 0.0 and u < math.exp(-delta / t)
 

@@ -34,7 +34,11 @@ Each lever can be switched off (an ablation, or a narrower design):
 ``acceptance_control=False`` makes the second component ``Discrete(1)`` and
 uses the env's ``acceptance`` (AM, OI, IE or SA, as ``UAVPath-v0``);
 ``intensity_control=False`` makes the third ``Discrete(1)`` (``k = 1``);
-``refine=False`` leaves 12 moves.
+``refine=False`` leaves 12 moves.  ``refine_sigma0`` (default
+:data:`REFINE_SIGMA0`, a fraction of the box) and ``refine_popsize``
+(default :data:`REFINE_POPSIZE`) set the refinement's start step size and
+population; the observation's step-size entry stays ``sigma /
+REFINE_SIGMA0`` (clipped to 1), so a trained policy reads the same scale.
 
 Observation: ``UAVPath-v0``'s 60 entries (a refine step leaves the heuristic
 one-hot at zero) and, with ``extra_obs=True`` (default), the
@@ -74,7 +78,7 @@ from gymnasium import spaces
 from uavpath_env.envs.env import UAVPathEnv, _solution
 from uavpath_env.envs.observation import OBS_HIGH, OBS_LOW, OBS_NAMES, OBS_SIZE
 from uavpath_env.model.scenario import Scenario
-from uavpath_env.model.validation import check_bool, check_choice, is_int
+from uavpath_env.model.validation import check_bool, check_choice, check_int, check_number, is_int
 from uavpath_env.search.heuristics import N_HEURISTICS, Solution
 from uavpath_env.search.pathbox import PathBox
 
@@ -149,9 +153,13 @@ class UAVPathWideEnv(UAVPathEnv):
         intensity_control: bool = True,
         extra_obs: bool = True,
         start: str = "random",
+        refine_sigma0: float = REFINE_SIGMA0,
+        refine_popsize: int = REFINE_POPSIZE,
         **kwargs: Any,
     ) -> None:
         super().__init__(scenario, **kwargs)
+        self.refine_sigma0 = check_number(refine_sigma0, "refine_sigma0", low=1e-6, high=1.0)
+        self.refine_popsize = check_int(refine_popsize, "refine_popsize", low=2, high=1000)
         self.refine = check_bool(refine, "refine")
         self.acceptance_control = check_bool(acceptance_control, "acceptance_control")
         self.intensity_control = check_bool(intensity_control, "intensity_control")
@@ -319,16 +327,16 @@ class UAVPathWideEnv(UAVPathEnv):
     def _start_es(self, cur: Solution) -> bool:
         import cma
 
-        sigma = REFINE_SIGMA0
+        sigma = self.refine_sigma0
         if self._es is not None and self._es_box is not None and self._es_box.n == cur.n:
-            sigma = min(float(self._es.sigma), REFINE_SIGMA0)
+            sigma = min(float(self._es.sigma), self.refine_sigma0)
         box = PathBox(self.scenario, cur.n)  # type: ignore[arg-type]
         if box.dim == 0:
             return False
         self._es_rng = np.random.default_rng(int(self.np_random.integers(2**63 - 1)))
         opts = {
             "bounds": [0.0, 1.0],
-            "popsize": REFINE_POPSIZE,
+            "popsize": self.refine_popsize,
             "seed": float("nan"),  # no numpy.random seeding: deviates come from _randn
             "randn": self._randn,
             "verbose": -9,

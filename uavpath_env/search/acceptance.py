@@ -38,14 +38,15 @@ SA_ACCEPT0 = 0.5
 SA_END_RATIO = 1e-3
 
 
-def sa_temperature(t0: float, progress: float) -> float:
+def sa_temperature(t0: float, progress: float, end_ratio: float = SA_END_RATIO) -> float:
     """The SA temperature at ``progress`` (budget fraction spent) after the warm-up.
 
-    Geometric cooling from ``t0`` to ``SA_END_RATIO * t0`` at the budget's end
+    Geometric cooling from ``t0`` to ``end_ratio * t0`` (default
+    :data:`SA_END_RATIO`) at the budget's end
     (``progress == 1``): ``t0 * SA_END_RATIO ** ((progress - w) / (1 - w))``
     with ``w = SA_WARMUP``, the exponent clipped to ``[0, 1]`` (a warm-up that
     ran past ``w`` starts a little cooler than ``t0``).
     """
     w = SA_WARMUP
     x = min(1.0, max(0.0, (progress - w) / (1.0 - w)))
-    return float(t0 * SA_END_RATIO**x)
+    return float(t0 * end_ratio**x)
