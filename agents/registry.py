@@ -35,7 +35,15 @@ from agents.classic import SELECTORS, FixedHeuristic
 from agents.ppo import SHIPPED_POLICIES, PPOSelector
 from agents.refine import RefineOnly
 from agents.solver import GA_AGENTS, GeneticSolver
-from uavpath_env.search.acceptance import ACCEPTANCE_PLUS
+from uavpath_env.envs.wide_env import REFINE_POPSIZE, REFINE_SIGMA0, check_refine_settings
+from uavpath_env.model.rules import AUTO_N_MAX_LIMIT
+from uavpath_env.model.validation import check_bool, check_int
+from uavpath_env.search.acceptance import (
+    ACCEPTANCE_PLUS,
+    SA_ACCEPT0,
+    SA_END_RATIO,
+    check_sa_settings,
+)
 
 #: Env settings a selector's ``env_options`` may carry (:class:`agents.base.Selector`).
 SELECTOR_ENV_OPTIONS = (
@@ -46,6 +54,7 @@ SELECTOR_ENV_OPTIONS = (
     "feasible_moves",
     "feasible_start",
     "search_margins",
+    "n_control_points",
 )
 
 __all__ = [
@@ -232,7 +241,19 @@ def _check_env_options(up: str, name: str, env_options: Any) -> dict[str, Any] |
         raise ValueError(
             f"env_options: unknown setting(s) {bad}; valid: {list(SELECTOR_ENV_OPTIONS)}"
         )
-    return dict(env_options)
+    out = dict(env_options)
+    if {"sa_accept0", "sa_end_ratio"} & set(out):
+        check_sa_settings(out.get("sa_accept0", SA_ACCEPT0), out.get("sa_end_ratio", SA_END_RATIO))
+    if {"refine_sigma0", "refine_popsize"} & set(out):
+        check_refine_settings(
+            out.get("refine_sigma0", REFINE_SIGMA0), out.get("refine_popsize", REFINE_POPSIZE)
+        )
+    for key in ("feasible_moves", "feasible_start", "search_margins"):
+        if key in out:
+            check_bool(out[key], key)
+    if "n_control_points" in out and out["n_control_points"] != "auto":
+        check_int(out["n_control_points"], "n_control_points", low=2, high=AUTO_N_MAX_LIMIT)
+    return out
 
 
 def make_agent(

@@ -367,6 +367,14 @@ def test_generations_budget_mode_is_for_gas(one, tmp_path):
 
 def test_agent_params_checked_before_running(one, tmp_path):
     with pytest.raises(ValueError, match="agent_params"):
-        EvalConfig(agent_params={"SR-IE": {}})
+        EvalConfig(agent_params={"SR-IE": {"alpha": 1.0}})  # SR takes no alpha
+    with pytest.raises(ValueError, match="agent_params.*NO-SUCH"):
+        EvalConfig(agent_params={"NO-SUCH": {}})
+    with pytest.raises(ValueError, match="agent_params"):
+        EvalConfig(agent_params={"GA": [("population", 8)]})
+    with pytest.raises(ValueError, match="sa_accept0"):
+        EvalConfig(agent_params={"GR-SA": {"env_options": {"sa_accept0": 2.0}}})
+    with pytest.raises(ValueError, match="need an -SA agent"):
+        EvalConfig(agent_params={"GR-IE": {"env_options": {"sa_accept0": 0.2}}})
     with pytest.raises(ValueError, match="populaton"):
         evaluate(cfg(one, tmp_path / "p", agents=["GA"], agent_params={"GA": {"populaton": 3}}))

@@ -30,6 +30,7 @@ in lower case, since ``"GA"`` is the paper's GA alone) expand.
 
 from __future__ import annotations
 
+import copy
 import json
 import os
 import sys
@@ -42,15 +43,14 @@ import numpy as np
 import yaml
 from tqdm.auto import tqdm
 
-from agents.ga import GAConfig
-from agents.ga_common import config_from
-from agents.reference_ga import ReferenceGAConfig
 from agents.registry import (
     CLASSIC_AGENTS,
     GA_AGENTS,
     expand_agents,
     is_learned,
+    make_agent,
 )
+from agents.tuned import tuned_params
 from experiments.cluster.ray_backend import require_ray, run_eval_jobs
 from experiments.runs.config import to_mapping
 from experiments.runs.jobs import RESULT_COLUMNS, job_weight, run_job
@@ -118,9 +118,14 @@ class EvalConfig:
         ``"ray"`` (Ray Core tasks, :mod:`experiments.cluster.ray_backend`; same results).
     :param ray_address: with ``backend="ray"``: ``""`` starts a local Ray instance
         with ``n_jobs`` CPUs, ``"auto"`` (or an address) joins a running cluster.
-    :param agent_params: configuration fields per GA agent, e.g.
-        ``{"GA": {"population": 100}}`` (:class:`agents.ga.GAConfig`); the
-        agent keeps its name in the results.
+    :param agent_params: :func:`agents.make_agent` keyword arguments per
+        agent name, e.g. ``{"GA": {"population": 100}}`` (:class:`agents.ga.GAConfig`),
+        ``{"CMA-ES": {"sigma0": 0.1}}``, ``{"GR-SA": {"env_options":
+        {"sa_accept0": 0.2}}}``; laid over the tuned settings; the agent keeps
+        its name in the results.
+    :param tuned: give each agent its tuned settings
+        (:data:`agents.tuned.TUNED_PARAMS`, issue 23) under ``agent_params``;
+        ``False``: the agents' code defaults (the paper's, for the GAs).
     """
 
     agents: list[str] = field(default_factory=lambda: ["PPO", "classic", "fixed", "ga"])
@@ -139,6 +144,7 @@ class EvalConfig:
     backend: str = "processes"
     ray_address: str = ""
     agent_params: dict[str, dict[str, Any]] = field(default_factory=dict)
+    tuned: bool = True
 
     def __post_init__(self) -> None:
         check_int(self.seeds, "seeds", low=1, high=MAX_SEEDS)
@@ -155,13 +161,19 @@ class EvalConfig:
         if self.backend not in ("processes", "ray"):
             raise ValueError(f"backend must be 'processes' or 'ray', got {self.backend!r}")
         if not isinstance(self.agent_params, dict) or any(
-            str(k).upper() not in GA_AGENTS or not isinstance(v, dict)
-            for k, v in self.agent_params.items()
+            not isinstance(v, dict) for v in self.agent_params.values()
         ):
             raise ValueError(
-                f"agent_params must map GA agents {list(GA_AGENTS)} to parameter mappings, "
+                f"agent_params must map agent names to parameter mappings, "
                 f"got {self.agent_params!r}"
             )
+        for k, v in self.agent_params.items():  # a ValueError naming the field, before any run
+            try:
+                make_agent(str(k), **copy.deepcopy(v))
+            except (TypeError, ValueError) as exc:
+                raise ValueError(f"agent_params[{k!r}]: {exc}") from exc
+        if not isinstance(self.tuned, bool):
+            raise ValueError(f"tuned must be true or false, got {self.tuned!r}")
         if self.constraints not in CONSTRAINT_CHOICES:
             raise ValueError(
                 f"constraints must be one of {CONSTRAINT_CHOICES[1:]} (or empty: "
@@ -182,6 +194,26 @@ class EvalOutput:
     report_md: Path | None
     report_html: Path | None
     results: Any  # pandas.DataFrame
+
+
+def agent_settings(
+    agents: list[str], agent_params: dict[str, dict[str, Any]], tuned: bool
+) -> dict[str, dict[str, Any]]:
+    """Each agent's :func:`agents.make_agent` keyword arguments: tuned ones, then ``agent_params``.
+
+    Keys are the agent names as given; an agent with no settings is left out.
+    """
+    given = {str(k).strip().upper(): dict(v) for k, v in agent_params.items()}
+    out: dict[str, dict[str, Any]] = {}
+    for a in agents:
+        p = tuned_params(a) if tuned else {}
+        extra = given.get(a.strip().upper(), {})
+        if "env_options" in p and "env_options" in extra:
+            extra = {**extra, "env_options": {**p["env_options"], **extra["env_options"]}}
+        p.update(extra)
+        if p:
+            out[a] = p
+    return out
 
 
 def run_jobs(
@@ -311,9 +343,7 @@ def evaluate(cfg: EvalConfig, *, command: list[str] | None = None) -> EvalOutput
         "constraints": cfg.constraints,
     }
     seeds = range(cfg.seed_offset, cfg.seed_offset + cfg.seeds)
-    params = {str(k).upper(): dict(v) for k, v in cfg.agent_params.items()}
-    for name, p in params.items():  # checked before anything runs (ValueError naming a field)
-        config_from(GAConfig if name == "GA" else ReferenceGAConfig, None, p)
+    params = agent_settings(agents, cfg.agent_params, cfg.tuned)
     jobs = [
         (
             a,

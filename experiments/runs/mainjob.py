@@ -3,11 +3,16 @@
 1. trains PPO with the shipped policy's recipe (its ``config.yaml``: env,
    its options, training scenarios, reward, PPO settings; :func:`shipped_recipe`)
    for ``--timesteps`` steps into ``runs/main``;
-2. evaluates that policy, the shipped policies (``PPO``, ``PPO-12``), the 21
-   classic combinations, the 12 fixed-heuristic baselines, both GAs and the
-   black-box optimizers (CMA-ES, DE) on the held-out test set, ``--seeds``
-   seeds each at ``--budget`` cost evaluations, writing the report to
-   ``reports/main``.
+2. runs the three-set headline (:mod:`experiments.studies.headline`, issue
+   23) with that policy added: the shipped policies (``PPO``, ``PPO-12``),
+   ``REFINE``, the 21 classic combinations and the seven SA selectors, the
+   12 fixed-heuristic baselines, both GAs and the black-box optimizers
+   (CMA-ES, DE), every baseline with its tuned settings, on the shipped test
+   set, its line-of-sight variant and the real-terrain test half,
+   ``--seeds`` seeds each at each of ``--budgets`` cost evaluations, writing
+   ``reports/main/report.md`` (the headline tables: mean rank, one-sided
+   Wilcoxon against the best, feasible and certified rates per set) and one
+   evaluation report per (set, budget) beside it.
 
 ``python -m experiments.runs.mainjob --help`` lists the options; invalid input exits 2.
 """
@@ -25,9 +30,10 @@ import yaml
 from agents.ppo import DEFAULT_POLICY
 from experiments.runs.cli import OneLineParser, guarded
 from experiments.runs.config import from_mapping
-from experiments.runs.evaluation import EvalConfig, evaluate
+from experiments.runs.evaluation import EvalConfig
 from experiments.runs.training import TrainConfig, train
-from uavpath_env.model.atomic import check_output_dir
+from experiments.studies.headline import HEADLINE_AGENTS, HEADLINE_SETS, run_headline
+from uavpath_env.model.atomic import atomic_write_text, check_output_dir
 
 __all__ = ["RECIPE_KEYS", "main", "shipped_recipe"]
 
@@ -51,6 +57,16 @@ def shipped_recipe() -> dict[str, Any]:
     return {k: data[k] for k in RECIPE_KEYS if k in data}
 
 
+def _budgets(text: str) -> list[int]:
+    try:
+        out = [int(x) for x in str(text).split(",") if x.strip()]
+    except ValueError:
+        raise ValueError(f"--budgets must be comma-separated integers, got {text!r}") from None
+    if not out:
+        raise ValueError("--budgets must name at least one budget")
+    return out
+
+
 @guarded
 def main(argv: list[str]) -> int:
     """Train a short PPO run and compare it with every classic selector."""
@@ -59,11 +75,16 @@ def main(argv: list[str]) -> int:
     )
     ap.add_argument("--timesteps", type=int, default=30_000, help="PPO training steps")
     ap.add_argument("--seeds", type=int, default=5, help="runs per agent and scenario")
-    ap.add_argument("--budget", type=int, default=1000, help="cost evaluations per run")
+    ap.add_argument(
+        "--budgets",
+        default="1000",
+        help="cost evaluations per run, comma-separated (the headline's: 1000,5000)",
+    )
     ap.add_argument("--jobs", type=int, default=0, help="worker processes (0: all cores)")
     ap.add_argument("--runs", default="runs/main", help="training run directory")
     ap.add_argument("--out", default="reports/main", help="report folder")
     args = ap.parse_args(argv)
+    budgets = _budgets(args.budgets)
     t0 = time.time()
     run_dir = Path(args.runs)
     cfg = from_mapping(
@@ -71,13 +92,14 @@ def main(argv: list[str]) -> int:
         {
             **shipped_recipe(),
             "total_timesteps": args.timesteps,
-            "budget": args.budget,
+            "budget": budgets[0],
             "run_dir": str(run_dir),
             "eval_freq": max(args.timesteps // 3, 1),
             "checkpoint_freq": 10_000,
         },
     )  # validates before anything is removed
-    EvalConfig(seeds=args.seeds, budget=args.budget, n_jobs=args.jobs)
+    for b in budgets:
+        EvalConfig(seeds=args.seeds, budget=b, n_jobs=args.jobs)
 
     check_output_dir(run_dir, "--runs")
     check_output_dir(args.out, "--out")
@@ -85,16 +107,20 @@ def main(argv: list[str]) -> int:
         shutil.rmtree(run_dir)
     res = train(cfg, command=["python", "-m", "experiments.runs.mainjob", *argv])
     print(f"trained {res.timesteps} steps in {res.wall_seconds:.0f} s -> {res.run_dir}")
-    ecfg = EvalConfig(
-        agents=[f"PPO:{res.run_dir}", "PPO", "PPO-12", "classic", "fixed", "ga", "blackbox"],
+    report = run_headline(
+        args.out,
+        agents=[f"PPO:{res.run_dir}", *HEADLINE_AGENTS],
+        sets=HEADLINE_SETS,
+        budgets=budgets,
         seeds=args.seeds,
-        budget=args.budget,
         n_jobs=args.jobs,
-        out=args.out,
-        title="uavpath main job: PPO vs classic selectors on the test set",
+        title="uavpath main job: the learned selector against every baseline on three sets",
+        command=["python", "-m", "experiments.runs.mainjob", *argv],
     )
-    out = evaluate(ecfg, command=["python", "-m", "experiments.runs.mainjob", *argv])
-    print(f"report: {out.report_md} and {out.report_html}")
+    final = Path(args.out) / "report.md"
+    atomic_write_text(final, report.read_text(encoding="utf-8"))
+    print(final.read_text(encoding="utf-8"))
+    print(f"report: {final} (per set: {args.out}/<set>-<budget>/report.html)")
     print(f"main job done in {time.time() - t0:.0f} s")
     return 0
 

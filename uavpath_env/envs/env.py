@@ -23,7 +23,6 @@ from uavpath_env.model.validation import (
     MAX_BUDGET,
     check_bool,
     check_int,
-    check_number,
     check_positive_int,
     check_seed,
     is_int,
@@ -36,6 +35,7 @@ from uavpath_env.search.acceptance import (
     SA_MIN_WORSE,
     SA_WARMUP,
     SA_WARMUP_MAX,
+    check_sa_settings,
     sa_temperature,
 )
 from uavpath_env.search.heuristics import (
@@ -363,8 +363,7 @@ class UAVPathEnv(gym.Env):
         self.feasible_moves = check_bool(feasible_moves, "feasible_moves")
         self.feasible_start = check_bool(feasible_start, "feasible_start")
         self.search_margins = check_bool(search_margins, "search_margins")
-        self.sa_accept0 = check_number(sa_accept0, "sa_accept0", low=1e-6, high=1.0 - 1e-6)
-        self.sa_end_ratio = check_number(sa_end_ratio, "sa_end_ratio", low=1e-12, high=1.0)
+        self.sa_accept0, self.sa_end_ratio = check_sa_settings(sa_accept0, sa_end_ratio)
         self.acceptance = acceptance
         self.reward_name = reward
         self.budget = budget

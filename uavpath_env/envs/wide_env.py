@@ -90,6 +90,7 @@ __all__ = [
     "REFINE",
     "REFINE_POPSIZE",
     "REFINE_SIGMA0",
+    "check_refine_settings",
     "SA_TAU",
     "STARTS",
     "UAVPathWideEnv",
@@ -129,6 +130,14 @@ _N_EXTRA = len(EXTRA_OBS_NAMES)
 _EMA = 0.1
 
 
+def check_refine_settings(sigma0: float, popsize: int) -> tuple[float, int]:
+    """``(refine_sigma0, refine_popsize)`` checked: ``(0, 1]`` and ``[2, 1000]``; ValueError."""
+    return (
+        check_number(sigma0, "refine_sigma0", low=1e-6, high=1.0),
+        check_int(popsize, "refine_popsize", low=2, high=1000),
+    )
+
+
 class UAVPathWideEnv(UAVPathEnv):
     """``UAVPath-v0`` with a ``MultiDiscrete`` (move, acceptance, intensity) action.
 
@@ -158,8 +167,9 @@ class UAVPathWideEnv(UAVPathEnv):
         **kwargs: Any,
     ) -> None:
         super().__init__(scenario, **kwargs)
-        self.refine_sigma0 = check_number(refine_sigma0, "refine_sigma0", low=1e-6, high=1.0)
-        self.refine_popsize = check_int(refine_popsize, "refine_popsize", low=2, high=1000)
+        self.refine_sigma0, self.refine_popsize = check_refine_settings(
+            refine_sigma0, refine_popsize
+        )
         self.refine = check_bool(refine, "refine")
         self.acceptance_control = check_bool(acceptance_control, "acceptance_control")
         self.intensity_control = check_bool(intensity_control, "intensity_control")

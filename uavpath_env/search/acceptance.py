@@ -11,6 +11,8 @@
 
 from __future__ import annotations
 
+from uavpath_env.model.validation import check_number
+
 __all__ = [
     "ACCEPTANCE",
     "ACCEPTANCE_PLUS",
@@ -19,6 +21,7 @@ __all__ = [
     "SA_MIN_WORSE",
     "SA_WARMUP",
     "SA_WARMUP_MAX",
+    "check_sa_settings",
     "sa_temperature",
 ]
 
@@ -36,6 +39,16 @@ SA_WARMUP_MAX = 0.1
 SA_ACCEPT0 = 0.5
 #: SA geometric cooling: the temperature at the budget's end is ``SA_END_RATIO * T0``.
 SA_END_RATIO = 1e-3
+
+
+def check_sa_settings(accept0: float, end_ratio: float) -> tuple[float, float]:
+    """``(sa_accept0, sa_end_ratio)`` checked: each in ``(0, 1)`` (end ratio up to 1).
+
+    Raises ``ValueError`` naming the field.
+    """
+    a = check_number(accept0, "sa_accept0", low=1e-6, high=1.0 - 1e-6)
+    e = check_number(end_ratio, "sa_end_ratio", low=1e-12, high=1.0)
+    return a, e
 
 
 def sa_temperature(t0: float, progress: float, end_ratio: float = SA_END_RATIO) -> float:

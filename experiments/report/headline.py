@@ -1,0 +1,119 @@
+"""The three-set headline (issue 23): one table per (set, budget) of an evaluation's results.
+
+Each table ranks every agent by its mean rank over the (scenario, seed)
+blocks (the final total ranked within a block, 1 = best, ties averaged; an
+infeasible total carries the SPEC §4 penalty, so feasible runs rank first),
+with the one-sided Wilcoxon signed-rank p of "the best agent's totals are
+lower than this agent's" over the paired blocks (``zero_method="zsplit"``),
+the feasible and certified rates, and the mean objective ``J`` of the
+feasible runs.  Pure pandas and scipy (no matplotlib).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+from scipy import stats as sps
+
+__all__ = ["headline_markdown", "headline_rows", "overview_markdown"]
+
+
+def _flag(v: pd.Series) -> pd.Series:
+    return v.astype(str).str.lower().isin(["true", "1", "1.0"])
+
+
+def headline_rows(df: pd.DataFrame) -> pd.DataFrame:
+    """One row per agent, best mean rank first.
+
+    ``df``: ``results.csv`` columns ``agent``, ``scenario``, ``seed``,
+    ``total``, ``objective``, ``feasible``, ``certified``.  Returns columns
+    ``agent``, ``mean_rank``, ``p_vs_best`` (one-sided; NaN for the best
+    itself or with fewer than 2 paired blocks), ``feasible``, ``certified``
+    (fractions), ``mean_J`` (feasible runs; NaN if none) and ``blocks``.
+    """
+    d = df.copy()
+    d["feasible"] = _flag(d["feasible"])
+    d["certified"] = _flag(d["certified"])
+    d["rank"] = d.groupby(["scenario", "seed"])["total"].rank(method="average")
+    g = d.groupby("agent")
+    tab = pd.DataFrame(
+        {
+            "mean_rank": g["rank"].mean(),
+            "feasible": g["feasible"].mean(),
+            "certified": g["certified"].mean(),
+            "mean_J": d[d["feasible"]].groupby("agent")["objective"].mean(),
+            "blocks": g["rank"].size(),
+        }
+    )
+    tab = tab.sort_values(["mean_rank", "certified"], ascending=[True, False])
+    wide = d.pivot_table(index=["scenario", "seed"], columns="agent", values="total")
+    best = tab.index[0]
+    p = {}
+    for a in tab.index:
+        if a == best:
+            p[a] = np.nan
+            continue
+        x, y = wide[best].to_numpy(), wide[a].to_numpy()
+        ok = np.isfinite(x) & np.isfinite(y)
+        if ok.sum() < 2 or np.all(x[ok] == y[ok]):
+            p[a] = 1.0 if ok.sum() >= 2 else np.nan
+            continue
+        p[a] = float(sps.wilcoxon(x[ok], y[ok], zero_method="zsplit", alternative="less").pvalue)
+    tab["p_vs_best"] = pd.Series(p)
+    return tab.reset_index()[
+        ["agent", "mean_rank", "p_vs_best", "feasible", "certified", "mean_J", "blocks"]
+    ]
+
+
+def _p(x: float) -> str:
+    if not np.isfinite(x):
+        return "—"
+    return f"{x:.2g}" if x >= 1e-3 else f"{x:.1e}"
+
+
+def headline_markdown(
+    df: pd.DataFrame, title: str, *, top: int | None = None, always: Sequence[str] = ()
+) -> str:
+    """A Markdown table of :func:`headline_rows` (``top`` rows, plus those of ``always``)."""
+    tab = headline_rows(df)
+    n = len(tab)
+    keep = tab if top is None else tab[(tab.index < top) | tab["agent"].isin(list(always))]
+    best = tab.iloc[0]["agent"]
+    lines = [
+        f"**{title}** ({df['scenario'].nunique()} scenarios x {df['seed'].nunique()} seeds; "
+        f"best: {best})",
+        "",
+        f"| # | agent | mean rank (of {n}) | p ({best} < agent) | feasible | certified | "
+        "mean J (feasible) |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for i, r in keep.iterrows():
+        j = "—" if not np.isfinite(r["mean_J"]) else f"{r['mean_J']:.5f}"
+        lines.append(
+            f"| {i + 1} | {r['agent']} | {r['mean_rank']:.2f} | {_p(r['p_vs_best'])} | "
+            f"{100 * r['feasible']:.0f} % | {100 * r['certified']:.0f} % | {j} |"
+        )
+    return "\n".join(lines)
+
+
+def overview_markdown(
+    results: Mapping[tuple[str, int], pd.DataFrame], agents: Sequence[str]
+) -> str:
+    """Mean rank of ``agents`` in every (set, budget), a column each: the target at a glance."""
+    keys = list(results)
+    head = "| agent | " + " | ".join(f"{s} @ {b:,}" for s, b in keys) + " |"
+    lines = [head, "| --- |" + " --- |" * len(keys)]
+    ranks = {k: headline_rows(v).set_index("agent") for k, v in results.items()}
+    for a in agents:
+        cells = []
+        for k in keys:
+            t = ranks[k]
+            if a not in t.index:
+                cells.append("—")
+                continue
+            pos = list(t.index).index(a) + 1
+            cells.append(f"{t.loc[a, 'mean_rank']:.2f} (#{pos})")
+        lines.append(f"| {a} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)

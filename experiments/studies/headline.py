@@ -1,0 +1,133 @@
+"""The three-set headline (issue 23): every agent on three test sets at two budgets.
+
+The learned selector's target, measured the same way everywhere (the
+README, the main job's report, ``tools/run_headline.py``):
+
+- the sets :data:`HEADLINE_SETS`: the shipped test set, its line-of-sight
+  variant and the real-terrain test half (Olinda and Christmas Island);
+- every agent of :data:`HEADLINE_AGENTS` (47 with the groups expanded),
+  with its tuned settings (:data:`agents.tuned.TUNED_PARAMS`);
+- the budgets (default 1,000 and 5,000 cost evaluations) and seeds (0-9).
+
+Each (set, budget) is an ordinary :func:`experiments.runs.evaluation.evaluate`
+run in ``OUT/<set>-<budget>/`` (results.csv, traces, report, plots, config,
+run.json; resumable), and ``OUT/headline.md`` holds the tables of
+:mod:`experiments.report.headline`: the mean ranks at a glance, then per
+(set, budget) every agent's mean rank, the one-sided Wilcoxon p against the
+best agent, feasible and certified rates.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from agents.registry import agent_label, expand_agents
+from experiments.report.headline import headline_markdown, overview_markdown
+from experiments.runs.evaluation import EvalConfig, evaluate
+from experiments.runs.provenance import package_versions
+from uavpath_env.model.atomic import atomic_write_text, prepare_output_dir
+from uavpath_env.model.datasets import data_path
+
+__all__ = ["HEADLINE_AGENTS", "HEADLINE_BUDGETS", "HEADLINE_SETS", "run_headline"]
+
+#: The three test sets (file stems under ``uavpath_env/data/scenarios``).
+HEADLINE_SETS = ("test", "test_los", "real_test")
+#: Every agent ``eval.py`` compares (groups expand to 47 agents).
+HEADLINE_AGENTS = ("PPO", "PPO-12", "REFINE", "classic", "classic+", "fixed", "ga", "blackbox")
+#: The headline's budgets, cost evaluations.
+HEADLINE_BUDGETS = (1000, 5000)
+#: Agents whose rows the overview always shows.
+FOCUS = ("PPO", "PPO-12", "REFINE", "CMA-ES", "GR-AM", "DE", "GA", "REF-GA")
+
+
+def run_headline(
+    out: str | Path,
+    *,
+    agents: Sequence[str] = HEADLINE_AGENTS,
+    sets: Sequence[str] = HEADLINE_SETS,
+    budgets: Sequence[int] = HEADLINE_BUDGETS,
+    seeds: int = 10,
+    n_jobs: int = 0,
+    progress: bool = True,
+    report: bool = True,
+    top: int | None = None,
+    title: str = "uavpath: the three-set headline",
+    command: list[str] | None = None,
+) -> Path:
+    """Evaluate ``agents`` on each set at each budget; returns ``OUT/headline.md``.
+
+    ``top``: rows per (set, budget) table in ``headline.md`` (``None``: every
+    agent; the focus agents are always shown).
+    """
+    t0 = time.time()
+    out = Path(out)
+    prepare_output_dir(out, "out")
+    for s in sets:
+        data_path("scenarios", f"{s}.yaml")  # a ValueError naming the set before any run
+    names = expand_agents(list(agents))
+    results: dict[tuple[str, int], pd.DataFrame] = {}
+    walls: dict[str, float] = {}
+    for b in budgets:
+        for s in sets:
+            t1 = time.time()
+            cfg = EvalConfig(
+                agents=list(agents),
+                scenarios=str(data_path("scenarios", f"{s}.yaml")),
+                seeds=seeds,
+                budget=int(b),
+                n_jobs=n_jobs,
+                out=str(out / f"{s}-{b}"),
+                progress=progress,
+                report=report,
+                title=f"{title}: {s} at {b:,} evaluations",
+            )
+            res = evaluate(cfg, command=command)
+            results[(s, int(b))] = res.results
+            walls[f"{s}-{b}"] = round(time.time() - t1, 1)
+    labels = [agent_label(a) for a in names]
+    focus = [a for a in labels if a in FOCUS or a.startswith("PPO")]
+    lines = [
+        f"# {title}",
+        "",
+        f"{len(labels)} agents, seeds 0-{seeds - 1}, budgets "
+        f"{', '.join(f'{b:,}' for b in budgets)} cost evaluations; sets: {', '.join(sets)}. "
+        "Mean rank over the (scenario, seed) blocks (1 = best); p: one-sided Wilcoxon "
+        "signed-rank test of the best agent's totals against the agent's over the blocks.",
+        "",
+        "## Mean rank at a glance (position among all agents in brackets)",
+        "",
+        overview_markdown(results, focus),
+        "",
+    ]
+    for (s, b), df in results.items():
+        lines += [
+            f"## {s} at {b:,} evaluations",
+            "",
+            headline_markdown(df, f"{s} @ {b:,}", top=top, always=focus),
+            "",
+        ]
+    total = round(time.time() - t0, 1)
+    lines += [
+        f"Wall time: {total:.0f} s ({', '.join(f'{k} {v:.0f} s' for k, v in walls.items())})."
+    ]
+    path = out / "headline.md"
+    atomic_write_text(path, "\n".join(lines) + "\n")
+    meta: dict[str, Any] = {
+        "command": command if command is not None else sys.argv,
+        "versions": package_versions(),
+        "agents": labels,
+        "sets": list(sets),
+        "budgets": [int(b) for b in budgets],
+        "seeds": seeds,
+        "wall_seconds": total,
+        "wall_seconds_per_run": walls,
+    }
+    atomic_write_text(out / "headline.json", json.dumps(meta, indent=2))
+    return path

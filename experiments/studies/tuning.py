@@ -1,0 +1,379 @@
+"""Tuning the baselines on the validation halves (issue 23): ``tools/tune_baselines.py``.
+
+Every baseline family gets at least 20 configurations (:data:`SPACES`),
+each run on the three validation halves (:data:`VALIDATION_SETS`: the
+shipped validation set, its line-of-sight variant and the real-terrain
+validation half; never a test set, never Christmas Island) with seeds
+:data:`TUNING_SEED` onwards (not the headline's 0-9), in two rounds
+(successive halving):
+
+1. every configuration at 1,000 evaluations, ``--seeds`` seeds;
+2. the best :data:`FINALISTS` of each family by round-1 mean rank, again at
+   5,000 evaluations with the same seeds.
+
+The score of a configuration is its mean rank among the family's
+configurations over the blocks (agent, scenario, seed, budget): within each
+block the configurations are ranked certified first (the path passes the
+flown check, SPEC §4: a setting that buys rank with paths that fail as
+flown is not a better baseline), then by final total (feasible first, since
+an infeasible total carries the SPEC §4 penalty; ties averaged).  A family
+of several agents (the seven SA selectors) ranks each agent's runs apart and
+averages.  The winner is the finalist of best mean rank over both rounds'
+blocks (round 1's 1,000-evaluation blocks and round 2's 5,000 ones).
+
+Writes to ``--out`` (default ``reports/tuning``): ``results.csv`` (one row
+per run, with ``family``, ``config`` and ``budget``), ``scores.csv`` (mean
+rank, feasible and certified rates per configuration and round),
+``summary.md`` (one table per family, winner first) and ``tuned.json`` (the
+winners' :func:`agents.make_agent` settings, as :data:`agents.tuned.TUNED_PARAMS`
+takes them), with ``config.yaml`` and ``run.json`` (command, versions).
+Runs are stored as they finish (the evaluation's partial store), so a rerun
+with the same ``--out`` continues.
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import json
+import os
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+import yaml
+
+from agents.registry import CLASSIC_PLUS_AGENTS
+from experiments.runs.evaluation import run_jobs
+from experiments.runs.provenance import package_versions
+from uavpath_env.model.atomic import atomic_save, atomic_write_text, prepare_output_dir
+from uavpath_env.model.datasets import data_path
+from uavpath_env.model.scenario_io import load_scenario_set
+from uavpath_env.model.validation import check_int
+
+__all__ = [
+    "FINALISTS",
+    "SPACES",
+    "TUNING_SEED",
+    "VALIDATION_SETS",
+    "Config",
+    "run_from_args",
+    "score",
+    "tune",
+]
+
+#: The validation halves (file stems under ``uavpath_env/data/scenarios``).
+VALIDATION_SETS = ("validation", "validation_los", "real_validation")
+#: First seed of the tuning runs (the headline uses seeds 0-9).
+TUNING_SEED = 1000
+#: Configurations of each family that go on to round 2 (5,000 evaluations).
+FINALISTS = 3
+#: The two rounds' budgets, cost evaluations.
+BUDGETS = (1000, 5000)
+
+#: Added to an uncertified run's total when ranking, so it ranks after every certified one.
+UNCERTIFIED_OFFSET = 1e9
+
+#: ``(label, make_agent keyword arguments)``.
+Config = tuple[str, dict[str, Any]]
+
+
+def _label(params: dict[str, Any]) -> str:
+    flat = {
+        **{k: v for k, v in params.items() if k != "env_options"},
+        **params.get("env_options", {}),
+    }
+    return ", ".join(f"{k}={v}" for k, v in flat.items()) or "defaults"
+
+
+def _cfgs(items: list[dict[str, Any]]) -> list[Config]:
+    return [(_label(p), p) for p in items]
+
+
+def _cma() -> list[Config]:
+    grid: list[dict[str, Any]] = [
+        {"sigma0": s, "popsize": p}
+        for s, p in itertools.product((0.03, 0.05, 0.075, 0.1, 0.15, 0.2), (6, 8, 12, None))
+    ]
+    grid += [
+        {"sigma0": 0.075, "popsize": 8, "incpopsize": 1.0},
+        {"sigma0": 0.075, "popsize": 8, "restart": "random"},
+        {"sigma0": 0.05, "popsize": 8, "incpopsize": 3.0},
+        {"sigma0": 0.1, "popsize": 8, "start": "band"},
+    ]
+    return _cfgs(grid)
+
+
+def _de() -> list[Config]:
+    grid: list[dict[str, Any]] = [
+        {"strategy": st, "popsize": p, "mutation": m}
+        for st, p, m in itertools.product(
+            ("best1bin", "rand1bin", "currenttobest1bin"), (1, 2, 4), (0.5, (0.5, 1.0))
+        )
+    ]
+    grid += [
+        {"strategy": "best1bin", "popsize": 2, "mutation": 0.5, "recombination": 0.9},
+        {"strategy": "best1bin", "popsize": 2, "mutation": 0.5, "recombination": 0.3},
+        {"strategy": "best1bin", "popsize": 2, "mutation": 0.5, "init": "sobol"},
+    ]
+    return _cfgs(grid)
+
+
+def _refine() -> list[Config]:
+    grid: list[dict[str, Any]] = [
+        {"intensity": k, "sigma0": s, "popsize": p}
+        for k, s, p in itertools.product((1, 2, 4), (0.05, 0.075, 0.1, 0.15), (8, 12))
+    ]
+    grid += [
+        {"level": "SA-low"},
+        {"level": "SA-low", "intensity": 4},
+        {"level": "SA-high"},
+    ]
+    return _cfgs(grid)
+
+
+def _gr() -> list[Config]:
+    grid: list[dict[str, Any]] = [
+        {"env_options": {"n_control_points": n}} for n in ("auto", 3, 4, 5, 6, 7, 8, 10, 12)
+    ]
+    grid += [
+        {"env_options": {"n_control_points": n, "search_margins": False}}
+        for n in ("auto", 3, 4, 5, 6, 7, 8, 10, 12)
+    ]
+    grid += [
+        {"env_options": {"feasible_moves": False}},
+        {"env_options": {"feasible_start": False}},
+    ]
+    return _cfgs(grid)
+
+
+def _sa() -> list[Config]:
+    return _cfgs(
+        [
+            {"env_options": {"sa_accept0": a, "sa_end_ratio": e}}
+            for a, e in itertools.product((0.1, 0.2, 0.35, 0.5, 0.7), (1e-1, 1e-2, 1e-3, 1e-4))
+        ]
+    )
+
+
+def _ga() -> list[Config]:
+    grid: list[dict[str, Any]] = [
+        {"population": p, "mutation_rate": m, "crossover_rate": c}
+        for p, m, c in itertools.product((50, 100, 200), (0.05, 0.1, 0.2), (0.7, 0.9))
+    ]
+    grid += [
+        {"population": 200, "tournament": 3},
+        {"population": 200, "tournament": 7},
+        {"population": 30},
+    ]
+    return _cfgs(grid)
+
+
+def _ref_ga() -> list[Config]:
+    grid = [
+        {"population": p, "truncation": t, "nonuniform_mutation": m, "heuristic_crossover": h}
+        for p, t, m, h in itertools.product((30, 50, 100), (0.3, 0.5), (0.15, 0.3), (0.5, 0.75))
+    ]
+    return _cfgs(grid)
+
+
+#: Family -> (its agents, its configurations).  Each configuration's first
+#: entry names it; the code defaults are among them where a grid holds them.
+SPACES: dict[str, tuple[tuple[str, ...], list[Config]]] = {
+    "CMA-ES": (("CMA-ES",), _cma()),
+    "DE": (("DE",), _de()),
+    "REFINE": (("REFINE",), _refine()),
+    "GR-AM": (("GR-AM",), _gr()),
+    "SA": (tuple(CLASSIC_PLUS_AGENTS), _sa()),
+    "GA": (("GA",), _ga()),
+    "REF-GA": (("REF-GA",), _ref_ga()),
+}
+
+
+def _jobs(
+    families: Sequence[str],
+    configs: dict[str, list[int]],
+    seeds: int,
+    budget: int,
+) -> tuple[list[Any], list[tuple[str, int]]]:
+    jobs: list[Any] = []
+    tags: list[tuple[str, int]] = []
+    for fam in families:
+        agents, space = SPACES[fam]
+        for ci in configs[fam]:
+            params = space[ci][1]
+            for stem in VALIDATION_SETS:
+                sfile = str(data_path("scenarios", f"{stem}.yaml").resolve())
+                for s in load_scenario_set(sfile):
+                    for a in agents:
+                        for seed in range(TUNING_SEED, TUNING_SEED + seeds):
+                            opts = {
+                                "budget": budget,
+                                "budget_mode": "evaluations",
+                                "n_control_points": "auto",
+                                "constraints": "",
+                                "agent_params": params,
+                            }
+                            jobs.append((a, sfile, s.name, seed, opts))
+                            tags.append((fam, ci))
+    return jobs, tags
+
+
+def score(df: pd.DataFrame) -> pd.DataFrame:
+    """Mean rank, feasible and certified rate per (family, config) over the blocks.
+
+    ``df`` has ``family``, ``config``, ``agent``, ``scenario``, ``seed``,
+    ``budget``, ``total``, ``feasible``, ``certified``; ranks are within
+    (family, agent, scenario, seed, budget): certified runs first, then lower total.
+    """
+    d = df.copy()
+    block = ["family", "agent", "scenario", "seed", "budget"]
+    cert = d["certified"].astype(str).str.lower().isin(["true", "1", "1.0"])
+    d["key"] = d["total"] + (~cert) * UNCERTIFIED_OFFSET
+    d["rank"] = d.groupby(block)["key"].rank(method="average")
+    d["certified"] = cert
+    g = d.groupby(["family", "config"])
+    return pd.DataFrame(
+        {
+            "mean_rank": g["rank"].mean(),
+            "feasible": g["feasible"].mean(),
+            "certified": g["certified"].mean(),
+            "mean_total": g["total"].mean(),
+            "blocks": g["rank"].size(),
+        }
+    ).reset_index()
+
+
+def tune(
+    out: Path,
+    families: Sequence[str],
+    seeds: int = 2,
+    n_jobs: int = 0,
+    progress: bool = True,
+    command: list[str] | None = None,
+    budgets: tuple[int, int] = BUDGETS,
+) -> dict[str, dict[str, Any]]:
+    """Run both rounds for ``families``; returns the winners' settings (``tuned.json``).
+
+    ``budgets``: round 1's and round 2's cost evaluations per run.
+    """
+    t0 = time.time()
+    prepare_output_dir(out, "out")
+    atomic_write_text(
+        out / "config.yaml",
+        yaml.safe_dump({"families": list(families), "seeds": seeds, "budgets": list(budgets)}),
+    )
+    n = n_jobs or (os.cpu_count() or 1)
+    frames = []
+    chosen = {f: list(range(len(SPACES[f][1]))) for f in families}
+    for rnd, budget in enumerate(budgets, start=1):
+        jobs, tags = _jobs(families, chosen, seeds, budget)
+        res = run_jobs(jobs, n, progress, out / f"round{rnd}.partial.csv", desc=f"round {rnd}")
+        rows = []
+        for (fam, ci), (row, _, _) in zip(tags, res, strict=True):
+            rows.append({"family": fam, "config": ci, "round": rnd, "budget": budget, **row})
+        df = pd.DataFrame(rows)
+        frames.append(df)
+        if rnd == 1:
+            sc = score(df)
+            chosen = {
+                f: list(sc[sc.family == f].nsmallest(FINALISTS, "mean_rank")["config"])
+                for f in families
+            }
+    allrows = pd.concat(frames, ignore_index=True)
+    for col in ("feasible", "certified"):
+        allrows[col] = allrows[col].astype(str).str.lower().isin(["true", "1", "1.0"])
+    atomic_save(out / "results.csv", lambda tmp: allrows.to_csv(tmp, index=False))
+    r1 = score(allrows[allrows["round"] == 1]).assign(round=1)
+    fin = allrows[
+        allrows.apply(lambda r: r["config"] in chosen[r["family"]], axis=1)
+    ]  # the finalists' blocks of both rounds
+    r2 = score(fin).assign(round=2)
+    scores = pd.concat([r1, r2], ignore_index=True)
+    scores["label"] = [
+        SPACES[f][1][c][0] for f, c in zip(scores.family, scores.config, strict=True)
+    ]
+    atomic_save(out / "scores.csv", lambda tmp: scores.to_csv(tmp, index=False))
+    winners: dict[str, dict[str, Any]] = {}
+    lines = [f"# Baseline tuning on the validation halves ({', '.join(VALIDATION_SETS)})", ""]
+    for fam in families:
+        agents, space = SPACES[fam]
+        s2 = r2[r2.family == fam].sort_values("mean_rank")
+        best = int(s2.iloc[0]["config"])
+        for a in agents:
+            winners[a] = space[best][1]
+        s1 = r1[r1.family == fam].sort_values("mean_rank")
+        lines += [
+            f"## {fam} ({len(space)} configurations; agents: {', '.join(agents)})",
+            "",
+            f"Winner: `{space[best][0]}`.",
+            "",
+            "| round 2 (1k + 5k) | configuration | mean rank | feasible | certified |",
+            "| --- | --- | --- | --- | --- |",
+        ]
+        lines += [
+            f"| {i + 1} | {space[int(r.config)][0]} | {r.mean_rank:.2f} | "
+            f"{100 * r.feasible:.0f} % | {100 * r.certified:.0f} % |"
+            for i, r in enumerate(s2.itertuples())
+        ]
+        lines += [
+            "",
+            "| round 1 (1k) | configuration | mean rank | feasible | certified |",
+            "| --- | --- | --- | --- | --- |",
+        ]
+        lines += [
+            f"| {i + 1} | {space[int(r.config)][0]} | {r.mean_rank:.2f} | "
+            f"{100 * r.feasible:.0f} % | {100 * r.certified:.0f} % |"
+            for i, r in enumerate(s1.itertuples())
+        ]
+        lines.append("")
+    atomic_write_text(out / "summary.md", "\n".join(lines))
+    atomic_write_text(out / "tuned.json", json.dumps(winners, indent=2, default=list))
+    meta = {
+        "command": command if command is not None else sys.argv,
+        "versions": package_versions(),
+        "wall_seconds": round(time.time() - t0, 1),
+        "runs": len(allrows),
+    }
+    atomic_write_text(out / "run.json", json.dumps(meta, indent=2))
+    return winners
+
+
+def run_from_args(argv: Sequence[str]) -> dict[str, dict[str, Any]]:
+    """``tools/tune_baselines.py``'s options: ``--families``, ``--seeds``, ``--jobs``, ``--out``.
+
+    Raises ``ValueError`` naming the option for bad input.
+    """
+    ap = argparse.ArgumentParser(prog="tools/tune_baselines.py", add_help=False)
+    ap.add_argument("--families", default=",".join(SPACES))
+    ap.add_argument("--seeds", default="2")
+    ap.add_argument("--jobs", default="0")
+    ap.add_argument("--out", default="reports/tuning")
+    ap.add_argument("--no-progress", action="store_true")
+    args, rest = ap.parse_known_args(list(argv))
+    if rest:
+        raise ValueError(f"unknown option(s) {rest}; see tools/tune_baselines.py --help")
+    fams = [f.strip() for f in args.families.split(",") if f.strip()]
+    bad = [f for f in fams if f not in SPACES]
+    if bad or not fams:
+        raise ValueError(f"--families: unknown {bad}; valid: {list(SPACES)}")
+    seeds = check_int(_int(args.seeds, "--seeds"), "--seeds", low=1, high=100)
+    jobs = check_int(_int(args.jobs, "--jobs"), "--jobs", low=0, high=512)
+    return tune(
+        Path(args.out),
+        fams,
+        seeds,
+        jobs,
+        not args.no_progress,
+        command=[sys.executable, "tools/tune_baselines.py", *argv],
+    )
+
+
+def _int(text: str, name: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise ValueError(f"{name} must be an integer, got {text!r}") from None

@@ -1,0 +1,205 @@
+"""The three-set headline and the baseline tuning (issue 23): tables against naive references."""
+
+from __future__ import annotations
+
+import itertools
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy import stats
+
+from agents.registry import make_agent
+from agents.tuned import TUNED_PARAMS, tuned_params
+from experiments.report.headline import headline_markdown, headline_rows, overview_markdown
+from experiments.runs.evaluation import EvalConfig, agent_settings
+from experiments.studies import tuning
+from experiments.studies.headline import HEADLINE_SETS, run_headline
+from uavpath_env.model.datasets import data_path
+from uavpath_env.model.scenario_io import load_scenario_set
+
+
+def _results(rng, agents=("A", "B", "C"), scenarios=("s1", "s2"), seeds=4):
+    rows = []
+    for a, s, k in itertools.product(agents, scenarios, range(seeds)):
+        feas = bool(rng.random() < 0.8)
+        obj = float(rng.random())
+        rows.append(
+            {
+                "agent": a,
+                "scenario": s,
+                "seed": k,
+                "objective": obj,
+                "total": obj + (0.0 if feas else 1.2),
+                "feasible": feas,
+                "certified": feas and bool(rng.random() < 0.9),
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def _naive_rows(df):
+    ranks = {}
+    for (_s, _k), g in df.groupby(["scenario", "seed"]):
+        for a, r in zip(g["agent"], stats.rankdata(g["total"]), strict=True):
+            ranks.setdefault(a, []).append(r)
+    return {a: float(np.mean(v)) for a, v in ranks.items()}
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**31 - 1), st.integers(2, 5), st.integers(2, 6))
+def test_headline_rows_match_a_naive_computation(seed, n_agents, seeds):
+    rng = np.random.default_rng(seed)
+    agents = [f"a{i}" for i in range(n_agents)]
+    df = _results(rng, agents=agents, seeds=seeds)
+    tab = headline_rows(df).set_index("agent")
+    naive = _naive_rows(df)
+    for a in agents:
+        assert tab.loc[a, "mean_rank"] == pytest.approx(naive[a])
+        sub = df[df.agent == a]
+        assert tab.loc[a, "feasible"] == pytest.approx(sub.feasible.mean())
+        assert tab.loc[a, "certified"] == pytest.approx(sub.certified.mean())
+    # ranks in a block sum to n (n + 1) / 2, so the mean ranks do too
+    assert tab["mean_rank"].sum() == pytest.approx(n_agents * (n_agents + 1) / 2)
+    assert list(tab["mean_rank"]) == sorted(tab["mean_rank"])
+
+
+def test_headline_p_is_the_one_sided_wilcoxon_against_the_best():
+    rng = np.random.default_rng(3)
+    df = _results(rng, seeds=10)
+    df.loc[df.agent == "B", "total"] -= 0.5  # B best
+    tab = headline_rows(df).set_index("agent")
+    assert tab.index[0] == "B" and np.isnan(tab.loc["B", "p_vs_best"])
+    wide = df.pivot_table(index=["scenario", "seed"], columns="agent", values="total")
+    for a in ("A", "C"):
+        ref = stats.wilcoxon(wide["B"], wide[a], zero_method="zsplit", alternative="less").pvalue
+        assert tab.loc[a, "p_vs_best"] == pytest.approx(ref)
+        assert tab.loc[a, "p_vs_best"] < 0.05
+
+
+def test_headline_markdown_shows_top_rows_and_the_focus_agents():
+    df = _results(np.random.default_rng(1), agents=[f"x{i}" for i in range(8)])
+    md = headline_markdown(df, "t", top=2, always=["x7"])
+    body = [
+        ln
+        for ln in md.splitlines()
+        if ln.startswith("| ") and "agent" not in ln and "---" not in ln
+    ]
+    assert len(body) == 3 and any("| x7 |" in ln for ln in body)
+    ov = overview_markdown({("s", 1000): df, ("t", 5000): df}, ["x0", "nobody"])
+    assert "s @ 1,000" in ov and "| nobody | — | — |" in ov
+
+
+def test_tuned_settings_are_valid_agents_and_reach_the_evaluation():
+    for name, params in TUNED_PARAMS.items():
+        make_agent(name, **tuned_params(name))  # raises on a bad setting
+        assert params == tuned_params(name)
+    got = agent_settings(["GR-SA", "CMA-ES"], {"GR-SA": {"env_options": {"sa_accept0": 0.3}}}, True)
+    want_sa = {**tuned_params("GR-SA").get("env_options", {}), "sa_accept0": 0.3}
+    assert got["GR-SA"]["env_options"] == want_sa
+    assert agent_settings(["CMA-ES"], {}, False) == {}
+    assert EvalConfig().tuned is True
+
+
+def test_tuning_spaces_have_twenty_configurations_each_and_no_test_data():
+    for fam, (agents, space) in tuning.SPACES.items():
+        assert len(space) >= 20, fam
+        assert len({lab for lab, _ in space}) == len(space), f"{fam}: duplicate labels"
+        for _, params in space[:3]:
+            for a in agents[:2]:
+                make_agent(a, **json.loads(json.dumps(params)))
+    jobs, tags = tuning._jobs(["GR-AM"], {"GR-AM": [0]}, 1, 100)
+    names = {j[2] for j in jobs}
+    test_names = {
+        s.name
+        for stem in HEADLINE_SETS
+        for s in load_scenario_set(data_path("scenarios", f"{stem}.yaml"))
+    }
+    assert names and not names & test_names
+    assert all("christmas" not in n for n in names)
+    assert {j[3] for j in jobs} == {tuning.TUNING_SEED}
+
+
+def test_tuning_score_ranks_certified_runs_first():
+    rows = []
+    for seed in range(3):
+        rows += [
+            {
+                "family": "F",
+                "config": 0,
+                "agent": "A",
+                "scenario": "s",
+                "seed": seed,
+                "budget": 10,
+                "total": 0.1,
+                "feasible": True,
+                "certified": False,
+            },
+            {
+                "family": "F",
+                "config": 1,
+                "agent": "A",
+                "scenario": "s",
+                "seed": seed,
+                "budget": 10,
+                "total": 0.5,
+                "feasible": True,
+                "certified": True,
+            },
+        ]
+    sc = tuning.score(pd.DataFrame(rows)).set_index("config")
+    assert sc.loc[1, "mean_rank"] == 1.0 and sc.loc[0, "mean_rank"] == 2.0
+    assert sc.loc[1, "certified"] == 1.0 and sc.loc[0, "certified"] == 0.0
+
+
+def test_tune_end_to_end_small(tmp_path, monkeypatch):
+    space = [
+        ("sigma0=0.05", {"sigma0": 0.05}),
+        ("sigma0=0.2", {"sigma0": 0.2}),
+        ("sigma0=0.1", {"sigma0": 0.1}),
+    ]
+    monkeypatch.setattr(tuning, "SPACES", {"CMA-ES": (("CMA-ES",), space)})
+    monkeypatch.setattr(tuning, "VALIDATION_SETS", ("validation",))
+    monkeypatch.setattr(tuning, "FINALISTS", 2)
+    winners = tuning.tune(tmp_path, ["CMA-ES"], seeds=1, n_jobs=1, progress=False, budgets=(40, 80))
+    res = pd.read_csv(tmp_path / "results.csv")
+    assert set(res["round"]) == {1, 2}
+    assert res[res["round"] == 1]["config"].nunique() == 3
+    assert res[res["round"] == 2]["config"].nunique() == 2
+    scores = pd.read_csv(tmp_path / "scores.csv")
+    r2 = scores[scores["round"] == 2].sort_values("mean_rank")
+    assert winners["CMA-ES"] == space[int(r2.iloc[0]["config"])][1]
+    assert json.loads((tmp_path / "tuned.json").read_text()) == winners
+    assert "Winner" in (tmp_path / "summary.md").read_text()
+
+
+def test_run_headline_small(tmp_path):
+    path = run_headline(
+        tmp_path,
+        agents=["GR-AM", "SR-IE"],
+        sets=["test", "real_test"],
+        budgets=[30],
+        seeds=2,
+        n_jobs=1,
+        progress=False,
+        report=False,
+    )
+    text = path.read_text()
+    for s in ("test", "real_test"):
+        df = pd.read_csv(tmp_path / f"{s}-30" / "results.csv")
+        assert len(df) == 2 * 2 * len(load_scenario_set(data_path("scenarios", f"{s}.yaml")))
+        naive = _naive_rows(df)
+        best = min(naive, key=naive.get)
+        assert f"best: {best})" in text
+        assert f"{naive['GR-AM']:.2f}" in text
+    assert "## real_test at 30 evaluations" in text
+    meta = json.loads((tmp_path / "headline.json").read_text())
+    assert meta["sets"] == ["test", "real_test"] and meta["seeds"] == 2
+
+
+def test_run_headline_names_a_bad_set(tmp_path):
+    with pytest.raises(ValueError, match="no_such"):
+        run_headline(tmp_path, sets=["no_such"], budgets=[10], seeds=1)
