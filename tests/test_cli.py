@@ -317,3 +317,29 @@ def test_mainjob_bad_input_keeps_previous_run(tmp_path):
     )
     assert p.returncode == 2
     assert (runs / "keep.txt").is_file()
+
+
+def test_mainjob_bad_budgets(tmp_path):
+    p = run(
+        "-m",
+        "experiments.runs.mainjob",
+        "--budgets",
+        "1000,lots",
+        "--runs",
+        str(tmp_path / "r"),
+        "--out",
+        str(tmp_path / "o"),
+    )
+    assert_clean_error(p, "--budgets")
+    assert not (tmp_path / "r").exists()
+
+
+def test_tools_bad_input_is_one_line(tmp_path):
+    for tool, args, field in (
+        ("tools/run_headline.py", ["--sets", "test,nowhere"], "nowhere"),
+        ("tools/run_headline.py", ["--seeds", "many"], "--seeds"),
+        ("tools/tune_baselines.py", ["--families", "CMA-ES,PSO"], "--families"),
+        ("tools/tune_baselines.py", ["--seeds", "0"], "--seeds"),
+    ):
+        p = run(tool, *args, "--out", str(tmp_path / "o"))
+        assert_clean_error(p, field)
