@@ -39,7 +39,11 @@ Seeds
     around the run), DE one ``numpy.random.Generator`` per restart (scipy's
     ``rng=``).  Same seed, same result, bit for bit.
 
-Settings (tuned on the validation set, ``uavpath_env/data/scenarios/validation.yaml``,
+The settings below are the code defaults (issue 12's tuning); ``eval.py``
+runs both agents with the settings of issue 23's tuning on all three
+validation halves (:data:`agents.tuned.TUNED_PARAMS`, ``docs/baselines.md``).
+
+Issue 12's settings (tuned on the validation set, ``uavpath_env/data/scenarios/validation.yaml``,
 4 scenarios x 5-10 seeds, 1,000 evaluations, by mean rank over (scenario, seed)
 blocks; every setting tried was feasible in 100 % of the CMA-ES runs; the test set
 was not used)

@@ -33,7 +33,9 @@ __all__ = ["RefineOnly"]
 class RefineOnly(Selector):
     """Always ``(refine, level, k)`` on ``UAVPathWide-v0`` with ``start="line"``.
 
-    The defaults are the tuned ones (``docs/baselines.md``, issue 23).
+    The defaults are the env's (``k = 1``, IE, :data:`REFINE_SIGMA0`,
+    :data:`REFINE_POPSIZE`); ``eval.py`` gives ``REFINE`` its tuned settings
+    (:data:`agents.tuned.TUNED_PARAMS`, ``docs/baselines.md``, issue 23).
 
     :param start: the env's start (``"line"`` or ``"random"``).
     :param rng: unused by the choice (kept for the common interface).

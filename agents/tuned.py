@@ -20,8 +20,30 @@ from typing import Any
 
 __all__ = ["TUNED_PARAMS", "tuned_params"]
 
-#: Agent name -> make_agent keyword arguments (filled from docs/baselines.md).
-TUNED_PARAMS: dict[str, dict[str, Any]] = {}
+#: Agent name -> make_agent keyword arguments: the winners of
+#: ``python tools/tune_baselines.py --seeds 3`` (``reports/tuning/tuned.json``;
+#: docs/baselines.md has every configuration's score).  The seven SA
+#: selectors share one setting (tuned as one family).
+TUNED_PARAMS: dict[str, dict[str, Any]] = {
+    "CMA-ES": {"sigma0": 0.03, "popsize": None},
+    "DE": {"strategy": "best1bin", "popsize": 2, "mutation": 0.5, "init": "sobol"},
+    "REFINE": {"intensity": 1, "sigma0": 0.05, "popsize": 8},
+    "GR-AM": {"env_options": {"n_control_points": 10, "search_margins": False}},
+    "SR-SA": {"env_options": {"sa_accept0": 0.35, "sa_end_ratio": 0.0001}},
+    "RD-SA": {"env_options": {"sa_accept0": 0.35, "sa_end_ratio": 0.0001}},
+    "RPD-SA": {"env_options": {"sa_accept0": 0.35, "sa_end_ratio": 0.0001}},
+    "GR-SA": {"env_options": {"sa_accept0": 0.35, "sa_end_ratio": 0.0001}},
+    "SCF-SA": {"env_options": {"sa_accept0": 0.35, "sa_end_ratio": 0.0001}},
+    "RCF-SA": {"env_options": {"sa_accept0": 0.35, "sa_end_ratio": 0.0001}},
+    "OCF-SA": {"env_options": {"sa_accept0": 0.35, "sa_end_ratio": 0.0001}},
+    "GA": {"population": 200, "mutation_rate": 0.2, "crossover_rate": 0.9},
+    "REF-GA": {
+        "population": 100,
+        "truncation": 0.3,
+        "nonuniform_mutation": 0.3,
+        "heuristic_crossover": 0.5,
+    },
+}
 
 
 def tuned_params(name: str) -> dict[str, Any]:

@@ -63,6 +63,7 @@ def _run(
         title=f"paper tables: {' '.join(agents[:4])}...",
         constraints=constraints,
         agent_params=agent_params or {},
+        tuned=False,  # the paper's tables: the paper's settings
     )
     return evaluate(cfg, command=sys.argv).results_csv
 

@@ -173,6 +173,7 @@ def run_table3(
         ray_address=ray_address,
         progress=progress,
         report=False,
+        tuned=False,  # the paper's design: the agents' own (paper) settings
     )
     return evaluate(cfg, command=command if command is not None else sys.argv).results_csv
 
