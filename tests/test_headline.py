@@ -203,3 +203,14 @@ def test_run_headline_small(tmp_path):
 def test_run_headline_names_a_bad_set(tmp_path):
     with pytest.raises(ValueError, match="no_such"):
         run_headline(tmp_path, sets=["no_such"], budgets=[10], seeds=1)
+
+
+def test_eval_takes_a_shipped_set_by_name(tmp_path):
+    assert EvalConfig(scenarios="real_test").scenario_file() == data_path(
+        "scenarios", "real_test.yaml"
+    )
+    with pytest.raises(ValueError, match="no_such_set"):
+        EvalConfig(scenarios="no_such_set").scenario_file()
+    f = tmp_path / "mine.yaml"
+    f.write_text("x")
+    assert EvalConfig(scenarios=str(f)).scenario_file() == f

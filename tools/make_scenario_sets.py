@@ -29,16 +29,13 @@ the terrain.  The other sets are left as they are.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 import uavpath_env as ue
 from uavpath_env.model.missions import los_variant
-from uavpath_env.model.placement import lift_to_band, place_threats
+from uavpath_env.model.placement import lift_to_band, place_route_threats, place_threats
 from uavpath_env.model.scenario import ScenarioSet
 from uavpath_env.model.scenario_io import load_scenario_set, read_mapping
-from uavpath_env.model.threat import Threat
 
 #: The sets that get a line-of-sight variant file ``<stem>_los.yaml``.
 LOS_SETS = ("benchmark", "train", "validation", "test")
@@ -185,10 +182,8 @@ def real_scenario(
 ) -> ue.Scenario:
     """One real-terrain scenario (endpoints at mid band, lifted where a margin needs it).
 
-    Threats lie across the straight route at ``[0.3, 0.7]`` of its length,
-    sideways up to a third of their radius, radius ``[0.08, 0.16]`` of the
-    route's length (not the terrain's diagonal: routes differ a hundredfold
-    here); shrunk to leave each endpoint 10 % outside.
+    Threats across the straight route, sized by its length
+    (:func:`uavpath_env.model.placement.place_route_threats`).
     """
     t = terrain
     ext = np.array([t.x_max, t.y_max])
@@ -210,25 +205,7 @@ def real_scenario(
         n_max="auto",
         name=name,
     )
-    length = float(math.hypot(*(b - a)))
-    perp = np.array([-(b - a)[1], (b - a)[0]]) / length
-    threats = []
-    for _ in range(n_threats):
-        f = rng.uniform(0.3, 0.7)
-        rad = rng.uniform(0.08, 0.16) * length
-        cxy = np.clip(a + f * (b - a) + rng.uniform(-1.0, 1.0) * rad / 3.0 * perp, 0.0, ext)
-        cz = float(z[0] + f * (z[1] - z[0])) if shape == "sphere" else 0.0
-        c = np.array([cxy[0], cxy[1], cz])
-        for e in (s.source, s.destination):
-            dist = (
-                float(np.hypot(*(e[:2] - c[:2])))
-                if shape == "cylinder"
-                else float(np.linalg.norm(e - c))
-            )
-            rad = min(rad, dist / 1.1)
-        threats.append(
-            Threat(centre=(float(c[0]), float(c[1]), cz), radius=float(rad), shape=shape)
-        )
+    threats = place_route_threats(s, n_threats, rng, shape=shape)
     s = s.with_(threats=threats)
     return los_variant(s) if mission == "line_of_sight" else s
 

@@ -95,7 +95,9 @@ class EvalConfig:
     """What to evaluate; saved as ``config.yaml`` next to the results.
 
     :param agents: agent names or groups (see the module docstring).
-    :param scenarios: scenario-set file (default: the shipped test set).
+    :param scenarios: scenario-set file, or the name of a shipped set
+        (``test``, ``test_los``, ``real_test``, ``validation``, ...; default
+        the shipped test set).
     :param seeds: runs per agent and scenario (seeds ``seed_offset .. + seeds - 1``).
     :param seed_offset: first seed.
     :param budget: cost evaluations per run (``budget_mode="evaluations"``), or
@@ -181,8 +183,13 @@ class EvalConfig:
             )
 
     def scenario_file(self) -> Path:
-        """The scenario-set file."""
-        return Path(self.scenarios) if self.scenarios else data_path("scenarios", "test.yaml")
+        """The scenario-set file: a path, or a shipped set's name (``"real_test"``)."""
+        if not self.scenarios:
+            return data_path("scenarios", "test.yaml")
+        p = Path(self.scenarios)
+        if not p.exists() and p.suffix == "" and len(p.parts) == 1:
+            return data_path("scenarios", f"{self.scenarios}.yaml")
+        return p
 
 
 @dataclass

@@ -32,6 +32,7 @@ __all__ = [
     "band_floor",
     "certifiable_floor",
     "lift_to_band",
+    "place_route_threats",
     "place_threats",
     "point_margins",
     "random_endpoints",
@@ -255,3 +256,45 @@ def random_endpoints(
         for p, ci in ((lo, c[0]), (hi, c[1]))
     ]
     return np.array([lo[0], lo[1], z[0]]), np.array([hi[0], hi[1], z[1]])
+
+
+def place_route_threats(
+    scenario: Scenario, count: int, rng: np.random.Generator, shape: str = "sphere"
+) -> list[Threat]:
+    """Place ``count`` threats across the straight route, sized by the route (real terrain).
+
+    As :func:`place_threats`, but the radius is ``[0.08, 0.16]`` of the
+    route's length, not of the terrain's diagonal (on a real elevation model
+    routes differ a hundredfold in length, and a diagonal-sized threat would
+    swallow a short one): each centre at a fraction ``[0.3, 0.7]`` of the
+    route, sideways up to a third of its radius; sphere centres at the
+    straight route's altitude; a radius shrunk to leave each endpoint 10 %
+    outside.  Draws three numbers per threat, in that order.
+    """
+    if count < 0:
+        raise ValueError(f"threats count must be >= 0, got {count}")
+    t = scenario.terrain
+    ext = np.array([t.x_max, t.y_max])
+    a, b = scenario.source, scenario.destination
+    length = float(math.hypot(*(b[:2] - a[:2]))) or 1.0
+    perp = np.array([-(b - a)[1], (b - a)[0]]) / length
+    out = []
+    for _ in range(count):
+        f = rng.uniform(0.3, 0.7)
+        rad = rng.uniform(0.08, 0.16) * length
+        cxy = np.clip(
+            a[:2] + f * (b[:2] - a[:2]) + rng.uniform(-1.0, 1.0) * rad / 3.0 * perp, 0.0, ext
+        )
+        cz = float(a[2] + f * (b[2] - a[2])) if shape == "sphere" else 0.0
+        c = np.array([cxy[0], cxy[1], cz])
+        for e in (a, b):
+            dist = (
+                float(np.hypot(*(e[:2] - c[:2])))
+                if shape == "cylinder"
+                else float(np.linalg.norm(e - c))
+            )
+            rad = min(rad, dist / 1.1)
+        if rad <= 0.0:
+            continue
+        out.append(Threat(centre=(float(c[0]), float(c[1]), cz), radius=float(rad), shape=shape))
+    return out
