@@ -46,6 +46,9 @@ __all__ = [
 ENVS = ENV_IDS
 #: ``scenarios`` value that trains on the instance stream instead of a set file.
 STREAM = "stream"
+#: Every ``scenarios`` value that trains on a stream: the generated one and
+#: the real-terrain one (:func:`uavpath_env.model.real_stream.real_instance`).
+TRAIN_STREAMS = (STREAM, "real_stream")
 
 #: The fields a resume may change (the rest describe the model, the env or the
 #: validation scores ``best/`` is compared on, and must stay as saved).
@@ -126,7 +129,9 @@ class TrainConfig:
 
     :param scenarios: training scenario-set file (default: the shipped train set),
         or ``"stream"``: a new seeded random scenario at every reset
-        (:func:`uavpath_env.model.generators.random_instance`).
+        (:func:`uavpath_env.model.generators.random_instance`), or
+        ``"real_stream"``: a seeded crop of a real-terrain validation-half
+        model at every reset (:func:`uavpath_env.model.real_stream.real_instance`).
     :param env: ``"UAVPath-v0"`` (Discrete(12)) or ``"UAVPathWide-v0"``
         (:data:`ENVS`; options in ``wide``).
     :param validation: validation scenario-set file (``""``: the shipped
@@ -204,9 +209,9 @@ class TrainConfig:
             raise ValueError(f"env must be one of {ENVS}, got {self.env!r}")
 
     def scenario_file(self) -> Path | str:
-        """The training set file, or ``"stream"`` (:data:`STREAM`)."""
-        if self.scenarios == STREAM:
-            return STREAM
+        """The training set file, or a stream's name (:data:`TRAIN_STREAMS`)."""
+        if self.scenarios in TRAIN_STREAMS:
+            return self.scenarios
         return Path(self.scenarios) if self.scenarios else data_path("scenarios", "train.yaml")
 
     def validation_file(self) -> Path | None:

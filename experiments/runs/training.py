@@ -66,7 +66,7 @@ from experiments.runs.rundir import (
 from experiments.runs.rundir import save_checkpoint as save_checkpoint
 from experiments.runs.train_config import (
     RESUME_OVERRIDABLE,
-    STREAM,
+    TRAIN_STREAMS,
     PPOConfig,
     TrainConfig,
     TrainResult,
@@ -119,7 +119,7 @@ def make_training_envs(
 
     sset: Any = (
         scenario_file
-        if isinstance(scenario_file, ScenarioSet) or scenario_file == STREAM
+        if isinstance(scenario_file, ScenarioSet) or scenario_file in TRAIN_STREAMS
         else load_scenario_set(scenario_file)
     )
 
@@ -222,7 +222,7 @@ def _load_sets(cfg: TrainConfig) -> tuple[Any, Any]:
 
     train_file, val_file = cfg.scenario_file(), cfg.validation_file()
     try:
-        tset = train_file if train_file == STREAM else load_scenario_set(train_file)
+        tset = train_file if train_file in TRAIN_STREAMS else load_scenario_set(train_file)
     except ValueError as exc:
         raise ValueError(f"scenarios: {exc}") from exc
     vset = None

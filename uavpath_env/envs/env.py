@@ -16,6 +16,7 @@ from uavpath_env.model.cost import Cost, search_model
 from uavpath_env.model.datasets import benchmark_scenarios, default_scenario, resolve_scenario
 from uavpath_env.model.generators import random_instance, random_scenario
 from uavpath_env.model.paths import as_control_points, initial_path
+from uavpath_env.model.real_stream import real_instance
 from uavpath_env.model.rules import hyper_heuristic_control_points
 from uavpath_env.model.scenario import Scenario, ScenarioSet
 from uavpath_env.model.scenario_io import load_scenario_set
@@ -64,7 +65,7 @@ REWARDS = ("best_improvement", "current_improvement", "log_best", "new_best")
 #: Reward of ``"new_best"`` for a step that improves the best total (DR-ALNS's +5).
 NEW_BEST_REWARD = 5.0
 #: The ``scenario`` values that draw a new seeded scenario at each reset.
-STREAMS = ("random", "stream")
+STREAMS = ("random", "stream", "real_stream")
 SELECTION = ("random", "round_robin")
 #: ``max_episode_steps`` of ``UAVPath-v0`` (the paper's 1000 iterations).
 MAX_EPISODE_STEPS = 1000
@@ -83,8 +84,8 @@ def _scenario_set(scenario: Any) -> ScenarioSet | None:
     """The env's scenario set for its ``scenario`` argument (``None`` for a stream).
 
     A :class:`Scenario`, a :class:`ScenarioSet`, a benchmark name, a scenario or
-    scenario-set file, a list of scenarios, benchmark names or files, ``"random"``
-    or ``"stream"`` (:data:`STREAMS`) or ``None`` (the shipped default); anything
+    scenario-set file, a list of scenarios, benchmark names or files, ``"random"``,
+    ``"stream"`` or ``"real_stream"`` (:data:`STREAMS`) or ``None`` (the shipped default); anything
     else raises ``ValueError``.
     """
     if scenario is None:
@@ -119,7 +120,7 @@ def _scenario_set(scenario: Any) -> ScenarioSet | None:
         return ScenarioSet(items)
     raise ValueError(
         f"scenario must be a Scenario, ScenarioSet, benchmark name, file "
-        f"path, 'random', 'stream' or None, got {type(scenario).__name__}"
+        f"path, 'random', 'stream', 'real_stream' or None, got {type(scenario).__name__}"
     )
 
 
@@ -230,7 +231,11 @@ class UAVPathEnv(gym.Env):
         ``"stream"`` (the wider instance stream of
         :func:`uavpath_env.model.generators.random_instance`: 96–160 nodes, 1–3
         spheres or cylinders, varied heights and clearance bands; an infinite,
-        reproducible sequence: same seed, same scenarios) or ``None`` (the
+        reproducible sequence: same seed, same scenarios), ``"real_stream"``
+        (:func:`uavpath_env.model.real_stream.real_instance`: crops of the
+        real-terrain validation half's elevation models, 1-300 m cells,
+        relief from flat to ten times the clearance band, both missions,
+        ``n_max: "auto"``; reproducible the same way) or ``None`` (the
         shipped default, benchmark A-smooth).
     :param acceptance: ``"AM"``, ``"OI"``, ``"IE"`` (default) or ``"SA"``
         (simulated annealing, not one of the paper's three; :data:`ACCEPTANCE_PLUS`).
@@ -336,6 +341,7 @@ class UAVPathEnv(gym.Env):
         self._set: ScenarioSet | None = _scenario_set(scenario)
         self._random = self._set is None
         self._stream = self._random and scenario == "stream"
+        self._real_stream = self._random and scenario == "real_stream"
         if acceptance not in ACCEPTANCE_PLUS:
             raise ValueError(f"acceptance must be one of {ACCEPTANCE_PLUS}, got {acceptance!r}")
         if reward not in REWARDS:
@@ -423,6 +429,8 @@ class UAVPathEnv(gym.Env):
                 raise ValueError(f"scenario_id cannot be used with scenario={self._kind()!r}")
             if self._stream:
                 return random_instance(self.np_random)
+            if self._real_stream:
+                return real_instance(self.np_random)
             kind = "smooth" if self.np_random.random() < 0.5 else "rough"
             return random_scenario(self.np_random, kind=kind)
         assert self._set is not None
@@ -444,7 +452,7 @@ class UAVPathEnv(gym.Env):
         return self._set[int(self.np_random.integers(len(self._set)))]
 
     def _kind(self) -> str:
-        return "stream" if self._stream else "random"
+        return "stream" if self._stream else ("real_stream" if self._real_stream else "random")
 
     def _context(self, s: Scenario) -> HeuristicContext:
         ctx = self._contexts.get(id(s))
