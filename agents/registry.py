@@ -245,6 +245,11 @@ def _check_env_options(up: str, name: str, env_options: Any) -> dict[str, Any] |
     if {"sa_accept0", "sa_end_ratio"} & set(out):
         check_sa_settings(out.get("sa_accept0", SA_ACCEPT0), out.get("sa_end_ratio", SA_END_RATIO))
     if {"refine_sigma0", "refine_popsize"} & set(out):
+        if up not in REFINE_AGENTS:
+            raise ValueError(
+                f"env_options: refine_sigma0 and refine_popsize are REFINE's, not {name!r}'s "
+                "(REFINE takes sigma0 and popsize as its own settings too)"
+            )
         check_refine_settings(
             out.get("refine_sigma0", REFINE_SIGMA0), out.get("refine_popsize", REFINE_POPSIZE)
         )
@@ -301,6 +306,8 @@ def make_agent(
         else:
             agent = copy.copy(_policy(spec))  # a fresh selector over the shared model
             agent.reset(rng if rng is not None else np.random.default_rng(0))
+        if env_options:
+            agent.env_options = {**agent.env_options, **env_options}
         if env is not None:
             agent.bind(env)
         return agent

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import itertools
 import json
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -17,9 +18,11 @@ from agents.tuned import TUNED_PARAMS, tuned_params
 from experiments.report.headline import headline_markdown, headline_rows, overview_markdown
 from experiments.runs.evaluation import EvalConfig, agent_settings
 from experiments.studies import tuning
-from experiments.studies.headline import HEADLINE_SETS, run_headline
+from experiments.studies.headline import HEADLINE_SETS, run_headline, tables_from
 from uavpath_env.model.datasets import data_path
 from uavpath_env.model.scenario_io import load_scenario_set
+
+ROOT = Path(__file__).resolve().parent.parent
 
 
 def _results(rng, agents=("A", "B", "C"), scenarios=("s1", "s2"), seeds=4):
@@ -67,6 +70,28 @@ def test_headline_rows_match_a_naive_computation(seed, n_agents, seeds):
     assert list(tab["mean_rank"]) == sorted(tab["mean_rank"])
 
 
+def test_headline_p_by_hand():
+    """B below A in all 8 blocks: the exact one-sided signed-rank p is 2 ** -8."""
+    rows = []
+    for k in range(8):
+        for a, t in (("A", 1.0 + k), ("B", 0.5 + k - 0.01 * k)):
+            rows.append(
+                {
+                    "agent": a,
+                    "scenario": "s",
+                    "seed": k,
+                    "objective": t,
+                    "total": t,
+                    "feasible": True,
+                    "certified": True,
+                }
+            )
+    tab = headline_rows(pd.DataFrame(rows)).set_index("agent")
+    assert tab.index[0] == "B"
+    assert tab.loc["A", "p_vs_best"] == pytest.approx(2.0**-8)
+    assert tab.loc["A", "mean_rank"] == 2.0 and tab.loc["B", "mean_rank"] == 1.0
+
+
 def test_headline_p_is_the_one_sided_wilcoxon_against_the_best():
     rng = np.random.default_rng(3)
     df = _results(rng, seeds=10)
@@ -78,6 +103,10 @@ def test_headline_p_is_the_one_sided_wilcoxon_against_the_best():
         ref = stats.wilcoxon(wide["B"], wide[a], zero_method="zsplit", alternative="less").pvalue
         assert tab.loc[a, "p_vs_best"] == pytest.approx(ref)
         assert tab.loc[a, "p_vs_best"] < 0.05
+    # Holm over the two comparisons: the smaller p doubled, the larger kept, monotone
+    ps = sorted(tab.loc[["A", "C"], "p_vs_best"])
+    want = sorted([min(1.0, 2 * ps[0]), max(min(1.0, 2 * ps[0]), ps[1])])
+    assert sorted(tab.loc[["A", "C"], "p_holm"]) == pytest.approx(want)
 
 
 def test_headline_markdown_shows_top_rows_and_the_focus_agents():
@@ -94,9 +123,13 @@ def test_headline_markdown_shows_top_rows_and_the_focus_agents():
 
 
 def test_tuned_settings_are_valid_agents_and_reach_the_evaluation():
-    for name, params in TUNED_PARAMS.items():
+    shipped = json.loads((ROOT / "docs" / "tuning" / "tuned.json").read_text())
+    assert TUNED_PARAMS == shipped  # the settings are the recorded search's winners
+    for name in TUNED_PARAMS:
         make_agent(name, **tuned_params(name))  # raises on a bad setting
-        assert params == tuned_params(name)
+        got = tuned_params(name)
+        got.setdefault("env_options", {})["x"] = 1
+        assert "x" not in TUNED_PARAMS[name].get("env_options", {})  # a copy
     got = agent_settings(["GR-SA", "CMA-ES"], {"GR-SA": {"env_options": {"sa_accept0": 0.3}}}, True)
     want_sa = {**tuned_params("GR-SA").get("env_options", {}), "sa_accept0": 0.3}
     assert got["GR-SA"]["env_options"] == want_sa
@@ -198,11 +231,45 @@ def test_run_headline_small(tmp_path):
     assert "## real_test at 30 evaluations" in text
     meta = json.loads((tmp_path / "headline.json").read_text())
     assert meta["sets"] == ["test", "real_test"] and meta["seeds"] == 2
+    assert meta["settings"]["GR-AM"] == json.loads(json.dumps(tuned_params("GR-AM")))
+    (tmp_path / "headline.md").unlink()
+    assert tables_from(tmp_path).read_text() == text  # rebuilt from the folders alone
 
 
 def test_run_headline_names_a_bad_set(tmp_path):
     with pytest.raises(ValueError, match="no_such"):
         run_headline(tmp_path, sets=["no_such"], budgets=[10], seeds=1)
+
+
+@pytest.mark.parametrize(
+    ("kw", "field"),
+    [
+        ({"budgets": [1000, -5]}, "budgets"),
+        ({"budgets": []}, "budgets"),
+        ({"budgets": [10, 10]}, "distinct"),
+        ({"seeds": 0}, "seeds"),
+        ({"sets": []}, "sets"),
+        ({"agents": ["GR-AM", "NOBODY"]}, "NOBODY"),
+    ],
+)
+def test_run_headline_checks_everything_before_running(tmp_path, kw, field):
+    out = tmp_path / "h"
+    with pytest.raises(ValueError, match=field):
+        run_headline(out, **{"budgets": [10], "seeds": 1, **kw})
+    assert not out.exists()  # nothing was run or written
+
+
+def test_env_options_reach_learned_agents_and_refine_settings_only_refine():
+    a = make_agent("PPO", env_options={"feasible_moves": False})
+    assert a.env_options == {"feasible_moves": False}
+    assert make_agent("PPO").env_options == {}  # the shared policy is not changed
+    with pytest.raises(ValueError, match="REFINE"):
+        make_agent("GR-AM", env_options={"refine_popsize": 8})
+    with pytest.raises(ValueError, match="REFINE"):
+        EvalConfig(agent_params={"GR-AM": {"env_options": {"refine_sigma0": 0.1}}})
+    assert (
+        make_agent("REFINE", env_options={"refine_popsize": 12}).env_options["refine_popsize"] == 12
+    )
 
 
 def test_eval_takes_a_shipped_set_by_name(tmp_path):

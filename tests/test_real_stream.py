@@ -29,19 +29,21 @@ def test_the_stream_uses_no_test_half_model():
     assert set(real_stream.STREAM_MODELS) == val_files
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=60, deadline=None)
 @given(st.integers(0, 2**32 - 1))
 def test_draws_stay_in_the_documented_ranges(seed):
     s = real_stream.real_instance(np.random.default_rng(seed), max_nodes=128 * 128)
     t = s.terrain
     lo, hi = real_stream.CELL_RANGE
     assert lo <= t.cell_size <= hi
-    assert t.ny * t.nx <= max(128 * 128, 87 * 61)
+    assert t.ny * t.nx <= 128 * 128
     assert min(t.shape) >= real_stream.MIN_WINDOW
     band = s.d_max - s.d_min
     ratio = (t.max_height - t.min_height) / band
     r_lo, r_hi = real_stream.RELIEF_RANGE
-    assert r_lo * (1 - 1e-9) <= ratio <= r_hi * (1 + 1e-9) or t.max_height == t.min_height
+    # the ratio is halved on ground too steep for certifiable endpoints, never raised
+    low = r_lo / 2**real_stream.RELIEF_HALVINGS
+    assert low * (1 - 1e-9) <= ratio <= r_hi * (1 + 1e-9) or t.max_height == t.min_height
     assert t.min_height == 0.0
     assert s.n_max_auto and s.constraints == "feasibility_first"
     assert 1 <= len(s.threats) <= 3
@@ -102,3 +104,9 @@ def test_same_seed_same_scenario_and_the_env_streams_it():
 def test_bad_max_nodes_names_the_field():
     with pytest.raises(ValueError, match="max_nodes"):
         real_stream.real_instance(0, max_nodes=10)
+    largest = max(real_stream._model(m).size for m in real_stream.STREAM_MODELS)
+    assert real_stream.MIN_MAX_NODES == largest
+    rng = np.random.default_rng(2)
+    for _ in range(10):  # at the smallest cap no terrain is upsampled past it
+        s = real_stream.real_instance(rng, max_nodes=largest)
+        assert s.terrain.heights.size <= largest

@@ -103,8 +103,8 @@ def test_derived_models_are_made_again_bit_for_bit():
         assert np.array_equal(v, tf.pages[0].asarray())
 
 
-def test_luxembourg_reprojection_matches_a_naive_lookup():
-    """Node heights against the source cell containing the node (pyproj per point)."""
+def test_luxembourg_reprojection_matches_a_per_point_bilinear_reference():
+    """40 nodes against a bilinear value of the four source cells, pyproj per point."""
     pyproj = pytest.importorskip("pyproj")
     t = ue.Terrain.load(TERRAINS / "luxembourg_utm32n.tif")
     with tifffile.TiffFile(UPSTREAM / "luxembourg_elev.tif") as tf:
@@ -116,15 +116,21 @@ def test_luxembourg_reprojection_matches_a_naive_lookup():
     rng = np.random.default_rng(0)
     for _ in range(40):
         j, i = int(rng.integers(t.ny)), int(rng.integers(t.nx))
-        x = g.origin_x + i * g.pixel_x
-        y = g.origin_y + j * g.pixel_y
-        lon, lat = to_geo.transform(x, y)
-        c = int((lon - tie[3]) / sx)
-        r = int((tie[4] - lat) / sy)
-        near = z[max(r - 1, 0) : r + 2, max(c - 1, 0) : c + 2]
-        near = near[near > -30000]
-        # bilinear between neighbouring cells: within the 3 x 3 neighbourhood's range
-        assert near.min() - 1e-3 <= t.heights[j, i] <= near.max() + 1e-3
+        lon, lat = to_geo.transform(g.origin_x + i * g.pixel_x, g.origin_y + j * g.pixel_y)
+        # pixel-centre coordinates of the source: centre of (r, c) at tie + (c + 0.5) * s
+        fc = (lon - tie[3]) / sx - 0.5
+        fr = (tie[4] - lat) / sy - 0.5
+        c, r = int(np.floor(fc)), int(np.floor(fr))
+        u, v = fc - c, fr - r
+        corners = z[r : r + 2, c : c + 2]
+        assert (corners > -30000).all()
+        ref = (
+            corners[0, 0] * (1 - u) * (1 - v)
+            + corners[0, 1] * u * (1 - v)
+            + corners[1, 0] * (1 - u) * v
+            + corners[1, 1] * u * v
+        )
+        assert t.heights[j, i] == pytest.approx(ref, abs=1e-3)  # float32 storage
 
 
 def test_the_halves_share_no_place_and_christmas_is_held_out():

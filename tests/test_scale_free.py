@@ -66,24 +66,27 @@ def test_features_in_range_and_match_a_naive_reading():
         atol=1e-6,
     )
     t = s.terrain
-    xs = [s.source[0], s.destination[0]]
-    ys = [s.source[1], s.destination[1]]
-    pad = (
-        0.1 * s.straight_length_xy
-        if hasattr(s, "straight_length_xy")
-        else 0.1 * float(np.hypot(xs[1] - xs[0], ys[1] - ys[0]))
-    )
-    jj, ii = np.meshgrid(np.arange(t.ny), np.arange(t.nx), indexing="ij")
-    inside = (
-        (ii * t.cell_size >= min(xs) - pad - t.cell_size)
-        & (ii * t.cell_size <= max(xs) + pad)
-        & (jj * t.cell_size >= min(ys) - pad - t.cell_size)
-        & (jj * t.cell_size <= max(ys) + pad)
-    )
-    naive = float(t.heights[inside].max() - t.heights[inside].min())
-    assert corridor_relief(s) <= naive + 1e-9  # the corridor's nodes are a subset
+    (x0, y0), (x1, y1) = s.source[:2], s.destination[:2]
+    pad = 0.1 * float(np.hypot(x1 - x0, y1 - y0))
+    # the nodes whose index lies in the padded box, clamped to the grid (by loops)
+    hs = []
+    for j in range(t.ny):
+        for i in range(t.nx):
+            ii = [
+                min(max(int(v / t.cell_size), 0), t.nx - 1)
+                for v in (min(x0, x1) - pad, max(x0, x1) + pad)
+            ]
+            jj = [
+                min(max(int(v / t.cell_size), 0), t.ny - 1)
+                for v in (min(y0, y1) - pad, max(y0, y1) + pad)
+            ]
+            if ii[0] <= i <= ii[1] and jj[0] <= j <= jj[1]:
+                hs.append(t.heights[j, i])
+    naive = max(hs) - min(hs)
+    assert naive > 0 and corridor_relief(s) == pytest.approx(naive)
     w = s.d_max - s.d_min
-    assert f["band_over_relief"] == pytest.approx(w / (w + corridor_relief(s)), abs=1e-6)
+    assert f["band_over_relief"] == pytest.approx(w / (w + naive), abs=1e-6)
+    env.action_space.seed(0)
     for _ in range(5):
         obs, *_ = env.step(env.action_space.sample())
         assert env.observation_space.contains(obs)

@@ -9,14 +9,16 @@ Options: ``--budgets`` (comma-separated), ``--seeds``, ``--sets``
 (comma-separated stems, default test,test_los,real_test), ``--agents``
 (comma-separated names or groups), ``--jobs`` (0: all cores), ``--out``
 (default reports/headline), ``--no-report`` (no per-set report.md and
-plots).  Writes OUT/headline.md and one evaluation folder per (set,
-budget); an interrupted run resumes.  Bad input: one line, exit 2.
+plots), ``--tables-only`` (rebuild OUT/headline.md from the folders a run
+left, running nothing).  Writes OUT/headline.md and one evaluation folder
+per (set, budget); an interrupted run resumes.  Bad input: one line, exit 2.
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 from experiments.runs.cli import guarded
 from experiments.studies.headline import (
@@ -24,6 +26,7 @@ from experiments.studies.headline import (
     HEADLINE_BUDGETS,
     HEADLINE_SETS,
     run_headline,
+    tables_from,
 )
 
 
@@ -32,6 +35,13 @@ def _ints(text: str, name: str) -> list[int]:
         return [int(x) for x in text.split(",") if x.strip()]
     except ValueError:
         raise ValueError(f"{name} must be comma-separated integers, got {text!r}") from None
+
+
+def _int(text: str, name: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise ValueError(f"{name} must be an integer, got {text!r}") from None
 
 
 @guarded
@@ -47,12 +57,18 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--jobs", default="0")
     ap.add_argument("--out", default="reports/headline")
     ap.add_argument("--no-report", action="store_true")
+    ap.add_argument("--tables-only", action="store_true")
     args, rest = ap.parse_known_args(argv)
     if rest:
         raise ValueError(f"unknown option(s) {rest}; see tools/run_headline.py --help")
+    if args.tables_only:
+        if not (Path(args.out) / "headline.json").is_file():
+            raise ValueError(f"--out: {args.out} holds no headline run (headline.json)")
+        print(tables_from(args.out).read_text(encoding="utf-8"))
+        return 0
     budgets = _ints(args.budgets, "--budgets")
-    (seeds,) = _ints(args.seeds, "--seeds") or [0]
-    (jobs,) = _ints(args.jobs, "--jobs") or [0]
+    seeds = _int(args.seeds, "--seeds")
+    jobs = _int(args.jobs, "--jobs")
     path = run_headline(
         args.out,
         agents=[a.strip() for a in args.agents.split(",") if a.strip()],

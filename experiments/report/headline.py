@@ -4,9 +4,11 @@ Each table ranks every agent by its mean rank over the (scenario, seed)
 blocks (the final total ranked within a block, 1 = best, ties averaged; an
 infeasible total carries the SPEC §4 penalty, so feasible runs rank first),
 with the one-sided Wilcoxon signed-rank p of "the best agent's totals are
-lower than this agent's" over the paired blocks (``zero_method="zsplit"``),
-the feasible and certified rates, and the mean objective ``J`` of the
-feasible runs.  Pure pandas and scipy (no matplotlib).
+lower than this agent's" over the paired blocks (``zero_method="zsplit"``)
+and the same p Holm-adjusted over the table's comparisons (the best agent
+is picked from the same data, so the raw p of any one row overstates the
+evidence), the feasible and certified rates, and the mean objective ``J``
+of the feasible runs.  Pure pandas and scipy (no matplotlib).
 """
 
 from __future__ import annotations
@@ -16,6 +18,8 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import pandas as pd
 from scipy import stats as sps
+
+from experiments.report.significance import holm
 
 __all__ = ["headline_markdown", "headline_rows", "overview_markdown"]
 
@@ -30,7 +34,8 @@ def headline_rows(df: pd.DataFrame) -> pd.DataFrame:
     ``df``: ``results.csv`` columns ``agent``, ``scenario``, ``seed``,
     ``total``, ``objective``, ``feasible``, ``certified``.  Returns columns
     ``agent``, ``mean_rank``, ``p_vs_best`` (one-sided; NaN for the best
-    itself or with fewer than 2 paired blocks), ``feasible``, ``certified``
+    itself or with fewer than 2 paired blocks), ``p_holm`` (Holm-adjusted
+    over the rows), ``feasible``, ``certified``
     (fractions), ``mean_J`` (feasible runs; NaN if none) and ``blocks``.
     """
     d = df.copy()
@@ -62,8 +67,10 @@ def headline_rows(df: pd.DataFrame) -> pd.DataFrame:
             continue
         p[a] = float(sps.wilcoxon(x[ok], y[ok], zero_method="zsplit", alternative="less").pvalue)
     tab["p_vs_best"] = pd.Series(p)
+    adj = holm([None if not np.isfinite(v) else v for v in tab["p_vs_best"]])
+    tab["p_holm"] = [np.nan if v is None else float(v) for v in adj]
     return tab.reset_index()[
-        ["agent", "mean_rank", "p_vs_best", "feasible", "certified", "mean_J", "blocks"]
+        ["agent", "mean_rank", "p_vs_best", "p_holm", "feasible", "certified", "mean_J", "blocks"]
     ]
 
 
@@ -85,15 +92,16 @@ def headline_markdown(
         f"**{title}** ({df['scenario'].nunique()} scenarios x {df['seed'].nunique()} seeds; "
         f"best: {best})",
         "",
-        f"| # | agent | mean rank (of {n}) | p ({best} < agent) | feasible | certified | "
-        "mean J (feasible) |",
-        "| --- | --- | --- | --- | --- | --- | --- |",
+        f"| # | agent | mean rank (of {n}) | p ({best} < agent) | p (Holm) | feasible | "
+        "certified | mean J (feasible) |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for i, r in keep.iterrows():
         j = "—" if not np.isfinite(r["mean_J"]) else f"{r['mean_J']:.5f}"
         lines.append(
             f"| {i + 1} | {r['agent']} | {r['mean_rank']:.2f} | {_p(r['p_vs_best'])} | "
-            f"{100 * r['feasible']:.0f} % | {100 * r['certified']:.0f} % | {j} |"
+            f"{_p(r['p_holm'])} | {100 * r['feasible']:.0f} % | {100 * r['certified']:.0f} % | "
+            f"{j} |"
         )
     return "\n".join(lines)
 

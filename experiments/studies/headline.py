@@ -30,12 +30,22 @@ import pandas as pd
 
 from agents.registry import agent_label, expand_agents
 from experiments.report.headline import headline_markdown, overview_markdown
-from experiments.runs.evaluation import EvalConfig, evaluate
+from experiments.runs.evaluation import EvalConfig, agent_settings, evaluate
 from experiments.runs.provenance import package_versions
+from experiments.runs.store import clean_previous
 from uavpath_env.model.atomic import atomic_write_text, prepare_output_dir
 from uavpath_env.model.datasets import data_path
+from uavpath_env.model.validation import MAX_BUDGET, MAX_SEEDS, check_int
 
-__all__ = ["HEADLINE_AGENTS", "HEADLINE_BUDGETS", "HEADLINE_SETS", "run_headline"]
+__all__ = [
+    "HEADLINE_AGENTS",
+    "HEADLINE_BUDGETS",
+    "HEADLINE_SETS",
+    "check_budgets",
+    "run_headline",
+    "tables_from",
+    "write_headline",
+]
 
 #: The three test sets (file stems under ``uavpath_env/data/scenarios``).
 HEADLINE_SETS = ("test", "test_los", "real_test")
@@ -45,6 +55,81 @@ HEADLINE_AGENTS = ("PPO", "PPO-12", "REFINE", "classic", "classic+", "fixed", "g
 HEADLINE_BUDGETS = (1000, 5000)
 #: Agents whose rows the overview always shows.
 FOCUS = ("PPO", "PPO-12", "REFINE", "CMA-ES", "GR-AM", "DE", "GA", "REF-GA")
+
+
+def check_budgets(budgets: Sequence[Any]) -> list[int]:
+    """The headline's budgets: a non-empty list of distinct integers in ``[1, MAX_BUDGET]``."""
+    out = [check_int(b, "budgets", low=1, high=MAX_BUDGET) for b in budgets]
+    if not out:
+        raise ValueError("budgets must name at least one budget")
+    if len(set(out)) != len(out):
+        raise ValueError(f"budgets must be distinct, got {out}")
+    return out
+
+
+def write_headline(
+    out: Path,
+    results: dict[tuple[str, int], pd.DataFrame],
+    labels: Sequence[str],
+    *,
+    seeds: int,
+    title: str,
+    top: int | None = None,
+    walls: dict[str, float] | None = None,
+) -> Path:
+    """Write ``OUT/headline.md`` from the (set, budget) results; returns its path."""
+    focus = [a for a in labels if a in FOCUS or a.startswith("PPO")]
+    sets = list(dict.fromkeys(s for s, _ in results))
+    budgets = list(dict.fromkeys(b for _, b in results))
+    lines = [
+        f"# {title}",
+        "",
+        f"{len(labels)} agents, seeds 0-{seeds - 1}, budgets "
+        f"{', '.join(f'{b:,}' for b in budgets)} cost evaluations; sets: {', '.join(sets)}. "
+        "Mean rank over the (scenario, seed) blocks (1 = best); p: one-sided Wilcoxon "
+        "signed-rank test of the best agent's totals against the agent's over the blocks, "
+        "and the same p Holm-adjusted over the table's comparisons (the best agent is "
+        "picked from the same data).",
+        "",
+        "## Mean rank at a glance (position among all agents in brackets)",
+        "",
+        overview_markdown(results, focus),
+        "",
+    ]
+    for (s, b), df in results.items():
+        lines += [
+            f"## {s} at {b:,} evaluations",
+            "",
+            headline_markdown(df, f"{s} @ {b:,}", top=top, always=focus),
+            "",
+        ]
+    if walls:
+        total = sum(walls.values())
+        lines.append(
+            f"Wall time: {total:.0f} s ({', '.join(f'{k} {v:.0f} s' for k, v in walls.items())})."
+        )
+    path = out / "headline.md"
+    atomic_write_text(path, "\n".join(lines) + "\n")
+    return path
+
+
+def tables_from(out: str | Path, *, title: str = "uavpath: the three-set headline") -> Path:
+    """Rebuild ``OUT/headline.md`` from the (set, budget) folders a headline run left."""
+    out = Path(out)
+    meta = json.loads((out / "headline.json").read_text(encoding="utf-8"))
+    results = {
+        (s, int(b)): pd.read_csv(out / f"{s}-{b}" / "results.csv")
+        for b in meta["budgets"]
+        for s in meta["sets"]
+    }
+    return write_headline(
+        out,
+        results,
+        meta["agents"],
+        seeds=int(meta["seeds"]),
+        title=title,
+        walls=meta.get("wall_seconds_per_run"),
+    )
 
 
 def run_headline(
@@ -68,10 +153,17 @@ def run_headline(
     """
     t0 = time.time()
     out = Path(out)
-    prepare_output_dir(out, "out")
+    budgets = check_budgets(budgets)
+    check_int(seeds, "seeds", low=1, high=MAX_SEEDS)
+    if not sets or len(set(sets)) != len(sets):
+        raise ValueError(f"sets must name distinct shipped sets, got {list(sets)}")
     for s in sets:
         data_path("scenarios", f"{s}.yaml")  # a ValueError naming the set before any run
     names = expand_agents(list(agents))
+    for b in budgets:  # every field checked before anything runs
+        EvalConfig(agents=list(agents), seeds=seeds, budget=b, n_jobs=n_jobs)
+    prepare_output_dir(out, "out")
+    clean_previous(out)  # no stale report of an earlier evaluation in the same folder
     results: dict[tuple[str, int], pd.DataFrame] = {}
     walls: dict[str, float] = {}
     for b in budgets:
@@ -92,42 +184,17 @@ def run_headline(
             results[(s, int(b))] = res.results
             walls[f"{s}-{b}"] = round(time.time() - t1, 1)
     labels = [agent_label(a) for a in names]
-    focus = [a for a in labels if a in FOCUS or a.startswith("PPO")]
-    lines = [
-        f"# {title}",
-        "",
-        f"{len(labels)} agents, seeds 0-{seeds - 1}, budgets "
-        f"{', '.join(f'{b:,}' for b in budgets)} cost evaluations; sets: {', '.join(sets)}. "
-        "Mean rank over the (scenario, seed) blocks (1 = best); p: one-sided Wilcoxon "
-        "signed-rank test of the best agent's totals against the agent's over the blocks.",
-        "",
-        "## Mean rank at a glance (position among all agents in brackets)",
-        "",
-        overview_markdown(results, focus),
-        "",
-    ]
-    for (s, b), df in results.items():
-        lines += [
-            f"## {s} at {b:,} evaluations",
-            "",
-            headline_markdown(df, f"{s} @ {b:,}", top=top, always=focus),
-            "",
-        ]
-    total = round(time.time() - t0, 1)
-    lines += [
-        f"Wall time: {total:.0f} s ({', '.join(f'{k} {v:.0f} s' for k, v in walls.items())})."
-    ]
-    path = out / "headline.md"
-    atomic_write_text(path, "\n".join(lines) + "\n")
+    path = write_headline(out, results, labels, seeds=seeds, title=title, top=top, walls=walls)
     meta: dict[str, Any] = {
         "command": command if command is not None else sys.argv,
         "versions": package_versions(),
         "agents": labels,
         "sets": list(sets),
-        "budgets": [int(b) for b in budgets],
+        "budgets": budgets,
         "seeds": seeds,
-        "wall_seconds": total,
+        "settings": agent_settings(names, {}, True),
+        "wall_seconds": round(time.time() - t0, 1),
         "wall_seconds_per_run": walls,
     }
-    atomic_write_text(out / "headline.json", json.dumps(meta, indent=2))
+    atomic_write_text(out / "headline.json", json.dumps(meta, indent=2, default=list))
     return path
