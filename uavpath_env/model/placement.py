@@ -185,21 +185,35 @@ def place_threats(
     list of Threat
         At most ``count`` (a threat shrunk to radius 0 is left out).
     """
+    diag = math.hypot(scenario.terrain.x_max, scenario.terrain.y_max)
+    return _across_route(scenario, count, rng, shape, diag, (0.06, 0.12))
+
+
+def _across_route(
+    scenario: Scenario,
+    count: int,
+    rng: np.random.Generator,
+    shape: str,
+    basis: float,
+    radius: tuple[float, float],
+) -> list[Threat]:
+    """Threats across the straight route, radius ``U(radius) * basis`` (see the two callers).
+
+    Draws, per threat: the fraction along the route, the radius, the sideways offset.
+    """
     if count < 0:
         raise ValueError(f"threats count must be >= 0, got {count}")
     t = scenario.terrain
     a, b = scenario.source, scenario.destination
-    diag = math.hypot(t.x_max, t.y_max)
     d = b[:2] - a[:2]
     norm = float(np.hypot(*d)) or 1.0
     perp = np.array([-d[1], d[0]]) / norm
     out = []
     for _ in range(count):
         f = rng.uniform(0.3, 0.7)
-        r = rng.uniform(0.06, 0.12) * diag
+        r = rng.uniform(*radius) * basis
         off = rng.uniform(-1.0, 1.0) * r / 3.0
-        cxy = a[:2] + f * d + off * perp
-        cxy = np.clip(cxy, 0.0, [t.x_max, t.y_max])
+        cxy = np.clip(a[:2] + f * d + off * perp, 0.0, [t.x_max, t.y_max])
         cz = float(a[2] + f * (b[2] - a[2])) if shape == "sphere" else 0.0
         c = np.array([cxy[0], cxy[1], cz])
         for e in (a, b):
@@ -271,30 +285,6 @@ def place_route_threats(
     straight route's altitude; a radius shrunk to leave each endpoint 10 %
     outside.  Draws three numbers per threat, in that order.
     """
-    if count < 0:
-        raise ValueError(f"threats count must be >= 0, got {count}")
-    t = scenario.terrain
-    ext = np.array([t.x_max, t.y_max])
     a, b = scenario.source, scenario.destination
     length = float(math.hypot(*(b[:2] - a[:2]))) or 1.0
-    perp = np.array([-(b - a)[1], (b - a)[0]]) / length
-    out = []
-    for _ in range(count):
-        f = rng.uniform(0.3, 0.7)
-        rad = rng.uniform(0.08, 0.16) * length
-        cxy = np.clip(
-            a[:2] + f * (b[:2] - a[:2]) + rng.uniform(-1.0, 1.0) * rad / 3.0 * perp, 0.0, ext
-        )
-        cz = float(a[2] + f * (b[2] - a[2])) if shape == "sphere" else 0.0
-        c = np.array([cxy[0], cxy[1], cz])
-        for e in (a, b):
-            dist = (
-                float(np.hypot(*(e[:2] - c[:2])))
-                if shape == "cylinder"
-                else float(np.linalg.norm(e - c))
-            )
-            rad = min(rad, dist / 1.1)
-        if rad <= 0.0:
-            continue
-        out.append(Threat(centre=(float(c[0]), float(c[1]), cz), radius=float(rad), shape=shape))
-    return out
+    return _across_route(scenario, count, rng, shape, length, (0.08, 0.16))
