@@ -247,6 +247,17 @@ def score(df: pd.DataFrame) -> pd.DataFrame:
     ).reset_index()
 
 
+def _score_table(head: str, scores: pd.DataFrame, space: list[Config]) -> list[str]:
+    """Markdown rows of one round's scores (already sorted), one configuration a row."""
+    rows = [f"| {head} | configuration | mean rank | feasible | certified |", "| --- " * 5 + "|"]
+    rows += [
+        f"| {i + 1} | {space[int(r.config)][0]} | {r.mean_rank:.2f} | "
+        f"{100 * r.feasible:.0f} % | {100 * r.certified:.0f} % |"
+        for i, r in enumerate(scores.itertuples())
+    ]
+    return rows
+
+
 def tune(
     out: Path,
     families: Sequence[str],
@@ -311,23 +322,9 @@ def tune(
             "",
             f"Winner: `{space[best][0]}`.",
             "",
-            "| round 2 (1k + 5k) | configuration | mean rank | feasible | certified |",
-            "| --- | --- | --- | --- | --- |",
-        ]
-        lines += [
-            f"| {i + 1} | {space[int(r.config)][0]} | {r.mean_rank:.2f} | "
-            f"{100 * r.feasible:.0f} % | {100 * r.certified:.0f} % |"
-            for i, r in enumerate(s2.itertuples())
-        ]
-        lines += [
+            *_score_table("round 2 (1k + 5k)", s2, space),
             "",
-            "| round 1 (1k) | configuration | mean rank | feasible | certified |",
-            "| --- | --- | --- | --- | --- |",
-        ]
-        lines += [
-            f"| {i + 1} | {space[int(r.config)][0]} | {r.mean_rank:.2f} | "
-            f"{100 * r.feasible:.0f} % | {100 * r.certified:.0f} % |"
-            for i, r in enumerate(s1.itertuples())
+            *_score_table("round 1 (1k)", s1, space),
         ]
         lines.append("")
     atomic_write_text(out / "summary.md", "\n".join(lines))
