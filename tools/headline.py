@@ -22,15 +22,13 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-
-def _flag(v: pd.Series) -> pd.Series:
-    return v.astype(str).str.lower().isin(["true", "1", "1.0"])
+from experiments.report.stats import flag_column
 
 
 def load(folder: str) -> pd.DataFrame:
     df = pd.read_csv(Path(folder) / "results.csv")
-    df["feasible"] = _flag(df["feasible"])
-    df["certified"] = _flag(df["certified"]) if "certified" in df else np.nan
+    df["feasible"] = flag_column(df["feasible"])
+    df["certified"] = flag_column(df["certified"]) if "certified" in df else np.nan
     df["rank"] = df.groupby(["scenario", "seed"])["total"].rank(method="average")
     return df
 

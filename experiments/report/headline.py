@@ -20,12 +20,9 @@ import pandas as pd
 from scipy import stats as sps
 
 from experiments.report.significance import holm
+from experiments.report.stats import flag_column
 
 __all__ = ["headline_markdown", "headline_rows", "overview_markdown"]
-
-
-def _flag(v: pd.Series) -> pd.Series:
-    return v.astype(str).str.lower().isin(["true", "1", "1.0"])
 
 
 def headline_rows(df: pd.DataFrame) -> pd.DataFrame:
@@ -39,8 +36,8 @@ def headline_rows(df: pd.DataFrame) -> pd.DataFrame:
     (fractions), ``mean_J`` (feasible runs; NaN if none) and ``blocks``.
     """
     d = df.copy()
-    d["feasible"] = _flag(d["feasible"])
-    d["certified"] = _flag(d["certified"])
+    d["feasible"] = flag_column(d["feasible"])
+    d["certified"] = flag_column(d["certified"])
     d["rank"] = d.groupby(["scenario", "seed"])["total"].rank(method="average")
     g = d.groupby("agent")
     tab = pd.DataFrame(

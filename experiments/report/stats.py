@@ -47,6 +47,7 @@ __all__ = [
     "INFEASIBILITY_COLUMNS",
     "REFERENCE_AGENT",
     "SUMMARY_COLUMNS",
+    "flag_column",
     "infeasibility",
     "is_classic",
     "summarize",
@@ -202,6 +203,15 @@ def _flag(v: Any) -> float:
     except (TypeError, ValueError):
         pass
     return float(bool(v))
+
+
+def flag_column(values: pd.Series) -> pd.Series:
+    """A results column of flags (``feasible``, ``certified``) as booleans; missing is False.
+
+    Each cell is read as :func:`_flag` reads it (booleans, numbers, the
+    strings of a CSV round trip).
+    """
+    return values.map(_flag).astype(float) == 1.0
 
 
 def _feasible_col(df: pd.DataFrame) -> pd.Series:

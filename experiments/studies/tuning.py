@@ -47,6 +47,7 @@ import pandas as pd
 import yaml
 
 from agents.registry import CLASSIC_PLUS_AGENTS
+from experiments.report.stats import flag_column
 from experiments.runs.evaluation import run_jobs
 from experiments.runs.provenance import package_versions
 from uavpath_env.model.atomic import atomic_save, atomic_write_text, prepare_output_dir
@@ -231,7 +232,7 @@ def score(df: pd.DataFrame) -> pd.DataFrame:
     """
     d = df.copy()
     block = ["family", "agent", "scenario", "seed", "budget"]
-    cert = d["certified"].astype(str).str.lower().isin(["true", "1", "1.0"])
+    cert = flag_column(d["certified"])
     d["key"] = d["total"] + (~cert) * UNCERTIFIED_OFFSET
     d["rank"] = d.groupby(block)["key"].rank(method="average")
     d["certified"] = cert
@@ -296,7 +297,7 @@ def tune(
             }
     allrows = pd.concat(frames, ignore_index=True)
     for col in ("feasible", "certified"):
-        allrows[col] = allrows[col].astype(str).str.lower().isin(["true", "1", "1.0"])
+        allrows[col] = flag_column(allrows[col])
     atomic_save(out / "results.csv", lambda tmp: allrows.to_csv(tmp, index=False))
     r1 = score(allrows[allrows["round"] == 1]).assign(round=1)
     fin = allrows[
