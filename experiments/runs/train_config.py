@@ -17,7 +17,7 @@ from typing import Any
 
 from experiments.runs.config import to_mapping
 from uavpath_env.envs.env import ACCEPTANCE, REWARDS
-from uavpath_env.envs.wide_env import ENV_IDS, STARTS, make_env
+from uavpath_env.envs.wide_env import CARRY_MODES, ENV_IDS, STARTS, make_env
 from uavpath_env.model.datasets import data_path
 from uavpath_env.model.validation import (
     MAX_BUDGET,
@@ -47,8 +47,9 @@ ENVS = ENV_IDS
 #: ``scenarios`` value that trains on the instance stream instead of a set file.
 STREAM = "stream"
 #: Every ``scenarios`` value that trains on a stream: the generated one and
-#: the real-terrain one (:func:`uavpath_env.model.real_stream.real_instance`).
-TRAIN_STREAMS = (STREAM, "real_stream")
+#: the real-terrain one (:func:`uavpath_env.model.real_stream.real_instance`)
+#: and their even mix (issue 24).
+TRAIN_STREAMS = (STREAM, "real_stream", "mixed_stream")
 
 #: The fields a resume may change (the rest describe the model, the env or the
 #: validation scores ``best/`` is compared on, and must stay as saved).
@@ -115,12 +116,27 @@ class WideConfig:
     intensity_control: bool = True
     extra_obs: bool = True
     start: str = "random"
+    refine_carry: str = "restart"
+    aimed_refine: bool = False
+    sigma_control: bool = False
+    scale_free_obs: bool = False
 
     def __post_init__(self) -> None:
 
-        for name in ("refine", "acceptance_control", "intensity_control", "extra_obs"):
+        for name in (
+            "refine",
+            "acceptance_control",
+            "intensity_control",
+            "extra_obs",
+            "aimed_refine",
+            "sigma_control",
+            "scale_free_obs",
+        ):
             check_bool(getattr(self, name), f"wide.{name}")
         check_choice(self.start, "wide.start", STARTS)
+        check_choice(self.refine_carry, "wide.refine_carry", CARRY_MODES)
+        if (self.aimed_refine or self.sigma_control) and not self.refine:
+            raise ValueError("wide.aimed_refine and wide.sigma_control need wide.refine: true")
 
 
 @dataclass

@@ -46,7 +46,15 @@ from experiments.runs.training import train
 from uavpath_env.model.atomic import atomic_write_text
 from uavpath_env.model.datasets import data_path
 
-__all__ = ["AblationConfig", "BASE", "VARIANTS", "ablation_table", "run_ablation"]
+__all__ = [
+    "AblationConfig",
+    "BASE",
+    "DESIGNS_24",
+    "VALIDATION_HALVES",
+    "VARIANTS",
+    "ablation_table",
+    "run_ablation",
+]
 
 #: The full design every variant starts from (TrainConfig fields).
 BASE: dict[str, Any] = {
@@ -68,7 +76,37 @@ VARIANTS: dict[str, dict[str, Any]] = {
     "no-extra-obs": {"wide": {"extra_obs": False}},
     "start-random": {"wide": {"start": "random"}},
     "UAVPath-v0": {"env": "UAVPath-v0", "wide": {}},
+    # issue 24: moves that compose with refinement, trained on generated and real terrain
+    # (``mixed_stream``) with the scale-free observation features.
+    "mixed": {"scenarios": "mixed_stream", "wide": {"scale_free_obs": True}},
+    "compose": {
+        "scenarios": "mixed_stream",
+        "wide": {"refine_carry": "recentre", "aimed_refine": True, "scale_free_obs": True},
+    },
+    "dac": {
+        "scenarios": "mixed_stream",
+        "wide": {
+            "refine_carry": "recentre",
+            "sigma_control": True,
+            "acceptance_control": False,
+            "intensity_control": False,
+            "scale_free_obs": True,
+        },
+    },
+    "compose-dac": {
+        "scenarios": "mixed_stream",
+        "wide": {
+            "refine_carry": "recentre",
+            "aimed_refine": True,
+            "sigma_control": True,
+            "scale_free_obs": True,
+        },
+    },
 }
+#: The issue-24 designs (the first three substantive, ``mixed`` their common ground).
+DESIGNS_24 = ("compose", "dac", "compose-dac", "mixed")
+#: The validation halves of the three-set headline (issue 23), by shipped-set name.
+VALIDATION_HALVES = ("validation", "validation_los", "real_validation")
 
 
 @dataclass
@@ -83,7 +121,9 @@ class AblationConfig:
     :param budget: cost evaluations per episode, in training and evaluation.
     :param eval_seeds: seeds per validation scenario in the final comparison.
     :param references: non-learned agents run beside the models.
-    :param scenarios: the comparison's scenario set (``""``: the shipped validation set).
+    :param scenarios: the comparison's scenario set (``""``: the shipped validation set),
+        or several, comma-separated (``"validation,validation_los,real_validation"``:
+        :data:`VALIDATION_HALVES`); ranks are then taken within (set, scenario, seed).
     :param workers: trainings (and evaluation processes) at once.
     :param out: output folder.
     :param train: further TrainConfig fields for every variant (e.g. ``{"ppo": {...}}``).
@@ -179,19 +219,29 @@ def run_ablation(cfg: AblationConfig, *, command: list[str] | None = None) -> Pa
     finally:
         bar.close()
     specs = [f"PPO:{tc.run_dir}" for _, _, tc in jobs]
-    ecfg = EvalConfig(
-        agents=specs + list(cfg.references),
-        scenarios=cfg.scenarios or str(_validation_file()),
-        seeds=cfg.eval_seeds,
-        budget=cfg.budget,
-        n_jobs=cfg.workers,
-        out=str(out / "eval"),
-        title="issue 12 ablation: validation set",
-    )
-    evaluate(ecfg, command=command)
     import pandas as pd
 
-    df = pd.read_csv(out / "eval" / "results.csv")
+    sets = [x.strip() for x in cfg.scenarios.split(",") if x.strip()] or [str(_validation_file())]
+    frames = []
+    for name in sets:
+        sub = out / "eval" if len(sets) == 1 else out / "eval" / Path(name).stem
+        ecfg = EvalConfig(
+            agents=specs + list(cfg.references),
+            scenarios=name,
+            seeds=cfg.eval_seeds,
+            budget=cfg.budget,
+            n_jobs=cfg.workers,
+            out=str(sub),
+            title=f"learned-selector ablation: {Path(name).stem}",
+        )
+        evaluate(ecfg, command=command)
+        got = pd.read_csv(sub / "results.csv")
+        if len(sets) > 1:
+            got["scenario"] = Path(name).stem + "/" + got["scenario"].astype(str)
+        frames.append(got)
+    df = pd.concat(frames, ignore_index=True)
+    if len(sets) > 1:
+        atomic_write_text(out / "eval" / "results.csv", df.to_csv(index=False))
     labels = {_label(tc.run_dir): (v, s) for v, s, tc in jobs}
     table = ablation_table(df, labels, walls)
     atomic_write_text(out / "ablation.csv", table.to_csv(index=False))
@@ -251,7 +301,8 @@ def ablation_table(df: Any, labels: dict[str, tuple[str, int]], walls: dict[str,
 
 def _markdown(table: Any, cfg: AblationConfig) -> str:
     lines = [
-        f"Validation set, {cfg.eval_seeds} seeds, {cfg.budget} evaluations; "
+        f"Validation set(s) {cfg.scenarios or 'validation'}, {cfg.eval_seeds} seeds, "
+        f"{cfg.budget} evaluations; "
         f"trainings of {cfg.steps:,} steps, seeds {cfg.seeds} (more: {cfg.more_seeds or 'none'}); "
         "ranks within "
         "(scenario, seed) blocks of all runs.",

@@ -65,7 +65,7 @@ REWARDS = ("best_improvement", "current_improvement", "log_best", "new_best")
 #: Reward of ``"new_best"`` for a step that improves the best total (DR-ALNS's +5).
 NEW_BEST_REWARD = 5.0
 #: The ``scenario`` values that draw a new seeded scenario at each reset.
-STREAMS = ("random", "stream", "real_stream")
+STREAMS = ("random", "stream", "real_stream", "mixed_stream")
 SELECTION = ("random", "round_robin")
 #: ``max_episode_steps`` of ``UAVPath-v0`` (the paper's 1000 iterations).
 MAX_EPISODE_STEPS = 1000
@@ -85,8 +85,8 @@ def _scenario_set(scenario: Any) -> ScenarioSet | None:
 
     A :class:`Scenario`, a :class:`ScenarioSet`, a benchmark name, a scenario or
     scenario-set file, a list of scenarios, benchmark names or files, ``"random"``,
-    ``"stream"`` or ``"real_stream"`` (:data:`STREAMS`) or ``None`` (the shipped default); anything
-    else raises ``ValueError``.
+    ``"stream"``, ``"real_stream"`` or ``"mixed_stream"`` (:data:`STREAMS`) or ``None``
+    (the shipped default); anything else raises ``ValueError``.
     """
     if scenario is None:
         return ScenarioSet([default_scenario()], name="default")
@@ -120,7 +120,8 @@ def _scenario_set(scenario: Any) -> ScenarioSet | None:
         return ScenarioSet(items)
     raise ValueError(
         f"scenario must be a Scenario, ScenarioSet, benchmark name, file "
-        f"path, 'random', 'stream', 'real_stream' or None, got {type(scenario).__name__}"
+        f"path, 'random', 'stream', 'real_stream', 'mixed_stream' or None, "
+        f"got {type(scenario).__name__}"
     )
 
 
@@ -235,7 +236,9 @@ class UAVPathEnv(gym.Env):
         (:func:`uavpath_env.model.real_stream.real_instance`: crops of the
         real-terrain validation half's elevation models, 1-300 m cells,
         relief from flat to ten times the clearance band, both missions,
-        ``n_max: "auto"``; reproducible the same way) or ``None`` (the
+        ``n_max: "auto"``; reproducible the same way), ``"mixed_stream"``
+        (each reset one ``np_random.random()`` draw picks ``"stream"`` below
+        0.5, else ``"real_stream"``; issue 24's training distribution) or ``None`` (the
         shipped default, benchmark A-smooth).
     :param acceptance: ``"AM"``, ``"OI"``, ``"IE"`` (default) or ``"SA"``
         (simulated annealing, not one of the paper's three; :data:`ACCEPTANCE_PLUS`).
@@ -342,6 +345,7 @@ class UAVPathEnv(gym.Env):
         self._random = self._set is None
         self._stream = self._random and scenario == "stream"
         self._real_stream = self._random and scenario == "real_stream"
+        self._mixed_stream = self._random and scenario == "mixed_stream"
         if acceptance not in ACCEPTANCE_PLUS:
             raise ValueError(f"acceptance must be one of {ACCEPTANCE_PLUS}, got {acceptance!r}")
         if reward not in REWARDS:
@@ -427,6 +431,10 @@ class UAVPathEnv(gym.Env):
         if self._random:
             if sid is not None:
                 raise ValueError(f"scenario_id cannot be used with scenario={self._kind()!r}")
+            if self._mixed_stream:
+                if self.np_random.random() < 0.5:
+                    return random_instance(self.np_random)
+                return real_instance(self.np_random)
             if self._stream:
                 return random_instance(self.np_random)
             if self._real_stream:
@@ -452,6 +460,8 @@ class UAVPathEnv(gym.Env):
         return self._set[int(self.np_random.integers(len(self._set)))]
 
     def _kind(self) -> str:
+        if self._mixed_stream:
+            return "mixed_stream"
         return "stream" if self._stream else ("real_stream" if self._real_stream else "random")
 
     def _context(self, s: Scenario) -> HeuristicContext:

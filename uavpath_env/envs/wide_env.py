@@ -77,13 +77,24 @@ from gymnasium import spaces
 
 from uavpath_env.envs.env import UAVPathEnv, _solution
 from uavpath_env.envs.observation import OBS_HIGH, OBS_LOW, OBS_NAMES, OBS_SIZE
+from uavpath_env.envs.scale_free import SCALE_FREE_NAMES, scale_free_features
 from uavpath_env.model.scenario import Scenario
 from uavpath_env.model.validation import check_bool, check_choice, check_int, check_number, is_int
 from uavpath_env.search.heuristics import N_HEURISTICS, Solution
 from uavpath_env.search.pathbox import PathBox
+from uavpath_env.search.refine_state import (
+    CARRY_MODES,
+    aim_window,
+    interior_weights,
+    mapped_stds,
+    recentre,
+    window_coordinates,
+)
 
 __all__ = [
     "ACCEPT_LEVELS",
+    "AIMED",
+    "CARRY_MODES",
     "ENV_IDS",
     "EXTRA_OBS_NAMES",
     "INTENSITIES",
@@ -92,6 +103,7 @@ __all__ = [
     "REFINE_SIGMA0",
     "check_refine_settings",
     "SA_TAU",
+    "SIGMA_FACTORS",
     "STARTS",
     "UAVPathWideEnv",
     "WIDE_OBS_NAMES",
@@ -102,6 +114,10 @@ __all__ = [
 ENV_IDS = ("UAVPath-v0", "UAVPathWide-v0")
 #: Move index of the continuous refinement.
 REFINE = N_HEURISTICS
+#: Move index of the aimed refinement (with ``aimed_refine=True``).
+AIMED = N_HEURISTICS + 1
+#: Step-size factors of the ``sigma_control`` component (applied before a refine step).
+SIGMA_FACTORS = (0.5, 1.0, 2.0)
 #: The acceptance levels of the second action component.
 ACCEPT_LEVELS = ("IE", "SA-low", "SA-high", "AM")
 #: Relative SA temperatures of the levels (``T = tau * |current total|``; IE 0, AM inf).
@@ -164,6 +180,10 @@ class UAVPathWideEnv(UAVPathEnv):
         start: str = "random",
         refine_sigma0: float = REFINE_SIGMA0,
         refine_popsize: int = REFINE_POPSIZE,
+        refine_carry: str = "restart",
+        aimed_refine: bool = False,
+        sigma_control: bool = False,
+        scale_free_obs: bool = False,
         **kwargs: Any,
     ) -> None:
         super().__init__(scenario, **kwargs)
@@ -175,20 +195,40 @@ class UAVPathWideEnv(UAVPathEnv):
         self.intensity_control = check_bool(intensity_control, "intensity_control")
         self.extra_obs = check_bool(extra_obs, "extra_obs")
         self.start = check_choice(start, "start", STARTS)
-        self.nvec = np.array(
-            [
-                N_HEURISTICS + (1 if self.refine else 0),
-                len(ACCEPT_LEVELS) if self.acceptance_control else 1,
-                len(INTENSITIES) if self.intensity_control else 1,
-            ],
-            dtype=np.int64,
-        )
+        self.refine_carry = check_choice(refine_carry, "refine_carry", CARRY_MODES)
+        self.aimed_refine = check_bool(aimed_refine, "aimed_refine")
+        self.sigma_control = check_bool(sigma_control, "sigma_control")
+        self.scale_free_obs = check_bool(scale_free_obs, "scale_free_obs")
+        if (self.aimed_refine or self.sigma_control) and not self.refine:
+            raise ValueError("aimed_refine and sigma_control need refine=True")
+        nvec = [
+            N_HEURISTICS + (1 if self.refine else 0) + (1 if self.aimed_refine else 0),
+            len(ACCEPT_LEVELS) if self.acceptance_control else 1,
+            len(INTENSITIES) if self.intensity_control else 1,
+        ]
+        if self.sigma_control:
+            nvec.append(len(SIGMA_FACTORS))
+        self.nvec = np.array(nvec, dtype=np.int64)
         self.action_space = spaces.MultiDiscrete(self.nvec)
-        size = OBS_SIZE + (_N_EXTRA if self.extra_obs else 0)
-        lo = np.concatenate([OBS_LOW, np.zeros(_N_EXTRA, np.float32)])[:size]
-        hi = np.concatenate([OBS_HIGH, np.ones(_N_EXTRA, np.float32)])[:size]
+        names: list[str] = list(OBS_NAMES)
+        lo_l, hi_l = [OBS_LOW], [OBS_HIGH]
         if self.extra_obs:
-            lo[OBS_SIZE + 2] = -1.0  # gain_refine
+            names += EXTRA_OBS_NAMES
+            lo_x = np.zeros(_N_EXTRA, np.float32)
+            lo_x[2] = -1.0  # gain_refine
+            lo_l.append(lo_x)
+            hi_l.append(np.ones(_N_EXTRA, np.float32))
+        more = [
+            *(["last_aimed"] if self.aimed_refine else []),
+            *([f"last_sigma_x{f:g}" for f in SIGMA_FACTORS] if self.sigma_control else []),
+            *(SCALE_FREE_NAMES if self.scale_free_obs else ()),
+        ]
+        names += more
+        lo_l.append(np.zeros(len(more), np.float32))
+        hi_l.append(np.ones(len(more), np.float32))
+        #: The observation's entry names, in order (``WIDE_OBS_NAMES`` plus the options' own).
+        self.obs_names: tuple[str, ...] = tuple(names)
+        lo, hi = np.concatenate(lo_l), np.concatenate(hi_l)
         self.observation_space = spaces.Box(lo, hi, dtype=np.float32)
         self._obs = np.zeros(OBS_SIZE + _N_EXTRA, dtype=np.float32)
         self._es: Any = None
@@ -207,9 +247,14 @@ class UAVPathWideEnv(UAVPathEnv):
         self._es_anchor: Solution | None = None
         self._es_box: PathBox | None = None
         self._es_rng: np.random.Generator | None = None
+        self._aim_es: Any = None
+        self._aim_anchor: Solution | None = None
+        self._aim_window: tuple[int, ...] = ()
+        self._aim_rng: np.random.Generator | None = None
         self._r_succ = 0.0
         self._r_gain = 0.0
         self._last = (-1, -1, -1)
+        self._last_sigma = -1
         obs, info = super().reset(seed=seed, options=options)
         return self._wide_obs(obs), info
 
@@ -226,34 +271,42 @@ class UAVPathWideEnv(UAVPathEnv):
         moves = super().action_masks()
         if self.refine:
             moves = np.append(moves, self.current.n > 2)
-        return np.concatenate([moves, np.ones(int(self.nvec[1] + self.nvec[2]), dtype=bool)])
+        if self.aimed_refine:
+            moves = np.append(moves, self.current.n > 2)
+        return np.concatenate([moves, np.ones(int(self.nvec[1:].sum()), dtype=bool)])
 
-    def _check_wide(self, action: Any) -> tuple[int, int, int]:
+    def _check_wide(self, action: Any) -> tuple[int, int, int, int]:
         a = np.asarray(action)
-        if a.shape == (1, 3):
-            a = a.reshape(3)
-        ok = a.shape == (3,) and (
+        size = int(self.nvec.shape[0])
+        if a.shape == (1, size):
+            a = a.reshape(size)
+        ok = a.shape == (size,) and (
             a.dtype.kind in "iu" or (a.dtype.kind == "O" and all(is_int(v) for v in a))
         )
         if not ok or not all(0 <= int(v) < int(m) for v, m in zip(a, self.nvec, strict=True)):
+            what = "move, acceptance, intensity" + (", step-size factor" if size == 4 else "")
             raise ValueError(
-                f"action must be 3 integers (move, acceptance, intensity) below "
-                f"{self.nvec.tolist()}, got {action!r}"
+                f"action must be {size} integers ({what}) below {self.nvec.tolist()}, "
+                f"got {action!r}"
             )
-        return int(a[0]), int(a[1]), int(a[2])
+        sig = int(a[3]) if size == 4 else SIGMA_FACTORS.index(1.0)
+        return int(a[0]), int(a[1]), int(a[2]), sig
 
     # ----------------------------------------------------------------- step
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """Apply (move, acceptance level, intensity); Gymnasium's 5-tuple."""
         if self._current is None:
             raise RuntimeError("call reset() before step()")
-        move, level, ik = self._check_wide(action)
+        move, level, ik, sig = self._check_wide(action)
         k = INTENSITIES[ik] if self.intensity_control else 1
         cur = self._current
         prev_best = self._best.cost.total
         prev_cur = cur.cost.total
+        refining = move >= N_HEURISTICS
         if move == REFINE:
-            op, cand = self._refine(k)
+            op, cand = self._refine(k, SIGMA_FACTORS[sig])
+        elif move == AIMED:
+            op, cand = self._aimed(k, SIGMA_FACTORS[sig])
         else:
             op, cand = self._best_of(move, cur, k)
         step_evals = self._pending_evals
@@ -270,13 +323,16 @@ class UAVPathWideEnv(UAVPathEnv):
                 self._current = cand
                 if move == REFINE:
                     self._es_anchor = cand  # the strategy goes on from its own candidate
+                elif move == AIMED:
+                    self._aim_anchor = cand
                 if ct < prev_best:
                     self._new_best(cand, self.evaluations)
         reward, improved_best = self._close_step(prev_best, prev_cur, step_evals)
-        if move == REFINE and acted:
+        if refining and acted:
             self._r_succ += _EMA * ((1.0 if improved else 0.0) - self._r_succ)
             self._r_gain += _EMA * (-delta / self._scale - self._r_gain)
         self._last = (move, level, ik)
+        self._last_sigma = sig if refining else -1
         self._observe(
             move if move < N_HEURISTICS else -1,
             acted and move < N_HEURISTICS,
@@ -288,7 +344,7 @@ class UAVPathWideEnv(UAVPathEnv):
         left = self._budget_left()
         info = self._info()
         info.update(
-            action=(move, level, ik),
+            action=(move, level, ik, sig) if self.sigma_control else (move, level, ik),
             acted=acted,
             op=op,
             accepted=accepted,
@@ -330,13 +386,29 @@ class UAVPathWideEnv(UAVPathEnv):
                 best, op = (pts, res, pen), o
         return op, (None if best is None else _solution(*best))
 
-    def _randn(self, *shape: int) -> np.ndarray:
-        assert self._es_rng is not None
-        return self._es_rng.standard_normal(shape)
-
-    def _start_es(self, cur: Solution) -> bool:
+    def _new_cma(
+        self, x0: np.ndarray, sigma: float, rng: np.random.Generator, stds: Any = None
+    ) -> Any:
+        """A ``cma.CMAEvolutionStrategy`` drawing its deviates from ``rng`` (not numpy's global)."""
         import cma
 
+        def randn(*shape: int) -> np.ndarray:
+            return rng.standard_normal(shape)
+
+        opts: dict[str, Any] = {
+            "bounds": [0.0, 1.0],
+            "popsize": self.refine_popsize,
+            "seed": float("nan"),  # no numpy.random seeding: deviates come from randn
+            "randn": randn,
+            "verbose": -9,
+            "verb_log": 0,
+            "verb_disp": 0,
+        }
+        if stds is not None:
+            opts["CMA_stds"] = list(stds)
+        return cma.CMAEvolutionStrategy(x0, sigma, opts)
+
+    def _start_es(self, cur: Solution) -> bool:
         sigma = self.refine_sigma0
         if self._es is not None and self._es_box is not None and self._es_box.n == cur.n:
             sigma = min(float(self._es.sigma), self.refine_sigma0)
@@ -344,30 +416,95 @@ class UAVPathWideEnv(UAVPathEnv):
         if box.dim == 0:
             return False
         self._es_rng = np.random.default_rng(int(self.np_random.integers(2**63 - 1)))
-        opts = {
-            "bounds": [0.0, 1.0],
-            "popsize": self.refine_popsize,
-            "seed": float("nan"),  # no numpy.random seeding: deviates come from _randn
-            "randn": self._randn,
-            "verbose": -9,
-            "verb_log": 0,
-            "verb_disp": 0,
-        }
-        self._es = cma.CMAEvolutionStrategy(box.encode(cur.points), sigma, opts)
+        self._es = self._new_cma(box.encode(cur.points), sigma, self._es_rng)
         self._es_box = box
         self._es_anchor = cur
         return True
 
-    def _refine(self, k: int) -> tuple[str, Solution | None]:
+    def _carry_es(self, cur: Solution) -> bool:
+        """``refine_carry="recentre"``: carry the strategy over to ``cur`` (module docstring)."""
+        es, box, anchor = self._es, self._es_box, self._es_anchor
+        assert es is not None and box is not None and anchor is not None
+        if cur.n == box.n:
+            recentre(es, box.encode(cur.points))
+            self._es_anchor = cur
+            return True
+        new_box = PathBox(self.scenario, cur.n)  # type: ignore[arg-type]
+        if new_box.dim == 0:
+            return False
+        w = interior_weights(anchor.points, cur.points)
+        stds = mapped_stds(np.asarray(es.sm.covariance_matrix), w)
+        sigma = min(float(es.sigma), self.refine_sigma0)
+        assert self._es_rng is not None
+        self._es = self._new_cma(new_box.encode(cur.points), sigma, self._es_rng, stds)
+        self._es_box = new_box
+        self._es_anchor = cur
+        return True
+
+    def _refine(self, k: int, factor: float = 1.0) -> tuple[str, Solution | None]:
         """``k`` CMA-ES generations from the current path; the best candidate or ``None``."""
         cur = self._current
         assert cur is not None
-        if (self._es is None or self._es_anchor is not cur or self._es.stop()) and not (
-            self._start_es(cur)
-        ):
+        if self._es is None or self._es.stop():
+            ready = self._start_es(cur)
+        elif self._es_anchor is not cur:
+            ready = self._carry_es(cur) if self.refine_carry == "recentre" else self._start_es(cur)
+        else:
+            ready = True
+        if not ready:
             return "none", None
         es, box = self._es, self._es_box
         assert box is not None
+        if factor != 1.0:
+            es.sigma = float(np.clip(es.sigma * factor, 1e-8, 0.5))
+        best = self._generations(es, k, box.decode)
+        return ("refine" if best is not None else "none"), best
+
+    def _aimed(self, k: int, factor: float = 1.0) -> tuple[str, Solution | None]:
+        """``k`` generations of a CMA-ES on the costliest interior point and its neighbours."""
+        cur = self._current
+        assert cur is not None
+        if cur.n <= 2:
+            return "none", None
+        box = PathBox(self.scenario, cur.n)  # type: ignore[arg-type]
+        if self._aim_es is None or self._aim_anchor is not cur or self._aim_es.stop():
+            window = aim_window(cur, self.np_random)
+            keep = (
+                self._aim_es is not None
+                and self._aim_anchor is cur
+                and window == self._aim_window
+                and not self._aim_es.stop()
+            )
+            if not keep:
+                idx = window_coordinates(window)
+                self._aim_rng = np.random.default_rng(int(self.np_random.integers(2**63 - 1)))
+                x = box.encode(cur.points)
+                self._aim_es = self._new_cma(x[idx], self.refine_sigma0, self._aim_rng)
+                self._aim_window = window
+                self._aim_anchor = cur
+                self._aim_full = x
+        es = self._aim_es
+        idx = window_coordinates(self._aim_window)
+        full = self._aim_full
+
+        rows = list(self._aim_window)
+        anchor = np.asarray(cur.points)
+
+        def decode(xs: np.ndarray) -> np.ndarray:
+            # the points outside the window stay the current path's, bit for bit
+            u = np.repeat(full[None, :], xs.shape[0], axis=0)
+            u[:, idx] = xs
+            out = np.repeat(anchor[None, :, :], xs.shape[0], axis=0)
+            out[:, rows] = box.decode(u)[:, rows]
+            return out
+
+        if factor != 1.0:
+            es.sigma = float(np.clip(es.sigma * factor, 1e-8, 0.5))
+        best = self._generations(es, k, decode)
+        return ("refine-aimed" if best is not None else "none"), best
+
+    def _generations(self, es: Any, k: int, decode: Any) -> Solution | None:
+        """Up to ``k`` ask/evaluate/tell rounds of ``es`` within the budget; the best candidate."""
         best: Solution | None = None
         for _ in range(k):
             left = self._budget_left()
@@ -375,7 +512,7 @@ class UAVPathWideEnv(UAVPathEnv):
                 break
             xs = es.ask()
             m = len(xs) if left is None else min(len(xs), left)
-            paths = box.decode(np.asarray(xs[:m]))
+            paths = decode(np.asarray(xs[:m]))
             sols = [self._evaluate(np.ascontiguousarray(p)) for p in paths]
             for sol in sols:
                 if best is None or sol.cost.total < best.cost.total:
@@ -385,26 +522,38 @@ class UAVPathWideEnv(UAVPathEnv):
             es.tell(xs, [sol.cost.total for sol in sols])
             if es.stop():
                 break
-        return ("refine" if best is not None else "none"), best
+        return best
 
     # ---------------------------------------------------------- observation
     def _wide_obs(self, base: np.ndarray) -> np.ndarray:
-        if not self.extra_obs:
-            return np.array(base[:OBS_SIZE], dtype=np.float32)
-        o = self._obs
-        x = o[OBS_SIZE:]
-        x[:] = 0.0
-        move, level, ik = self._last
-        x[0] = 1.0 if move == REFINE else 0.0
-        x[1] = self._r_succ
-        x[2] = min(max(self._r_gain, -1.0), 1.0)
-        if level >= 0:
-            x[3 + (level if self.acceptance_control else 0)] = 1.0
-            x[7 + (ik if self.intensity_control else 0)] = 1.0
-        if self._es is not None:
-            x[11] = min(float(self._es.sigma) / REFINE_SIGMA0, 1.0)
-            x[12] = 1.0 if self._es_anchor is self._current else 0.0
-        return o.copy()
+        parts = [np.asarray(base[:OBS_SIZE], dtype=np.float32)]
+        if self.extra_obs:
+            o = self._obs
+            x = o[OBS_SIZE:]
+            x[:] = 0.0
+            move, level, ik = self._last
+            x[0] = 1.0 if move >= N_HEURISTICS else 0.0
+            x[1] = self._r_succ
+            x[2] = min(max(self._r_gain, -1.0), 1.0)
+            if level >= 0:
+                x[3 + (level if self.acceptance_control else 0)] = 1.0
+                x[7 + (ik if self.intensity_control else 0)] = 1.0
+            if self._es is not None:
+                x[11] = min(float(self._es.sigma) / REFINE_SIGMA0, 1.0)
+                x[12] = 1.0 if self._es_anchor is self._current else 0.0
+            parts.append(x.copy())
+        if self.aimed_refine:
+            parts.append(np.array([1.0 if self._last[0] == AIMED else 0.0], np.float32))
+        if self.sigma_control:
+            oh = np.zeros(len(SIGMA_FACTORS), np.float32)
+            if self._last_sigma >= 0:
+                oh[self._last_sigma] = 1.0
+            parts.append(oh)
+        if self.scale_free_obs:
+            parts.append(scale_free_features(self))
+        if len(parts) == 1:
+            return np.array(parts[0], dtype=np.float32)
+        return np.concatenate(parts).astype(np.float32)
 
 
 def make_env(
