@@ -4,7 +4,13 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from experiments.studies.ablation import VARIANTS, AblationConfig, ablation_table, train_config
+from experiments.studies.ablation import (
+    DESIGNS_24,
+    VARIANTS,
+    AblationConfig,
+    ablation_table,
+    train_config,
+)
 
 
 def _naive_mean_rank(df, agents):
@@ -105,3 +111,18 @@ def test_tiny_ablation_end_to_end_and_resume(tmp_path):
     stamp = (tmp_path / "abl" / "runs" / "full-s0" / "model.zip").stat().st_mtime_ns
     run_ablation(cfg)  # finished trainings are kept
     assert (tmp_path / "abl" / "runs" / "full-s0" / "model.zip").stat().st_mtime_ns == stamp
+
+
+def test_issue24_designs_train_on_the_mixed_stream_with_their_moves():
+    cfg = AblationConfig(steps=1000, eval_freq=500, variants=list(DESIGNS_24))
+    for v in DESIGNS_24:
+        tc = train_config(cfg, v, 0)
+        assert tc.scenarios == "mixed_stream" and tc.wide.scale_free_obs and tc.wide.start == "line"
+    c = train_config(cfg, "compose", 0).wide
+    assert c.refine_carry == "recentre" and c.aimed_refine and not c.sigma_control
+    d = train_config(cfg, "dac", 0).wide
+    assert d.sigma_control and not d.aimed_refine and not d.acceptance_control
+    cd = train_config(cfg, "compose-dac", 0).wide
+    assert cd.sigma_control and cd.aimed_refine and cd.acceptance_control
+    assert train_config(cfg, "mixed", 0).wide.refine_carry == "restart"
+    assert train_config(cfg, "full", 0).wide.refine_carry == "restart"  # issue 12 stays

@@ -131,3 +131,41 @@ def test_refine_only_agent_is_the_refine_loop():
     while not env.step([REFINE, 0, 0])[3]:
         pass
     assert r.evaluations == 300 and np.array_equal(r.trace, np.array(env.trace))
+
+
+def test_an_issue24_policy_trains_on_the_mixed_stream_and_loads(tmp_path):
+    out = tmp_path / "run24"
+    wide = {
+        "start": "line",
+        "refine_carry": "recentre",
+        "aimed_refine": True,
+        "sigma_control": True,
+        "scale_free_obs": True,
+    }
+    cfg = from_mapping(
+        TrainConfig,
+        {
+            "env": "UAVPathWide-v0",
+            "scenarios": "mixed_stream",
+            "wide": wide,
+            "total_timesteps": 128,
+            "n_envs": 1,
+            "budget": 60,
+            "eval_freq": 128,
+            "eval_episodes": 1,
+            "checkpoint_freq": 128,
+            "run_dir": str(out),
+            "progress": False,
+            "ppo": {"n_steps": 64, "batch_size": 64, "n_epochs": 1},
+        },
+    )
+    train(cfg)
+    a = PPOSelector(out, label="W24")
+    assert a.nvec.tolist() == [14, 4, 4, 3]
+    env = a.make_env("A-smooth", budget=50)
+    assert env.refine_carry == "recentre" and env.scale_free_obs
+    r1 = a.solve("B-smooth", 3, budget=100)
+    r2 = a.solve("B-smooth", 3, budget=100)
+    assert r1.evaluations == 100 and np.array_equal(r1.trace, r2.trace)
+    r = run_agent(a, "A-smooth", 0, budget=60, max_steps=500)
+    assert len(r.actions) == r.steps and (r.actions < 14 * 4 * 4 * 3).all()
