@@ -17,6 +17,7 @@ __all__ = [
     "DEFAULT_POLICY",
     "action_nvec",
     "POLICY_12",
+    "POLICY_WIDE",
     "SHIPPED_POLICIES",
     "PPOSelector",
     "policy_probabilities",
@@ -32,8 +33,11 @@ POLICIES_DIR = Path(__file__).resolve().parent / "policies"
 DEFAULT_POLICY = POLICIES_DIR / "ppo-default"
 #: The shipped 12-action policy (``UAVPath-v0``, the paper's design), agent ``"PPO-12"``.
 POLICY_12 = POLICIES_DIR / "ppo-12"
+#: The issue-12/20 ``UAVPathWide-v0`` policy (restarting refinement, generated terrain),
+#: shipped as ``PPO`` before issue 24; agent ``"PPO-WIDE"``.
+POLICY_WIDE = POLICIES_DIR / "ppo-wide"
 #: Agent names of the shipped policies.
-SHIPPED_POLICIES = {"PPO": DEFAULT_POLICY, "PPO-12": POLICY_12}
+SHIPPED_POLICIES = {"PPO": DEFAULT_POLICY, "PPO-12": POLICY_12, "PPO-WIDE": POLICY_WIDE}
 
 
 def resolve_policy(path: str | os.PathLike[str] | None) -> Path:

@@ -15,7 +15,13 @@ from scipy import stats
 
 from agents.registry import make_agent
 from agents.tuned import TUNED_PARAMS, tuned_params
-from experiments.report.headline import headline_markdown, headline_rows, overview_markdown
+from experiments.report.headline import (
+    headline_markdown,
+    headline_rows,
+    overview_markdown,
+    target_rows,
+    targets_markdown,
+)
 from experiments.runs.evaluation import EvalConfig, agent_settings
 from experiments.studies import tuning
 from experiments.studies.headline import HEADLINE_SETS, run_headline, tables_from
@@ -281,3 +287,62 @@ def test_eval_takes_a_shipped_set_by_name(tmp_path):
     f = tmp_path / "mine.yaml"
     f.write_text("x")
     assert EvalConfig(scenarios=str(f)).scenario_file() == f
+
+
+def _block_rows(totals, certified=None):
+    """Rows of one scenario: ``totals[agent]`` lists the total of each seed."""
+    rows = []
+    for a, ts in totals.items():
+        for k, t in enumerate(ts):
+            rows.append(
+                {
+                    "agent": a,
+                    "scenario": "s",
+                    "seed": k,
+                    "objective": t,
+                    "total": t,
+                    "feasible": True,
+                    "certified": True if certified is None else certified[a][k],
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def test_targets_by_hand():
+    """PPO below B in all 8 blocks (p = 2 ** -8): met; with a lower certified rate not."""
+    ppo = [1.0 + k for k in range(8)]
+    df = _block_rows(
+        {"PPO": ppo, "B": [t + 0.5 for t in ppo], "C": [t + 1.0 for t in ppo]},
+    )
+    t = target_rows({("x", 1000): df}, "PPO").iloc[0]
+    assert t.place == 1 and t.rival == "B" and t.p == pytest.approx(2.0**-8) and t.met
+    cert = {"PPO": [k > 0 for k in range(8)], "B": [True] * 8, "C": [True] * 8}
+    df2 = _block_rows({"PPO": ppo, "B": [t + 0.5 for t in ppo], "C": [t + 1.0 for t in ppo]}, cert)
+    t2 = target_rows({("x", 1000): df2}, "PPO").iloc[0]
+    assert t2.certified == pytest.approx(7 / 8) and not t2.met
+    # second place: the rival is the leader, and the target is not met
+    df3 = _block_rows({"PPO": ppo, "B": [t - 0.5 for t in ppo]})
+    t3 = target_rows({("x", 5000): df3}, "PPO").iloc[0]
+    assert t3.place == 2 and t3.rival == "B" and t3.p == pytest.approx(1.0) and not t3.met
+    md = targets_markdown({("x", 1000): df, ("x", 5000): df3}, "PPO")
+    assert "| x @ 1,000 | 1 |" in md and md.count("| yes |") == 1 and md.count("| no |") == 1
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 2**31 - 1))
+def test_targets_match_the_headline_rows(seed):
+    rng = np.random.default_rng(seed)
+    df = _results(rng, agents=("PPO", "B", "C"), seeds=8)
+    t = target_rows({("x", 1000): df}, "PPO").iloc[0]
+    tab = headline_rows(df)
+    order = list(tab["agent"])
+    assert t.place == order.index("PPO") + 1
+    assert t.rival == next(a for a in order if a != "PPO")
+    wide = df.pivot_table(index=["scenario", "seed"], columns="agent", values="total")
+    if not np.array_equal(wide["PPO"], wide[t.rival]):
+        ref = stats.wilcoxon(
+            wide["PPO"], wide[t.rival], zero_method="zsplit", alternative="less"
+        ).pvalue
+        assert t.p == pytest.approx(ref)
+    if t.place == 1:  # the headline's own p of the runner-up is the same test
+        assert t.p == pytest.approx(tab.set_index("agent").loc[t.rival, "p_vs_best"])

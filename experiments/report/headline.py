@@ -22,7 +22,13 @@ from scipy import stats as sps
 from experiments.report.significance import holm
 from experiments.report.stats import flag_column
 
-__all__ = ["headline_markdown", "headline_rows", "overview_markdown"]
+__all__ = [
+    "headline_markdown",
+    "headline_rows",
+    "overview_markdown",
+    "target_rows",
+    "targets_markdown",
+]
 
 
 def headline_rows(df: pd.DataFrame) -> pd.DataFrame:
@@ -121,4 +127,66 @@ def overview_markdown(
             pos = list(t.index).index(a) + 1
             cells.append(f"{t.loc[a, 'mean_rank']:.2f} (#{pos})")
         lines.append(f"| {a} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def target_rows(results: Mapping[tuple[str, int], pd.DataFrame], agent: str) -> pd.DataFrame:
+    """Issue 24's targets for ``agent`` in every (set, budget): first, and by enough.
+
+    For each table: ``agent``'s place and mean rank, the best *other* agent
+    (``rival``: the next best when ``agent`` leads, else the leader), the
+    one-sided Wilcoxon signed-rank p of "``agent``'s totals are lower than the
+    rival's" over the paired (scenario, seed) blocks (``zero_method="zsplit"``),
+    both certified rates, and ``met``: first, ``p < 0.05`` and certified at
+    least the rival's.  Columns: ``set``, ``budget``, ``place``, ``mean_rank``,
+    ``rival``, ``rival_rank``, ``p``, ``certified``, ``rival_certified``, ``met``.
+    """
+    rows = []
+    for (s, b), df in results.items():
+        tab = headline_rows(df).set_index("agent")
+        if agent not in tab.index:
+            continue
+        order = list(tab.index)
+        rival = next(a for a in order if a != agent)
+        d = df.copy()
+        wide = d.pivot_table(index=["scenario", "seed"], columns="agent", values="total")
+        x, y = wide[agent].to_numpy(), wide[rival].to_numpy()
+        ok = np.isfinite(x) & np.isfinite(y)
+        if ok.sum() >= 2 and not np.all(x[ok] == y[ok]):
+            p = float(sps.wilcoxon(x[ok], y[ok], zero_method="zsplit", alternative="less").pvalue)
+        else:
+            p = np.nan
+        place = order.index(agent) + 1
+        cert, rcert = float(tab.loc[agent, "certified"]), float(tab.loc[rival, "certified"])
+        rows.append(
+            {
+                "set": s,
+                "budget": int(b),
+                "place": place,
+                "mean_rank": float(tab.loc[agent, "mean_rank"]),
+                "rival": rival,
+                "rival_rank": float(tab.loc[rival, "mean_rank"]),
+                "p": p,
+                "certified": cert,
+                "rival_certified": rcert,
+                "met": bool(place == 1 and np.isfinite(p) and p < 0.05 and cert >= rcert),
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def targets_markdown(results: Mapping[tuple[str, int], pd.DataFrame], agent: str) -> str:
+    """:func:`target_rows` as a Markdown table (one line per (set, budget))."""
+    t = target_rows(results, agent)
+    lines = [
+        f"| set @ budget | {agent}: place | mean rank | best other agent (mean rank) | "
+        f"p ({agent} < it) | certified: {agent} / it | target met |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for r in t.itertuples():
+        lines.append(
+            f"| {r.set} @ {r.budget:,} | {r.place} | {r.mean_rank:.2f} | {r.rival} "
+            f"({r.rival_rank:.2f}) | {_p(r.p)} | {100 * r.certified:.0f} % / "
+            f"{100 * r.rival_certified:.0f} % | {'yes' if r.met else 'no'} |"
+        )
     return "\n".join(lines)

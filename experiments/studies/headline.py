@@ -5,7 +5,8 @@ README, the main job's report, ``tools/run_headline.py``):
 
 - the sets :data:`HEADLINE_SETS`: the shipped test set, its line-of-sight
   variant and the real-terrain test half (Olinda and Christmas Island);
-- every agent of :data:`HEADLINE_AGENTS` (47 with the groups expanded),
+- every agent of :data:`HEADLINE_AGENTS` (48 with the groups expanded, the
+  shipped policies PPO, PPO-WIDE and PPO-12 among them),
   with its tuned settings (:data:`agents.tuned.TUNED_PARAMS`);
 - the budgets (default 1,000 and 5,000 cost evaluations) and seeds (0-9).
 
@@ -29,7 +30,7 @@ from typing import Any
 import pandas as pd
 
 from agents.registry import agent_label, expand_agents
-from experiments.report.headline import headline_markdown, overview_markdown
+from experiments.report.headline import headline_markdown, overview_markdown, targets_markdown
 from experiments.runs.evaluation import EvalConfig, agent_settings, evaluate
 from experiments.runs.provenance import package_versions
 from experiments.runs.store import clean_previous
@@ -49,12 +50,22 @@ __all__ = [
 
 #: The three test sets (file stems under ``uavpath_env/data/scenarios``).
 HEADLINE_SETS = ("test", "test_los", "real_test")
-#: Every agent ``eval.py`` compares (groups expand to 47 agents).
-HEADLINE_AGENTS = ("PPO", "PPO-12", "REFINE", "classic", "classic+", "fixed", "ga", "blackbox")
+#: Every agent ``eval.py`` compares (groups expand to 48 agents).
+HEADLINE_AGENTS = (
+    "PPO",
+    "PPO-WIDE",
+    "PPO-12",
+    "REFINE",
+    "classic",
+    "classic+",
+    "fixed",
+    "ga",
+    "blackbox",
+)
 #: The headline's budgets, cost evaluations.
 HEADLINE_BUDGETS = (1000, 5000)
 #: Agents whose rows the overview always shows.
-FOCUS = ("PPO", "PPO-12", "REFINE", "CMA-ES", "GR-AM", "DE", "GA", "REF-GA")
+FOCUS = ("PPO", "PPO-WIDE", "PPO-12", "REFINE", "CMA-ES", "GR-AM", "DE", "GA", "REF-GA")
 
 
 def check_budgets(budgets: Sequence[Any]) -> list[int]:
@@ -96,6 +107,16 @@ def write_headline(
         overview_markdown(results, focus),
         "",
     ]
+    if "PPO" in labels:
+        lines += [
+            "## The learned selector's targets (issue 24)",
+            "",
+            "First place, a one-sided Wilcoxon p < 0.05 against the best other agent, and a "
+            "certified rate at least that agent's, in every (set, budget).",
+            "",
+            targets_markdown(results, "PPO"),
+            "",
+        ]
     for (s, b), df in results.items():
         lines += [
             f"## {s} at {b:,} evaluations",
