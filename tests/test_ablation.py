@@ -1,9 +1,13 @@
 """experiments.studies.ablation: the table against a naive computation, configs, end to end."""
 
+from pathlib import Path
+
 import numpy as np
 import pandas as pd
 import pytest
+import yaml
 
+from experiments.runs.config import to_mapping
 from experiments.studies.ablation import (
     DESIGNS_24,
     VARIANTS,
@@ -126,3 +130,21 @@ def test_issue24_designs_train_on_the_mixed_stream_with_their_moves():
     assert cd.sigma_control and cd.aimed_refine and cd.acceptance_control
     assert train_config(cfg, "mixed", 0).wide.refine_carry == "restart"
     assert train_config(cfg, "full", 0).wide.refine_carry == "restart"  # issue 12 stays
+
+
+def test_a_finished_training_stays_finished_when_a_config_field_is_added(tmp_path):
+    """A run saved before a field existed is kept: the new field takes its default."""
+    from experiments.studies.ablation import _finished
+
+    cfg = AblationConfig(steps=1000, eval_freq=500, out=str(tmp_path))
+    tc = train_config(cfg, "compose", 0)
+    run = Path(tc.run_dir)
+    run.mkdir(parents=True)
+    (run / "model.zip").write_bytes(b"x")
+    saved = to_mapping(tc)
+    del saved["wide"]["greedy_move"]  # as saved before the field was added
+    (run / "config.yaml").write_text(yaml.safe_dump(saved))
+    assert _finished(tc)
+    saved["wide"]["aimed_refine"] = False  # a real difference still counts
+    (run / "config.yaml").write_text(yaml.safe_dump(saved))
+    assert not _finished(tc)

@@ -294,3 +294,49 @@ def test_wide_config_checks_the_new_fields():
         WideConfig(scale_free_obs="yes")
     tc = TrainConfig(env="UAVPathWide-v0", scenarios="mixed_stream")
     assert tc.scenarios == "mixed_stream"
+
+
+def test_greedy_move_is_the_best_of_every_acting_heuristic():
+    """Naive reference: the same draws (the generator's state put back), one heuristic at a time."""
+    opts = {"greedy_move": True, "intensity_control": False}
+    env = UAVPathWideEnv("C-rough", budget=2000, start="line", **opts)
+    env.reset(seed=3)
+    g = env.greedy_index
+    assert g == REFINE + 1 and env.action_space.nvec.tolist() == [14, 4, 1]
+    for _ in range(5):
+        state = env.np_random.bit_generator.state
+        counts = env.evaluations, env._pending_evals
+        can = UAVPathEnv.action_masks(env)
+        cands = []
+        for a in np.flatnonzero(can):
+            _, pts, res, _ = env._move(int(a), env.current)
+            if res is not None:
+                cands.append((res[12], np.array(pts)))
+        env.np_random.bit_generator.state = state
+        env.evaluations, env._pending_evals = counts
+        before = env.evaluations
+        _, _, _, _, info = env.step([g, 3, 0])  # AM: always taken
+        assert info["step_evaluations"] == int(can.sum()) == env.evaluations - before
+        tot, pts = min(cands, key=lambda c: c[0])
+        assert env.current.cost.total == tot and np.array_equal(env.current.points, pts)
+    with pytest.raises(ValueError, match="greedy_move"):
+        UAVPathWideEnv(refine=False, greedy_move=True)
+
+
+def test_greedy_then_refine_with_recentre_keeps_the_strategy():
+    env = UAVPathWideEnv(
+        "A-smooth", budget=3000, start="line", refine_carry="recentre", greedy_move=True
+    )
+    env.reset(seed=1)
+    for _ in range(3):
+        env.step([REFINE, 0, 0])
+    es = env._es
+    n = env.current.n
+    while True:
+        _, _, _, _, info = env.step([env.greedy_index, 3, 0])
+        if info["accepted"] and env.current.n == n:
+            break
+        if env.current.n != n:  # an insert or delete: the mapping test covers it
+            pytest.skip("greedy changed the number of points first")
+    env.step([REFINE, 0, 0])
+    assert env._es is es

@@ -120,6 +120,7 @@ class WideConfig:
     aimed_refine: bool = False
     sigma_control: bool = False
     scale_free_obs: bool = False
+    greedy_move: bool = False
 
     def __post_init__(self) -> None:
 
@@ -131,12 +132,15 @@ class WideConfig:
             "aimed_refine",
             "sigma_control",
             "scale_free_obs",
+            "greedy_move",
         ):
             check_bool(getattr(self, name), f"wide.{name}")
         check_choice(self.start, "wide.start", STARTS)
         check_choice(self.refine_carry, "wide.refine_carry", CARRY_MODES)
-        if (self.aimed_refine or self.sigma_control) and not self.refine:
-            raise ValueError("wide.aimed_refine and wide.sigma_control need wide.refine: true")
+        if (self.aimed_refine or self.sigma_control or self.greedy_move) and not self.refine:
+            raise ValueError(
+                "wide.aimed_refine, wide.sigma_control and wide.greedy_move need wide.refine: true"
+            )
 
 
 @dataclass

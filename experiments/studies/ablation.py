@@ -102,9 +102,18 @@ VARIANTS: dict[str, dict[str, Any]] = {
             "scale_free_obs": True,
         },
     },
+    "portfolio": {
+        "scenarios": "mixed_stream",
+        "wide": {
+            "refine_carry": "recentre",
+            "greedy_move": True,
+            "intensity_control": False,
+            "scale_free_obs": True,
+        },
+    },
 }
 #: The issue-24 designs (the first three substantive, ``mixed`` their common ground).
-DESIGNS_24 = ("compose", "dac", "compose-dac", "mixed")
+DESIGNS_24 = ("compose", "dac", "compose-dac", "portfolio", "mixed")
 #: The validation halves of the three-set headline (issue 23), by shipped-set name.
 VALIDATION_HALVES = ("validation", "validation_los", "real_validation")
 
@@ -180,6 +189,10 @@ def _finished(tc: Any) -> bool:
     if not (run / "model.zip").is_file() or not (run / "config.yaml").is_file():
         return False
     saved = yaml.safe_load((run / "config.yaml").read_text(encoding="utf-8"))
+    try:  # fields added since the run was saved take their defaults
+        saved = to_mapping(from_mapping(TrainConfig, saved))
+    except (TypeError, ValueError):
+        return False
     return bool(saved == to_mapping(tc))
 
 

@@ -40,6 +40,37 @@ uses the env's ``acceptance`` (AM, OI, IE or SA, as ``UAVPath-v0``);
 population; the observation's step-size entry stays ``sigma /
 REFINE_SIGMA0`` (clipped to 1), so a trained policy reads the same scale.
 
+Issue 24 adds options that make the moves compose with refinement, each
+off by default (so ``REFINE`` and the issue-12/20 policies keep their
+behaviour, bit for bit):
+
+- ``refine_carry="recentre"`` (default ``"restart"``): after another move
+  was accepted, the next refine carries the strategy over instead of
+  restarting it: the mean moves to the new path, step size and covariance
+  stay; across a change of the number of control points a new strategy
+  starts with the old step size and per-coordinate spreads of the old
+  covariance mapped to the new points
+  (:mod:`uavpath_env.search.refine_state`).
+- ``aimed_refine=True``: move 13, ``refine-aimed``: CMA-ES generations on
+  the costliest interior point and its interior neighbours only (the
+  violation shares while infeasible, the line-of-sight shares once
+  feasible); the other points stay the current path's, bit for bit.  Its
+  strategy carries on while the path and the window stay.
+- ``greedy_move=True``: the last move, ``greedy``: the ``GR`` selector's
+  step as one move, one candidate of every heuristic that can act and the
+  best of them (``k`` rounds with the intensity).
+- ``sigma_control=True``: a fourth action component, a step-size factor of
+  :data:`SIGMA_FACTORS` (0.5, 1, 2) applied to the strategy before a refine
+  or aimed step (dynamic algorithm configuration of CMA-ES's step size, as
+  DACBench's CMA-ES benchmark).
+- ``scale_free_obs=True``: the observation ends with
+  :data:`~uavpath_env.envs.scale_free.SCALE_FREE_NAMES` (12 entries in
+  ``[0, 1]`` that mean the same at every scale).
+
+The options' own observation entries (``last_aimed``, ``last_greedy``, the
+step-size factor one-hot) come after :data:`EXTRA_OBS_NAMES`, before the
+scale-free ones; :attr:`UAVPathWideEnv.obs_names` lists them all.
+
 Observation: ``UAVPath-v0``'s 60 entries (a refine step leaves the heuristic
 one-hot at zero) and, with ``extra_obs=True`` (default), the
 :data:`EXTRA_OBS_NAMES` (13 more, all in ``[0, 1]`` but the gain's ``[-1,
@@ -184,6 +215,7 @@ class UAVPathWideEnv(UAVPathEnv):
         aimed_refine: bool = False,
         sigma_control: bool = False,
         scale_free_obs: bool = False,
+        greedy_move: bool = False,
         **kwargs: Any,
     ) -> None:
         super().__init__(scenario, **kwargs)
@@ -199,10 +231,18 @@ class UAVPathWideEnv(UAVPathEnv):
         self.aimed_refine = check_bool(aimed_refine, "aimed_refine")
         self.sigma_control = check_bool(sigma_control, "sigma_control")
         self.scale_free_obs = check_bool(scale_free_obs, "scale_free_obs")
-        if (self.aimed_refine or self.sigma_control) and not self.refine:
-            raise ValueError("aimed_refine and sigma_control need refine=True")
+        self.greedy_move = check_bool(greedy_move, "greedy_move")
+        if (self.aimed_refine or self.sigma_control or self.greedy_move) and not self.refine:
+            raise ValueError("aimed_refine, sigma_control and greedy_move need refine=True")
+        #: Index of the greedy move (the last move; -1 without ``greedy_move``).
+        self.greedy_index = (
+            N_HEURISTICS + 1 + (1 if self.aimed_refine else 0) if self.greedy_move else -1
+        )
         nvec = [
-            N_HEURISTICS + (1 if self.refine else 0) + (1 if self.aimed_refine else 0),
+            N_HEURISTICS
+            + (1 if self.refine else 0)
+            + (1 if self.aimed_refine else 0)
+            + (1 if self.greedy_move else 0),
             len(ACCEPT_LEVELS) if self.acceptance_control else 1,
             len(INTENSITIES) if self.intensity_control else 1,
         ]
@@ -220,6 +260,7 @@ class UAVPathWideEnv(UAVPathEnv):
             hi_l.append(np.ones(_N_EXTRA, np.float32))
         more = [
             *(["last_aimed"] if self.aimed_refine else []),
+            *(["last_greedy"] if self.greedy_move else []),
             *([f"last_sigma_x{f:g}" for f in SIGMA_FACTORS] if self.sigma_control else []),
             *(SCALE_FREE_NAMES if self.scale_free_obs else ()),
         ]
@@ -273,6 +314,8 @@ class UAVPathWideEnv(UAVPathEnv):
             moves = np.append(moves, self.current.n > 2)
         if self.aimed_refine:
             moves = np.append(moves, self.current.n > 2)
+        if self.greedy_move:
+            moves = np.append(moves, bool(moves[:N_HEURISTICS].any()))
         return np.concatenate([moves, np.ones(int(self.nvec[1:].sum()), dtype=bool)])
 
     def _check_wide(self, action: Any) -> tuple[int, int, int, int]:
@@ -302,9 +345,11 @@ class UAVPathWideEnv(UAVPathEnv):
         cur = self._current
         prev_best = self._best.cost.total
         prev_cur = cur.cost.total
-        refining = move >= N_HEURISTICS
+        refining = move == REFINE or (self.aimed_refine and move == AIMED)
         if move == REFINE:
             op, cand = self._refine(k, SIGMA_FACTORS[sig])
+        elif move == self.greedy_index:
+            op, cand = self._greedy(cur, k)
         elif move == AIMED:
             op, cand = self._aimed(k, SIGMA_FACTORS[sig])
         else:
@@ -323,7 +368,7 @@ class UAVPathWideEnv(UAVPathEnv):
                 self._current = cand
                 if move == REFINE:
                     self._es_anchor = cand  # the strategy goes on from its own candidate
-                elif move == AIMED:
+                elif self.aimed_refine and move == AIMED:
                     self._aim_anchor = cand
                 if ct < prev_best:
                     self._new_best(cand, self.evaluations)
@@ -370,6 +415,27 @@ class UAVPathWideEnv(UAVPathEnv):
         t = tau * max(abs(prev_cur), 1e-12)
         u = float(self.np_random.random())  # one draw per worsening candidate
         return u < math.exp(-delta / t)
+
+    def _greedy(self, cur: Solution, k: int) -> tuple[str, Solution | None]:
+        """GR's step as one move: the best of one candidate of every heuristic that can act.
+
+        ``k`` rounds (the intensity) give the best of ``k`` candidates each;
+        every candidate is a counted evaluation, in heuristic order.
+        """
+        best: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+        op = "none"
+        can = UAVPathEnv.action_masks(self)
+        for _ in range(k):
+            for a in range(N_HEURISTICS):
+                if not can[a]:
+                    continue
+                left = self._budget_left()
+                if left is not None and left <= 0:
+                    break
+                o, pts, res, pen = self._move(a, cur)
+                if res is not None and (best is None or res[12] < best[1][12]):
+                    best, op = (pts, res, pen), o
+        return op, (None if best is None else _solution(*best))
 
     def _best_of(self, move: int, cur: Solution, k: int) -> tuple[str, Solution | None]:
         """The best of ``k`` applications of heuristic ``move`` to ``cur`` (``None``: none)."""
@@ -532,7 +598,7 @@ class UAVPathWideEnv(UAVPathEnv):
             x = o[OBS_SIZE:]
             x[:] = 0.0
             move, level, ik = self._last
-            x[0] = 1.0 if move >= N_HEURISTICS else 0.0
+            x[0] = 1.0 if move == REFINE or (self.aimed_refine and move == AIMED) else 0.0
             x[1] = self._r_succ
             x[2] = min(max(self._r_gain, -1.0), 1.0)
             if level >= 0:
@@ -544,6 +610,9 @@ class UAVPathWideEnv(UAVPathEnv):
             parts.append(x.copy())
         if self.aimed_refine:
             parts.append(np.array([1.0 if self._last[0] == AIMED else 0.0], np.float32))
+        if self.greedy_move:
+            last = self._last[0] == self.greedy_index
+            parts.append(np.array([1.0 if last else 0.0], np.float32))
         if self.sigma_control:
             oh = np.zeros(len(SIGMA_FACTORS), np.float32)
             if self._last_sigma >= 0:
