@@ -79,6 +79,7 @@ VARIANTS: dict[str, dict[str, Any]] = {
     # issue 24: moves that compose with refinement, trained on generated and real terrain
     # (``mixed_stream``) with the scale-free observation features.
     "mixed": {"scenarios": "mixed_stream", "wide": {"scale_free_obs": True}},
+    "mixed-no-scale-free": {"scenarios": "mixed_stream"},
     "compose": {
         "scenarios": "mixed_stream",
         "wide": {"refine_carry": "recentre", "aimed_refine": True, "scale_free_obs": True},
