@@ -1,20 +1,20 @@
-scenarios: stream
+scenarios: mixed_stream
 env: UAVPathWide-v0
 validation: ''
-total_timesteps: 100000
+total_timesteps: 60000
 n_envs: 4
 subprocess: false
-seed: 0
+seed: 2
 masks: false
 acceptance: IE
 reward: log_best
 budget: 1000
 n_control_points: auto
 normalize: true
-eval_freq: 25000
+eval_freq: 20000
 eval_episodes: 8
-checkpoint_freq: 25000
-run_dir: /tmp/runs/wide-s0
+checkpoint_freq: 20000
+run_dir: reports/designs24/runs/mixed-s2
 progress: false
 ppo:
   learning_rate: 0.0003
@@ -36,3 +36,8 @@ wide:
   intensity_control: true
   extra_obs: true
   start: line
+  refine_carry: restart
+  aimed_refine: false
+  sigma_control: false
+  scale_free_obs: true
+  greedy_move: false
