@@ -121,7 +121,8 @@ def test_issue24_designs_train_on_the_mixed_stream_with_their_moves():
     cfg = AblationConfig(steps=1000, eval_freq=500, variants=list(DESIGNS_24))
     for v in DESIGNS_24:
         tc = train_config(cfg, v, 0)
-        assert tc.scenarios == "mixed_stream" and tc.wide.scale_free_obs and tc.wide.start == "line"
+        assert tc.scenarios == "mixed_stream" and tc.wide.start == "line"
+        assert tc.wide.scale_free_obs == (v != "mixed-no-scale-free")
     c = train_config(cfg, "compose", 0).wide
     assert c.refine_carry == "recentre" and c.aimed_refine and not c.sigma_control
     d = train_config(cfg, "dac", 0).wide

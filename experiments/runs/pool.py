@@ -115,7 +115,7 @@ def run_many(
     :param progress: show a tqdm progress bar.
     :param run_kwargs: passed to :func:`agents.run_agent` (``budget``, ``max_steps``, ...).
     """
-    triples = [tuple(j) for j in jobs]
+    triples: list[tuple[Any, ...]] = [tuple(j) for j in jobs]
     for j in triples:
         if len(j) != 3:
             raise ValueError(f"each job must be (agent, scenario, seed), got {j!r}")

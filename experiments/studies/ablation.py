@@ -113,8 +113,11 @@ VARIANTS: dict[str, dict[str, Any]] = {
         },
     },
 }
-#: The issue-24 designs (the first three substantive, ``mixed`` their common ground).
-DESIGNS_24 = ("compose", "dac", "compose-dac", "portfolio", "mixed")
+#: The issue-24 designs of docs/learned_selector.md (``compose``, ``dac`` and
+#: ``portfolio`` substantive, ``mixed`` their common ground, ``mixed-no-scale-free``
+#: its ablation of the scale-free entries; ``compose-dac`` is defined but was left
+#: out of the final comparison).
+DESIGNS_24 = ("compose", "dac", "portfolio", "mixed", "mixed-no-scale-free")
 #: The validation halves of the three-set headline (issue 23), by shipped-set name.
 VALIDATION_HALVES = ("validation", "validation_los", "real_validation")
 
