@@ -142,6 +142,7 @@ def test_fuzz_helpers(monkeypatch):
         fz.check_case(base, folder, ("d_min",), 1.0)
 
 
+@pytest.mark.slow  # heavy end-to-end; kept out of make test's 10-minute budget
 def test_fuzzed_scenario_files_answer_in_time():
     """Hypothesis fuzz (issue 22): any shipped scenario with one field made adversarial is a
     Scenario or a ValueError naming the field, within 2 s a case; run in a child process,

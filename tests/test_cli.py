@@ -153,6 +153,7 @@ def test_eval_empty_scenario_set(files, tmp_path):
     assert_clean_error(run(*eval_args(files, tmp_path, f"scenarios={files['empty']}")), "empty")
 
 
+@pytest.mark.slow  # heavy end-to-end; kept out of make test's 10-minute budget
 def test_eval_incompatible_model(files, tmp_path):
     assert_clean_error(
         run(*eval_args(files, tmp_path, f"agents=[PPO:{files['cartpole']}]")), "observation space"
@@ -228,6 +229,7 @@ def test_train_runs(train_run):
     assert saved["ppo"]["net_arch"] == [16] and saved["total_timesteps"] == 256
 
 
+@pytest.mark.slow  # heavy end-to-end; kept out of make test's 10-minute budget
 def test_train_resume_finished_run(train_run):
     run_dir, _, p0 = train_run
     assert p0.returncode == 0
@@ -334,6 +336,7 @@ def test_mainjob_bad_budgets(tmp_path):
     assert not (tmp_path / "r").exists()
 
 
+@pytest.mark.slow  # heavy end-to-end; kept out of make test's 10-minute budget
 def test_tools_bad_input_is_one_line(tmp_path):
     for tool, args, field in (
         ("tools/run_headline.py", ["--sets", "test,nowhere"], "nowhere"),

@@ -477,6 +477,7 @@ PIN_POINTS = [
 ]
 
 
+@pytest.mark.slow  # heavy end-to-end; kept out of make test's 10-minute budget
 def test_regression_pin_weighted_mode():
     s = ue.benchmark_scenarios().get("A-smooth").with_(constraints="weighted")
     r = run_agent("SR-IE", s, seed=0, budget=200)

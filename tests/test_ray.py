@@ -356,6 +356,7 @@ def test_sigkill_of_eval_leaves_no_ray_process_and_rerun_continues(two, tmp_path
 
 
 # ------------------------------------------------------------------ Ray Tune
+@pytest.mark.slow  # heavy end-to-end; kept out of make test's 10-minute budget
 @needs_ray
 def test_two_trial_tune_sweep_writes_run_dirs_and_summary(local_ray, tmp_path):
     from experiments.cluster.tune import SweepConfig, run_sweep

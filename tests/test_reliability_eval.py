@@ -105,6 +105,7 @@ def alive(pids: set[int]) -> set[int]:
     return {p for p in pids if p in table and table[p][1] not in ("Z", "X")}
 
 
+@pytest.mark.slow  # heavy end-to-end; kept out of make test's 10-minute budget
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 def test_sigkill_leaves_no_worker_and_rerun_continues(one, tmp_path):
     """Before: pool workers and the resource tracker outlived a SIGKILLed eval.py (over
