@@ -131,6 +131,12 @@ def test_issue24_designs_train_on_the_mixed_stream_with_their_moves():
     assert cd.sigma_control and cd.aimed_refine and cd.acceptance_control
     assert train_config(cfg, "mixed", 0).wide.refine_carry == "restart"
     assert train_config(cfg, "full", 0).wide.refine_carry == "restart"  # issue 12 stays
+    t = train_config(cfg, "mixed-tuned", 0)
+    assert t.wide.refine_sigma0 == 0.05 and t.total_timesteps == 1000
+    assert train_config(cfg, "mixed", 0).wide.refine_sigma0 == 0.075
+    long = train_config(cfg, "mixed-tuned-long", 1)
+    assert long.total_timesteps == 180_000 and long.wide.refine_sigma0 == 0.05
+    assert long.eval_freq == 500 and long.run_dir.endswith("runs/mixed-tuned-long-s1")
 
 
 def test_a_finished_training_stays_finished_when_a_config_field_is_added(tmp_path):

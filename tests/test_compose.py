@@ -340,3 +340,42 @@ def test_greedy_then_refine_with_recentre_keeps_the_strategy():
             pytest.skip("greedy changed the number of points first")
     env.step([REFINE, 0, 0])
     assert env._es is es
+
+
+def test_wide_refine_settings_reach_the_env_and_change_the_refine_move():
+    """``wide.refine_sigma0`` / ``wide.refine_popsize``: the env a run builds, step for step."""
+    from experiments.runs.config import from_mapping, to_mapping
+    from experiments.runs.train_config import env_kwargs
+
+    with pytest.raises(ValueError, match="wide.refine_sigma0"):
+        WideConfig(refine_sigma0=0.0)
+    with pytest.raises(ValueError, match="wide.refine_popsize"):
+        WideConfig(refine_popsize=1)
+    tc = TrainConfig(
+        env="UAVPathWide-v0",
+        wide=WideConfig(start="line", refine_sigma0=0.05, refine_popsize=12),
+    )
+    back = from_mapping(TrainConfig, to_mapping(tc))  # as config.yaml stores it
+    kw = env_kwargs(back)
+    assert kw["refine_sigma0"] == 0.05 and kw["refine_popsize"] == 12
+
+    def first_refines(env):
+        env.reset(seed=7)
+        out = []
+        for _ in range(3):
+            env.step([REFINE, 2, 0])
+            out.append((env.evaluations, env.current.points.copy()))
+        return out
+
+    built = first_refines(UAVPathWideEnv("C-rough", **{**kw, "budget": 2000}))
+    direct = first_refines(
+        UAVPathWideEnv("C-rough", budget=2000, start="line", refine_sigma0=0.05, refine_popsize=12)
+    )
+    default = first_refines(UAVPathWideEnv("C-rough", budget=2000, start="line"))
+    assert [e for e, _ in built] == [13, 25, 37] == [e for e, _ in direct]  # start + 12 a gen.
+    assert all(np.array_equal(a, b) for (_, a), (_, b) in zip(built, direct, strict=True))
+    assert [e for e, _ in default] == [9, 17, 25]
+    # the old default: a config saved without the fields builds the env it built before
+    old = to_mapping(TrainConfig(env="UAVPathWide-v0"))
+    del old["wide"]["refine_sigma0"], old["wide"]["refine_popsize"]
+    assert env_kwargs(from_mapping(TrainConfig, old))["refine_sigma0"] == 0.075

@@ -17,7 +17,15 @@ from typing import Any
 
 from experiments.runs.config import to_mapping
 from uavpath_env.envs.env import ACCEPTANCE, REWARDS
-from uavpath_env.envs.wide_env import CARRY_MODES, ENV_IDS, STARTS, make_env
+from uavpath_env.envs.wide_env import (
+    CARRY_MODES,
+    ENV_IDS,
+    REFINE_POPSIZE,
+    REFINE_SIGMA0,
+    STARTS,
+    check_refine_settings,
+    make_env,
+)
 from uavpath_env.model.datasets import data_path
 from uavpath_env.model.validation import (
     MAX_BUDGET,
@@ -108,7 +116,10 @@ class WideConfig:
     """Options of ``UAVPathWide-v0`` (:class:`uavpath_env.envs.wide_env.UAVPathWideEnv`).
 
     Used only with ``env: UAVPathWide-v0``; each switch is one lever of the
-    README's ablation.
+    README's ablation.  ``refine_sigma0`` (a fraction of the box, ``(0, 1]``)
+    and ``refine_popsize`` (``[2, 1000]``) are the refine move's CMA-ES start
+    step size and population (defaults: the env's, 0.075 and 8; REFINE's
+    tuned settings are 0.05 and 8).
     """
 
     refine: bool = True
@@ -121,6 +132,8 @@ class WideConfig:
     sigma_control: bool = False
     scale_free_obs: bool = False
     greedy_move: bool = False
+    refine_sigma0: float = REFINE_SIGMA0
+    refine_popsize: int = REFINE_POPSIZE
 
     def __post_init__(self) -> None:
 
@@ -137,6 +150,10 @@ class WideConfig:
             check_bool(getattr(self, name), f"wide.{name}")
         check_choice(self.start, "wide.start", STARTS)
         check_choice(self.refine_carry, "wide.refine_carry", CARRY_MODES)
+        try:
+            check_refine_settings(self.refine_sigma0, self.refine_popsize)
+        except ValueError as err:
+            raise ValueError(f"wide.{err}") from None
         if (self.aimed_refine or self.sigma_control or self.greedy_move) and not self.refine:
             raise ValueError(
                 "wide.aimed_refine, wide.sigma_control and wide.greedy_move need wide.refine: true"

@@ -65,7 +65,8 @@ BASE: dict[str, Any] = {
     "eval_episodes": 8,
     "progress": False,
 }
-#: Variant name -> the TrainConfig fields it changes from :data:`BASE`.
+#: Variant name -> the TrainConfig fields it changes from :data:`BASE` (a
+#: ``total_timesteps`` of its own wins over the study's ``steps``).
 VARIANTS: dict[str, dict[str, Any]] = {
     "full": {},
     "no-acceptance": {"wide": {"acceptance_control": False}},
@@ -102,6 +103,17 @@ VARIANTS: dict[str, dict[str, Any]] = {
             "sigma_control": True,
             "scale_free_obs": True,
         },
+    },
+    # ``mixed`` with the refine move at REFINE's tuned step size (docs/baselines.md),
+    # and the same trained three times as long.
+    "mixed-tuned": {
+        "scenarios": "mixed_stream",
+        "wide": {"scale_free_obs": True, "refine_sigma0": 0.05},
+    },
+    "mixed-tuned-long": {
+        "scenarios": "mixed_stream",
+        "wide": {"scale_free_obs": True, "refine_sigma0": 0.05},
+        "total_timesteps": 180_000,
     },
     "portfolio": {
         "scenarios": "mixed_stream",
@@ -178,7 +190,7 @@ def train_config(cfg: AblationConfig, variant: str, seed: int) -> Any:
     data = merge_mappings(merge_mappings(BASE, cfg.train), VARIANTS[variant])
     data.update(
         seed=seed,
-        total_timesteps=cfg.steps,
+        total_timesteps=VARIANTS[variant].get("total_timesteps", cfg.steps),
         eval_freq=cfg.eval_freq,
         checkpoint_freq=cfg.eval_freq,
         budget=cfg.budget,
