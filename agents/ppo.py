@@ -36,8 +36,16 @@ POLICY_12 = POLICIES_DIR / "ppo-12"
 #: The issue-12/20 ``UAVPathWide-v0`` policy (restarting refinement, generated terrain),
 #: shipped as ``PPO`` before issue 24; agent ``"PPO-WIDE"``.
 POLICY_WIDE = POLICIES_DIR / "ppo-wide"
+#: Issue 24's first shipped policy (design ``mixed``: real-terrain crops in training,
+#: scale-free entries, the env's default refine step size), agent ``"PPO-MIXED"``.
+POLICY_MIXED = POLICIES_DIR / "ppo-mixed"
 #: Agent names of the shipped policies.
-SHIPPED_POLICIES = {"PPO": DEFAULT_POLICY, "PPO-12": POLICY_12, "PPO-WIDE": POLICY_WIDE}
+SHIPPED_POLICIES = {
+    "PPO": DEFAULT_POLICY,
+    "PPO-12": POLICY_12,
+    "PPO-WIDE": POLICY_WIDE,
+    "PPO-MIXED": POLICY_MIXED,
+}
 
 
 def resolve_policy(path: str | os.PathLike[str] | None) -> Path:

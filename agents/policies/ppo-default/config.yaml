@@ -1,10 +1,10 @@
 scenarios: mixed_stream
 env: UAVPathWide-v0
 validation: ''
-total_timesteps: 60000
+total_timesteps: 180000
 n_envs: 4
 subprocess: false
-seed: 2
+seed: 0
 masks: false
 acceptance: IE
 reward: log_best
@@ -14,7 +14,7 @@ normalize: true
 eval_freq: 20000
 eval_episodes: 8
 checkpoint_freq: 20000
-run_dir: reports/designs24/runs/mixed-s2
+run_dir: reports/designs24/runs/mixed-tuned-long-s0
 progress: false
 ppo:
   learning_rate: 0.0003
@@ -41,3 +41,5 @@ wide:
   sigma_control: false
   scale_free_obs: true
   greedy_move: false
+  refine_sigma0: 0.05
+  refine_popsize: 8
