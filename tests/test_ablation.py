@@ -136,6 +136,8 @@ def test_issue24_designs_train_on_the_mixed_stream_with_their_moves():
     assert train_config(cfg, "mixed", 0).wide.refine_sigma0 == 0.075
     long = train_config(cfg, "mixed-tuned-long", 1)
     assert long.total_timesteps == 180_000 and long.wide.refine_sigma0 == 0.05
+    ml = train_config(cfg, "mixed-long", 0)
+    assert ml.total_timesteps == 180_000 and ml.wide.refine_sigma0 == 0.075
     assert long.eval_freq == 500 and long.run_dir.endswith("runs/mixed-tuned-long-s1")
 
 

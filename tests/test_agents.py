@@ -110,6 +110,8 @@ EVERY_KIND = [
     "REFINE",
     "PPO",
     "PPO-12",
+    "PPO-WIDE",
+    "PPO-MIXED",
 ]
 
 
@@ -139,6 +141,19 @@ def test_policy_agents_share_the_model_not_the_state():
     a.rng.random()
     assert a.rng.bit_generator.state != b.rng.bit_generator.state
     assert make_agent("ppo-12").name == "PPO-12"
+
+
+def test_shipped_policies_run_on_the_env_they_were_trained_on():
+    """Issue 24: ppo-default refines at REFINE's tuned step (0.05); ppo-mixed, ppo-wide at 0.075."""
+    from uavpath_env import benchmark_scenarios
+
+    scen = benchmark_scenarios().get("A-smooth")
+    want = {"PPO": (0.05, 85), "PPO-MIXED": (0.075, 85), "PPO-WIDE": (0.075, 73)}
+    for name, (sigma0, n_obs) in want.items():
+        env = make_agent(name).make_env(scen, budget=100)
+        assert env.refine_sigma0 == sigma0, name
+        assert env.observation_space.shape == (n_obs,), name
+        assert env.refine_popsize == 8
 
 
 def test_run_agent_refuses_selector_options_for_a_solver():

@@ -105,10 +105,15 @@ VARIANTS: dict[str, dict[str, Any]] = {
         },
     },
     # ``mixed`` with the refine move at REFINE's tuned step size (docs/baselines.md),
-    # and the same trained three times as long.
+    # each trained three times as long too.
     "mixed-tuned": {
         "scenarios": "mixed_stream",
         "wide": {"scale_free_obs": True, "refine_sigma0": 0.05},
+    },
+    "mixed-long": {
+        "scenarios": "mixed_stream",
+        "wide": {"scale_free_obs": True},
+        "total_timesteps": 180_000,
     },
     "mixed-tuned-long": {
         "scenarios": "mixed_stream",
