@@ -150,10 +150,7 @@ class WideConfig:
             check_bool(getattr(self, name), f"wide.{name}")
         check_choice(self.start, "wide.start", STARTS)
         check_choice(self.refine_carry, "wide.refine_carry", CARRY_MODES)
-        try:
-            check_refine_settings(self.refine_sigma0, self.refine_popsize)
-        except ValueError as err:
-            raise ValueError(f"wide.{err}") from None
+        check_refine_settings(self.refine_sigma0, self.refine_popsize, prefix="wide.")
         if (self.aimed_refine or self.sigma_control or self.greedy_move) and not self.refine:
             raise ValueError(
                 "wide.aimed_refine, wide.sigma_control and wide.greedy_move need wide.refine: true"

@@ -49,6 +49,7 @@ from uavpath_env.model.datasets import data_path
 __all__ = [
     "AblationConfig",
     "BASE",
+    "LONG_STEPS",
     "DESIGNS_24",
     "VALIDATION_HALVES",
     "VARIANTS",
@@ -104,21 +105,11 @@ VARIANTS: dict[str, dict[str, Any]] = {
             "scale_free_obs": True,
         },
     },
-    # ``mixed`` with the refine move at REFINE's tuned step size (docs/baselines.md),
-    # each trained three times as long too.
+    # ``mixed`` with the refine move at REFINE's tuned step size (docs/baselines.md);
+    # ``mixed-long`` and ``mixed-tuned-long`` (added below) train three times as long.
     "mixed-tuned": {
         "scenarios": "mixed_stream",
         "wide": {"scale_free_obs": True, "refine_sigma0": 0.05},
-    },
-    "mixed-long": {
-        "scenarios": "mixed_stream",
-        "wide": {"scale_free_obs": True},
-        "total_timesteps": 180_000,
-    },
-    "mixed-tuned-long": {
-        "scenarios": "mixed_stream",
-        "wide": {"scale_free_obs": True, "refine_sigma0": 0.05},
-        "total_timesteps": 180_000,
     },
     "portfolio": {
         "scenarios": "mixed_stream",
@@ -130,6 +121,11 @@ VARIANTS: dict[str, dict[str, Any]] = {
         },
     },
 }
+#: Training steps of the ``-long`` designs (three times the study's 60,000).
+LONG_STEPS = 180_000
+for _name in ("mixed", "mixed-tuned"):
+    VARIANTS[f"{_name}-long"] = {**VARIANTS[_name], "total_timesteps": LONG_STEPS}
+del _name
 #: The issue-24 designs of docs/learned_selector.md (``compose``, ``dac`` and
 #: ``portfolio`` substantive, ``mixed`` their common ground, ``mixed-no-scale-free``
 #: its ablation of the scale-free entries; ``compose-dac`` is defined but was left

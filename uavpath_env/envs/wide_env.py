@@ -177,11 +177,14 @@ _N_EXTRA = len(EXTRA_OBS_NAMES)
 _EMA = 0.1
 
 
-def check_refine_settings(sigma0: float, popsize: int) -> tuple[float, int]:
-    """``(refine_sigma0, refine_popsize)`` checked: ``(0, 1]`` and ``[2, 1000]``; ValueError."""
+def check_refine_settings(sigma0: float, popsize: int, prefix: str = "") -> tuple[float, int]:
+    """``(refine_sigma0, refine_popsize)`` checked: ``(0, 1]`` and ``[2, 1000]``; ValueError.
+
+    ``prefix`` goes before the field names in the message (``"wide."`` for a run's config).
+    """
     return (
-        check_number(sigma0, "refine_sigma0", low=1e-6, high=1.0),
-        check_int(popsize, "refine_popsize", low=2, high=1000),
+        check_number(sigma0, f"{prefix}refine_sigma0", low=1e-6, high=1.0),
+        check_int(popsize, f"{prefix}refine_popsize", low=2, high=1000),
     )
 
 
