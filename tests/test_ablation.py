@@ -139,6 +139,9 @@ def test_issue24_designs_train_on_the_mixed_stream_with_their_moves():
     ml = train_config(cfg, "mixed-long", 0)
     assert ml.total_timesteps == 180_000 and ml.wide.refine_sigma0 == 0.075
     assert long.eval_freq == 500 and long.run_dir.endswith("runs/mixed-tuned-long-s1")
+    xl = train_config(cfg, "mixed-tuned-xlong", 2)
+    assert xl.total_timesteps == 360_000 and xl.wide.refine_sigma0 == 0.05
+    assert xl.wide == long.wide and xl.scenarios == long.scenarios
 
 
 def test_a_finished_training_stays_finished_when_a_config_field_is_added(tmp_path):

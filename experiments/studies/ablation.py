@@ -50,6 +50,7 @@ __all__ = [
     "AblationConfig",
     "BASE",
     "LONG_STEPS",
+    "XLONG_STEPS",
     "DESIGNS_24",
     "VALIDATION_HALVES",
     "VARIANTS",
@@ -123,9 +124,12 @@ VARIANTS: dict[str, dict[str, Any]] = {
 }
 #: Training steps of the ``-long`` designs (three times the study's 60,000).
 LONG_STEPS = 180_000
+#: Training steps of ``mixed-tuned-xlong`` (six times the study's 60,000).
+XLONG_STEPS = 360_000
 for _name in ("mixed", "mixed-tuned"):
     VARIANTS[f"{_name}-long"] = {**VARIANTS[_name], "total_timesteps": LONG_STEPS}
 del _name
+VARIANTS["mixed-tuned-xlong"] = {**VARIANTS["mixed-tuned"], "total_timesteps": XLONG_STEPS}
 #: The issue-24 designs of docs/learned_selector.md (``compose``, ``dac`` and
 #: ``portfolio`` substantive, ``mixed`` their common ground, ``mixed-no-scale-free``
 #: its ablation of the scale-free entries; ``compose-dac`` is defined but was left
