@@ -1,5 +1,6 @@
 """experiments.studies.ablation: the table against a naive computation, configs, end to end."""
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -142,6 +143,10 @@ def test_issue24_designs_train_on_the_mixed_stream_with_their_moves():
     xl = train_config(cfg, "mixed-tuned-xlong", 2)
     assert xl.total_timesteps == 360_000 and xl.wide.refine_sigma0 == 0.05
     assert xl.wide == long.wide and xl.scenarios == long.scenarios
+    for name in ("compose", "dac"):
+        base, tl = train_config(cfg, name, 0), train_config(cfg, f"{name}-tuned-long", 0)
+        assert tl.total_timesteps == 180_000 and tl.wide.refine_sigma0 == 0.05
+        assert dataclasses.replace(tl.wide, refine_sigma0=0.075) == base.wide
 
 
 def test_a_finished_training_stays_finished_when_a_config_field_is_added(tmp_path):

@@ -130,6 +130,16 @@ for _name in ("mixed", "mixed-tuned"):
     VARIANTS[f"{_name}-long"] = {**VARIANTS[_name], "total_timesteps": LONG_STEPS}
 del _name
 VARIANTS["mixed-tuned-xlong"] = {**VARIANTS["mixed-tuned"], "total_timesteps": XLONG_STEPS}
+# The composing designs with what made ``mixed-tuned-long`` work: the tuned refine
+# step and three times the training.
+for _name in ("compose", "dac"):
+    _v = VARIANTS[_name]
+    VARIANTS[f"{_name}-tuned-long"] = {
+        **_v,
+        "wide": {**_v["wide"], "refine_sigma0": 0.05},
+        "total_timesteps": LONG_STEPS,
+    }
+del _name, _v
 #: The issue-24 designs of docs/learned_selector.md (``compose``, ``dac`` and
 #: ``portfolio`` substantive, ``mixed`` their common ground, ``mixed-no-scale-free``
 #: its ablation of the scale-free entries; ``compose-dac`` is defined but was left
