@@ -37,6 +37,7 @@ import yaml
 from tqdm.auto import tqdm
 
 from agents.registry import agent_label
+from agents.tuned import TUNED_PARAMS
 from experiments.runs.config import from_mapping, merge_mappings, parse_overrides, to_mapping
 from experiments.runs.evaluation import EvalConfig, evaluate
 from experiments.runs.pool import run_pool
@@ -110,7 +111,7 @@ VARIANTS: dict[str, dict[str, Any]] = {
     # ``mixed-long`` and ``mixed-tuned-long`` (added below) train three times as long.
     "mixed-tuned": {
         "scenarios": "mixed_stream",
-        "wide": {"scale_free_obs": True, "refine_sigma0": 0.05},
+        "wide": {"scale_free_obs": True, "refine_sigma0": TUNED_PARAMS["REFINE"]["sigma0"]},
     },
     "portfolio": {
         "scenarios": "mixed_stream",
@@ -136,7 +137,7 @@ for _name in ("compose", "dac"):
     _v = VARIANTS[_name]
     VARIANTS[f"{_name}-tuned-long"] = {
         **_v,
-        "wide": {**_v["wide"], "refine_sigma0": 0.05},
+        "wide": {**_v["wide"], "refine_sigma0": TUNED_PARAMS["REFINE"]["sigma0"]},
         "total_timesteps": LONG_STEPS,
     }
 del _name, _v
