@@ -17,6 +17,7 @@ __all__ = [
     "DEFAULT_POLICY",
     "action_nvec",
     "POLICY_12",
+    "POLICY_TUNED_LONG",
     "POLICY_WIDE",
     "SHIPPED_POLICIES",
     "PPOSelector",
@@ -39,12 +40,17 @@ POLICY_WIDE = POLICIES_DIR / "ppo-wide"
 #: Issue 24's first shipped policy (design ``mixed``: real-terrain crops in training,
 #: scale-free entries, the env's default refine step size), agent ``"PPO-MIXED"``.
 POLICY_MIXED = POLICIES_DIR / "ppo-mixed"
+#: Issue 24's second shipped policy (design ``mixed-tuned-long``, seed 0: 180,000 steps),
+#: shipped as ``PPO`` until a model of the design trained twice as long replaced it;
+#: agent ``"PPO-TUNED-LONG"``.
+POLICY_TUNED_LONG = POLICIES_DIR / "ppo-tuned-long"
 #: Agent names of the shipped policies.
 SHIPPED_POLICIES = {
     "PPO": DEFAULT_POLICY,
     "PPO-12": POLICY_12,
     "PPO-WIDE": POLICY_WIDE,
     "PPO-MIXED": POLICY_MIXED,
+    "PPO-TUNED-LONG": POLICY_TUNED_LONG,
 }
 
 

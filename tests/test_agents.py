@@ -112,6 +112,7 @@ EVERY_KIND = [
     "PPO-12",
     "PPO-WIDE",
     "PPO-MIXED",
+    "PPO-TUNED-LONG",
 ]
 
 
@@ -144,11 +145,19 @@ def test_policy_agents_share_the_model_not_the_state():
 
 
 def test_shipped_policies_run_on_the_env_they_were_trained_on():
-    """Issue 24: ppo-default refines at REFINE's tuned step (0.05); ppo-mixed, ppo-wide at 0.075."""
+    """Issue 24: ppo-default, ppo-tuned-long refine at REFINE's tuned step (0.05).
+
+    ppo-mixed and ppo-wide refine at the env's default, 0.075.
+    """
     from uavpath_env import benchmark_scenarios
 
     scen = benchmark_scenarios().get("A-smooth")
-    want = {"PPO": (0.05, 85), "PPO-MIXED": (0.075, 85), "PPO-WIDE": (0.075, 73)}
+    want = {
+        "PPO": (0.05, 85),
+        "PPO-TUNED-LONG": (0.05, 85),
+        "PPO-MIXED": (0.075, 85),
+        "PPO-WIDE": (0.075, 73),
+    }
     for name, (sigma0, n_obs) in want.items():
         env = make_agent(name).make_env(scen, budget=100)
         assert env.refine_sigma0 == sigma0, name

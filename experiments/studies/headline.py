@@ -5,8 +5,8 @@ README, the main job's report, ``tools/run_headline.py``):
 
 - the sets :data:`HEADLINE_SETS`: the shipped test set, its line-of-sight
   variant and the real-terrain test half (Olinda and Christmas Island);
-- every agent of :data:`HEADLINE_AGENTS` (49 with the groups expanded, the
-  shipped policies PPO, PPO-MIXED, PPO-WIDE and PPO-12 among them),
+- every agent of :data:`HEADLINE_AGENTS` (50 with the groups expanded, the
+  shipped policies PPO, PPO-TUNED-LONG, PPO-MIXED, PPO-WIDE and PPO-12 among them),
   with its tuned settings (:data:`agents.tuned.TUNED_PARAMS`);
 - the budgets (default 1,000 and 5,000 cost evaluations) and seeds (0-9).
 
@@ -50,9 +50,10 @@ __all__ = [
 
 #: The three test sets (file stems under ``uavpath_env/data/scenarios``).
 HEADLINE_SETS = ("test", "test_los", "real_test")
-#: Every agent ``eval.py`` compares (groups expand to 49 agents).
+#: Every agent ``eval.py`` compares (groups expand to 50 agents).
 HEADLINE_AGENTS = (
     "PPO",
+    "PPO-TUNED-LONG",
     "PPO-MIXED",
     "PPO-WIDE",
     "PPO-12",
@@ -68,6 +69,7 @@ HEADLINE_BUDGETS = (1000, 5000)
 #: Agents whose rows the overview always shows.
 FOCUS = (
     "PPO",
+    "PPO-TUNED-LONG",
     "PPO-MIXED",
     "PPO-WIDE",
     "PPO-12",

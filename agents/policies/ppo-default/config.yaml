@@ -1,10 +1,10 @@
 scenarios: mixed_stream
 env: UAVPathWide-v0
 validation: ''
-total_timesteps: 180000
+total_timesteps: 360000
 n_envs: 4
 subprocess: false
-seed: 0
+seed: 2
 masks: false
 acceptance: IE
 reward: log_best
@@ -14,7 +14,7 @@ normalize: true
 eval_freq: 20000
 eval_episodes: 8
 checkpoint_freq: 20000
-run_dir: reports/designs24/runs/mixed-tuned-long-s0
+run_dir: reports/designs24/runs/mixed-tuned-xlong-s2
 progress: false
 ppo:
   learning_rate: 0.0003
