@@ -27,9 +27,9 @@ __all__ = [
     "sample_action",
 ]
 
-#: The policy shipped with the package: the ``best/`` model of ``python train.py
-#: total_timesteps=800000 reward=log_best eval_freq=50000 checkpoint_freq=50000``
-#: (its ``README.md`` gives the recipe; ``config.yaml`` and ``run.json`` are that run's).
+#: The policy shipped with the package, agent ``"PPO"``: the ``best/`` model of issue 24's
+#: design ``mixed-tuned-xlong``, seed 2 (its ``README.md`` gives the recipe;
+#: ``config.yaml`` and ``run.json`` are that run's).
 POLICIES_DIR = Path(__file__).resolve().parent / "policies"
 DEFAULT_POLICY = POLICIES_DIR / "ppo-default"
 #: The shipped 12-action policy (``UAVPath-v0``, the paper's design), agent ``"PPO-12"``.
