@@ -346,3 +346,14 @@ def test_targets_match_the_headline_rows(seed):
         assert t.p == pytest.approx(ref)
     if t.place == 1:  # the headline's own p of the runner-up is the same test
         assert t.p == pytest.approx(tab.set_index("agent").loc[t.rival, "p_vs_best"])
+
+
+def test_every_shipped_policy_is_a_headline_agent_and_shown_in_the_overview():
+    """Issue 24: shipping a policy keeps the previous ones in the headline and its overview."""
+    from agents.ppo import SHIPPED_POLICIES
+    from agents.registry import expand_agents
+    from experiments.studies.headline import FOCUS, HEADLINE_AGENTS
+
+    agents = expand_agents(list(HEADLINE_AGENTS))
+    assert set(SHIPPED_POLICIES) <= set(agents)
+    assert set(SHIPPED_POLICIES) <= set(FOCUS) <= set(agents)
