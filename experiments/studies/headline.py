@@ -50,13 +50,11 @@ __all__ = [
 
 #: The three test sets (file stems under ``uavpath_env/data/scenarios``).
 HEADLINE_SETS = ("test", "test_los", "real_test")
+#: The shipped policies, newest first (the order of their rows).
+_POLICIES = ("PPO", "PPO-TUNED-LONG", "PPO-MIXED", "PPO-WIDE", "PPO-12")
 #: Every agent ``eval.py`` compares (groups expand to 50 agents).
 HEADLINE_AGENTS = (
-    "PPO",
-    "PPO-TUNED-LONG",
-    "PPO-MIXED",
-    "PPO-WIDE",
-    "PPO-12",
+    *_POLICIES,
     "REFINE",
     "classic",
     "classic+",
@@ -68,11 +66,7 @@ HEADLINE_AGENTS = (
 HEADLINE_BUDGETS = (1000, 5000)
 #: Agents whose rows the overview always shows.
 FOCUS = (
-    "PPO",
-    "PPO-TUNED-LONG",
-    "PPO-MIXED",
-    "PPO-WIDE",
-    "PPO-12",
+    *_POLICIES,
     "REFINE",
     "CMA-ES",
     "GR-AM",
