@@ -11,6 +11,17 @@ import pytest
 WATCHED = (signal.SIGINT, signal.SIGTERM)
 
 
+def pytest_configure(config: pytest.Config) -> None:
+    """Run with Python's default SIGINT handler even when started with SIGINT ignored.
+
+    A background job of a non-interactive shell (``make test &``, a cluster
+    job, ``nohup``) inherits SIGINT ignored; the tests of the Ctrl-C deferral
+    expect what a terminal gives, Python's ``default_int_handler``.
+    """
+    if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
 @pytest.fixture(autouse=True)
 def signal_handlers_restored(request: pytest.FixtureRequest) -> Iterator[None]:
     """Fail a test that leaves a SIGINT or SIGTERM handler other than the one it found.
