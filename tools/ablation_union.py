@@ -3,7 +3,7 @@
     .venv/bin/python tools/ablation_union.py reports/designs24 reports/designs24b \
         --out docs/designs24/union.csv
 
-Prints the table (markdown); ``--out`` also writes it as CSV (atomically).
+Prints the table as plain text; ``--out`` also writes it as CSV (atomically).
 Bad input: one line, exit 2.
 """
 
