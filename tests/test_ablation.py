@@ -11,6 +11,8 @@ import yaml
 from experiments.runs.config import to_mapping
 from experiments.studies.ablation import (
     DESIGNS_24,
+    LONG_STEPS,
+    PPO_PROBE_24,
     VARIANTS,
     AblationConfig,
     ablation_table,
@@ -147,6 +149,25 @@ def test_issue24_designs_train_on_the_mixed_stream_with_their_moves():
         base, tl = train_config(cfg, name, 0), train_config(cfg, f"{name}-tuned-long", 0)
         assert tl.total_timesteps == 180_000 and tl.wide.refine_sigma0 == 0.05
         assert dataclasses.replace(tl.wide, refine_sigma0=0.075) == base.wide
+
+
+def test_the_ppo_probe_changes_one_ppo_field_of_mixed_tuned_long():
+    """Each probe variant is ``mixed-tuned-long`` with exactly its PPO field changed."""
+    cfg = AblationConfig(steps=1000, eval_freq=500, variants=list(PPO_PROBE_24))
+    ref = train_config(cfg, "mixed-tuned-long", 0)
+    default = dataclasses.asdict(ref.ppo)
+    assert len(PPO_PROBE_24) >= 3
+    for name, change in PPO_PROBE_24.items():
+        tc = train_config(cfg, name, 0)
+        got = dataclasses.asdict(tc.ppo)
+        assert {k for k in got if got[k] != default[k]} == set(change)
+        assert all(got[k] == v for k, v in change.items())
+        assert tc.wide == ref.wide and tc.scenarios == ref.scenarios
+        assert tc.total_timesteps == LONG_STEPS and tc.run_dir.endswith(f"runs/{name}-s0")
+    # the study's ``train`` fields apply to every variant, the probe's own field wins
+    both = AblationConfig(steps=1000, eval_freq=500, train={"ppo": {"learning_rate": 5e-4}})
+    assert train_config(both, "mixed-tuned-long-lr1e-4", 1).ppo.learning_rate == 1e-4
+    assert train_config(both, "mixed-tuned-long-net256", 1).ppo.learning_rate == 5e-4
 
 
 def test_a_finished_training_stays_finished_when_a_config_field_is_added(tmp_path):

@@ -55,6 +55,7 @@ __all__ = [
     "DESIGNS_24",
     "VALIDATION_HALVES",
     "VARIANTS",
+    "PPO_PROBE_24",
     "ablation_table",
     "run_ablation",
 ]
@@ -141,6 +142,19 @@ for _name in ("compose", "dac"):
         "total_timesteps": LONG_STEPS,
     }
 del _name, _v
+#: The PPO hyperparameter probe of issue 24: ``mixed-tuned-long`` (180,000 steps)
+#: with one field of :class:`~experiments.runs.train_config.PPOConfig` changed
+#: from its default (learning rate 3e-4, hidden layers [64, 64], 256 steps per
+#: env per rollout, entropy coefficient 0.01).
+PPO_PROBE_24: dict[str, dict[str, Any]] = {
+    "mixed-tuned-long-lr1e-4": {"learning_rate": 1e-4},
+    "mixed-tuned-long-net256": {"net_arch": [256, 256]},
+    "mixed-tuned-long-rollout4k": {"n_steps": 1024},
+    "mixed-tuned-long-ent0": {"ent_coef": 0.0},
+}
+for _name, _ppo in PPO_PROBE_24.items():
+    VARIANTS[_name] = {**VARIANTS["mixed-tuned-long"], "ppo": dict(_ppo)}
+del _name, _ppo
 #: The issue-24 designs of docs/learned_selector.md (``compose``, ``dac`` and
 #: ``portfolio`` substantive, ``mixed`` their common ground, ``mixed-no-scale-free``
 #: its ablation of the scale-free entries; ``compose-dac`` is defined but was left
