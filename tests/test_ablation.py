@@ -14,6 +14,7 @@ from experiments.studies.ablation import (
     LONG_STEPS,
     PPO_PROBE_24,
     VARIANTS,
+    XLONG_STEPS,
     AblationConfig,
     ablation_table,
     train_config,
@@ -168,6 +169,19 @@ def test_the_ppo_probe_changes_one_ppo_field_of_mixed_tuned_long():
     both = AblationConfig(steps=1000, eval_freq=500, train={"ppo": {"learning_rate": 5e-4}})
     assert train_config(both, "mixed-tuned-long-lr1e-4", 1).ppo.learning_rate == 1e-4
     assert train_config(both, "mixed-tuned-long-net256", 1).ppo.learning_rate == 5e-4
+
+
+def test_the_long_entropy_free_design_is_xlong_without_the_entropy_bonus():
+    """``mixed-tuned-xlong-ent0`` differs from ``mixed-tuned-xlong`` in ``ent_coef`` only."""
+    cfg = AblationConfig(steps=1000, eval_freq=500, variants=["mixed-tuned-xlong-ent0"])
+    ref = train_config(cfg, "mixed-tuned-xlong", 0)
+    tc = train_config(cfg, "mixed-tuned-xlong-ent0", 0)
+    assert tc.total_timesteps == XLONG_STEPS == 2 * LONG_STEPS
+    got, default = dataclasses.asdict(tc.ppo), dataclasses.asdict(ref.ppo)
+    assert {k for k in got if got[k] != default[k]} == {"ent_coef"}
+    assert tc.ppo.ent_coef == 0.0 and ref.ppo.ent_coef > 0
+    assert tc.wide == ref.wide and tc.scenarios == ref.scenarios
+    assert tc.run_dir.endswith("runs/mixed-tuned-xlong-ent0-s0")
 
 
 def test_a_finished_training_stays_finished_when_a_config_field_is_added(tmp_path):

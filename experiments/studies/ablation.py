@@ -155,6 +155,12 @@ PPO_PROBE_24: dict[str, dict[str, Any]] = {
 for _name, _ppo in PPO_PROBE_24.items():
     VARIANTS[_name] = {**VARIANTS["mixed-tuned-long"], "ppo": dict(_ppo)}
 del _name, _ppo
+#: The probe's closest setting at the length of the shipped design: no entropy
+#: bonus, 360,000 steps (``mixed-tuned-xlong`` with ``ent_coef`` 0).
+VARIANTS["mixed-tuned-xlong-ent0"] = {
+    **VARIANTS["mixed-tuned-xlong"],
+    "ppo": dict(PPO_PROBE_24["mixed-tuned-long-ent0"]),
+}
 #: The issue-24 designs of docs/learned_selector.md (``compose``, ``dac`` and
 #: ``portfolio`` substantive, ``mixed`` their common ground, ``mixed-no-scale-free``
 #: its ablation of the scale-free entries; ``compose-dac`` is defined but was left
