@@ -12,6 +12,7 @@ from experiments.runs.config import to_mapping
 from experiments.studies.ablation import (
     DESIGNS_24,
     LONG_STEPS,
+    LR_SCHEDULES_24,
     PPO_PROBE_24,
     VARIANTS,
     XLONG_STEPS,
@@ -182,6 +183,23 @@ def test_the_long_entropy_free_design_is_xlong_without_the_entropy_bonus():
     assert tc.ppo.ent_coef == 0.0 and ref.ppo.ent_coef > 0
     assert tc.wide == ref.wide and tc.scenarios == ref.scenarios
     assert tc.run_dir.endswith("runs/mixed-tuned-xlong-ent0-s0")
+
+
+def test_the_lr_schedule_designs_change_only_the_rate_of_mixed_tuned_long():
+    """Each schedule variant is ``mixed-tuned-long`` with a linear rate (and its start)."""
+    cfg = AblationConfig(steps=1000, eval_freq=500, variants=list(LR_SCHEDULES_24))
+    ref = train_config(cfg, "mixed-tuned-long", 0)
+    default = dataclasses.asdict(ref.ppo)
+    assert ref.ppo.lr_schedule == "constant" and len(LR_SCHEDULES_24) == 2
+    for name, change in LR_SCHEDULES_24.items():
+        tc = train_config(cfg, name, 2)
+        got = dataclasses.asdict(tc.ppo)
+        assert {k for k in got if got[k] != default[k]} == set(change)
+        assert tc.ppo.lr_schedule == "linear"
+        assert tc.wide == ref.wide and tc.scenarios == ref.scenarios
+        assert tc.total_timesteps == LONG_STEPS and tc.run_dir.endswith(f"runs/{name}-s2")
+    assert train_config(cfg, "mixed-tuned-long-lr1e-3lin", 0).ppo.learning_rate == 1e-3
+    assert train_config(cfg, "mixed-tuned-long-lrlin", 0).ppo.learning_rate == 3e-4
 
 
 def test_a_finished_training_stays_finished_when_a_config_field_is_added(tmp_path):

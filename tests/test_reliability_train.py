@@ -98,6 +98,7 @@ def finished(sets, tmp_path) -> Path:
         ("ppo.net_arch=[8]", "ppo.net_arch"),
         ("n_envs=4", "n_envs"),
         ("ppo.learning_rate=1e-3", "ppo.learning_rate"),
+        ("ppo.lr_schedule=linear", "ppo.lr_schedule"),
         ("acceptance=AM", "acceptance"),
         ("validation=none", "validation"),
     ],
@@ -173,6 +174,8 @@ def test_allowed_resume_overrides(finished):
         ({"ent_coef": -0.1}, "ppo.ent_coef"),
         ({"vf_coef": float("inf")}, "ppo.vf_coef"),
         ({"max_grad_norm": 0.0}, "ppo.max_grad_norm"),
+        ({"lr_schedule": "cosine"}, "ppo.lr_schedule"),
+        ({"lr_schedule": 1}, "ppo.lr_schedule"),
     ],
 )
 def test_ppo_hyperparameters_validated(kw, field):
@@ -187,6 +190,7 @@ def test_ppo_hyperparameters_validated(kw, field):
         ("ppo.gamma=5", "ppo.gamma"),
         ("ppo.n_epochs=0", "ppo.n_epochs"),
         ("ppo.net_arch=[-5]", "ppo.net_arch"),
+        ("ppo.lr_schedule=cosine", "ppo.lr_schedule"),
     ],
 )
 def test_ppo_hyperparameters_cli(override, field, tmp_path, capsys):

@@ -435,3 +435,81 @@ def test_unknown_acceptance_and_reward_list_valid():
     assert "nope" in str(err.value) and all(r in str(err.value) for r in REWARDS)
     with pytest.raises(ValueError, match="reward"):
         load_config(TrainConfig, overrides=["reward=nope"])
+
+
+# ------------------------------------------------------------------ learning-rate schedules
+class LearningRates:
+    """Records the optimizer's learning rate at each PPO update (after SB3 sets it)."""
+
+    def __init__(self, mp: pytest.MonkeyPatch):
+        self.rates: list[float] = []
+        orig = PPO._update_learning_rate
+        rec = self
+
+        def update(model, optimizers):
+            orig(model, optimizers)
+            rec.rates.append(float(model.policy.optimizer.param_groups[0]["lr"]))
+
+        mp.setattr(PPO, "_update_learning_rate", update)
+
+
+@pytest.mark.parametrize("schedule", ["constant", "linear"])
+def test_lr_schedule_sets_the_rate_of_each_update(sets, tmp_path, schedule):
+    """Updates at 256 and 512 of 512 steps: ``linear`` gives lr x 1/2 and lr x 0."""
+    lr = 4e-4
+    ppo = PPOConfig(
+        n_steps=128,
+        batch_size=64,
+        n_epochs=2,
+        net_arch=[16],
+        learning_rate=lr,
+        lr_schedule=schedule,
+    )
+    with pytest.MonkeyPatch.context() as mp:
+        rec = LearningRates(mp)
+        train(tiny(sets, tmp_path / "run", total_timesteps=512, eval_freq=0, ppo=ppo))
+    want = [lr, lr] if schedule == "constant" else [lr / 2, 0.0]
+    assert rec.rates == pytest.approx(want, abs=1e-12)
+    # the saved model keeps its schedule and loads for evaluation
+    loaded = PPO.load(tmp_path / "run" / "model.zip", device="cpu")
+    assert loaded.lr_schedule(0.25) == pytest.approx(lr * (0.25 if schedule == "linear" else 1))
+    sel = PPOSelector(tmp_path / "run")
+    assert sel.predict(observations(sets[1], 1)[0])[0] in range(12)
+
+
+def test_a_resumed_linear_schedule_continues_where_it_stopped(sets, tmp_path):
+    """Interrupted after the update at 256 of 512 steps, the resumed update at 512 gets lr x 0."""
+    lr = 4e-4
+    ppo = PPOConfig(
+        n_steps=128,
+        batch_size=64,
+        n_epochs=2,
+        net_arch=[16],
+        learning_rate=lr,
+        lr_schedule="linear",
+    )
+    run = tmp_path / "run"
+    cfg = tiny(sets, run, total_timesteps=512, checkpoint_freq=256, eval_freq=0, ppo=ppo)
+    with pytest.MonkeyPatch.context() as mp:
+        rec = LearningRates(mp)
+        Capture(mp, interrupt_at=384)
+        assert train(cfg).interrupted
+    assert rec.rates == pytest.approx([lr / 2])
+    with pytest.MonkeyPatch.context() as mp:
+        rec = LearningRates(mp)
+        res = train(tiny(sets, total_timesteps=512, eval_freq=0, ppo=ppo), resume=run)
+    assert res.timesteps == 512 and rec.rates == pytest.approx([0.0], abs=1e-12)
+
+
+def test_lr_schedule_values():
+    from experiments.runs.training import ppo_learning_rate
+
+    # the constant schedule passes the float itself (models built as before the option)
+    got = ppo_learning_rate(PPOConfig(learning_rate=2e-4))
+    assert type(got) is float and got == 2e-4
+    lin = ppo_learning_rate(PPOConfig(learning_rate=2e-4, lr_schedule="linear"))
+    assert [lin(p) for p in (1.0, 0.5, 0.0)] == pytest.approx([2e-4, 1e-4, 0.0])
+    with pytest.raises(ValueError, match="ppo.lr_schedule"):
+        PPOConfig(lr_schedule="cosine")
+    cfg = load_config(TrainConfig, overrides=["ppo.lr_schedule=linear"])
+    assert cfg.ppo.lr_schedule == "linear"

@@ -61,14 +61,27 @@ TRAIN_STREAMS = (STREAM, "real_stream", "mixed_stream")
 
 #: The fields a resume may change (the rest describe the model, the env or the
 #: validation scores ``best/`` is compared on, and must stay as saved).
+#: Values of :attr:`PPOConfig.lr_schedule`.
+LR_SCHEDULES = ("constant", "linear")
+
 RESUME_OVERRIDABLE = ("total_timesteps", "eval_freq", "checkpoint_freq", "progress", "subprocess")
 
 
 @dataclass
 class PPOConfig:
-    """Hyperparameters passed to ``stable_baselines3.PPO`` (see its docs)."""
+    """Hyperparameters passed to ``stable_baselines3.PPO`` (see its docs).
+
+    ``lr_schedule`` is ``"constant"`` (``learning_rate`` throughout) or
+    ``"linear"`` (``learning_rate`` times the fraction of ``total_timesteps``
+    still to train: ``learning_rate`` at step 0, 0 at the end; SB3's
+    ``LinearSchedule``, the RL zoo's ``lin_`` schedules).  The fraction is
+    taken of the run's ``total_timesteps``, so a resume to the same total
+    follows the same schedule; a resume that raises the total stretches what
+    is left of it.
+    """
 
     learning_rate: float = 3e-4
+    lr_schedule: str = "constant"
     n_steps: int = 256
     batch_size: int = 256
     n_epochs: int = 10
@@ -90,6 +103,10 @@ class PPOConfig:
             check_int(getattr(self, name), f"ppo.{name}", low=lo)
 
         number("learning_rate", lambda v: v > 0, "> 0")
+        if self.lr_schedule not in LR_SCHEDULES:
+            raise ValueError(
+                f"ppo.lr_schedule must be one of {list(LR_SCHEDULES)}, got {self.lr_schedule!r}"
+            )
         integer("n_steps", 1)
         integer("batch_size", 2)  # SB3 normalizes advantages over a batch
         integer("n_epochs", 1)

@@ -87,6 +87,7 @@ __all__ = [
     "WideConfig",
     "make_training_envs",
     "new_model",
+    "ppo_learning_rate",
     "resume_conflicts",
     "train",
 ]
@@ -186,6 +187,20 @@ def _algorithm(cfg: TrainConfig) -> Any:
     return PPO
 
 
+def ppo_learning_rate(p: PPOConfig) -> float | Callable[[float], float]:
+    """What SB3's ``learning_rate`` gets for ``p``: a float, or a schedule of progress.
+
+    A schedule maps SB3's ``progress_remaining`` (1 at the start of training,
+    0 at its end) to a learning rate; ``"constant"`` passes the float itself,
+    so constant-rate models are built exactly as before the option existed.
+    """
+    if p.lr_schedule == "linear":
+        from stable_baselines3.common.utils import LinearSchedule
+
+        return LinearSchedule(start=p.learning_rate, end=0.0, end_fraction=1.0)
+    return p.learning_rate
+
+
 def new_model(cfg: TrainConfig, venv: Any, *, tensorboard_log: str | None = None) -> Any:
     """A fresh PPO (MaskablePPO with ``cfg.masks``) on ``venv`` as :func:`train` builds it.
 
@@ -200,7 +215,7 @@ def new_model(cfg: TrainConfig, venv: Any, *, tensorboard_log: str | None = None
     return _algorithm(cfg)(
         "MlpPolicy",
         venv,
-        learning_rate=p.learning_rate,
+        learning_rate=ppo_learning_rate(p),
         n_steps=p.n_steps,
         batch_size=p.batch_size,
         n_epochs=p.n_epochs,

@@ -56,6 +56,7 @@ __all__ = [
     "VALIDATION_HALVES",
     "VARIANTS",
     "PPO_PROBE_24",
+    "LR_SCHEDULES_24",
     "ablation_table",
     "run_ablation",
 ]
@@ -161,6 +162,16 @@ VARIANTS["mixed-tuned-xlong-ent0"] = {
     **VARIANTS["mixed-tuned-xlong"],
     "ppo": dict(PPO_PROBE_24["mixed-tuned-long-ent0"]),
 }
+#: Learning-rate schedules (issue 24): ``mixed-tuned-long`` (180,000 steps) with
+#: the rate decayed linearly to 0 over the training, from the default 3e-4
+#: (``-lrlin``, mean rate 1.5e-4) and from 1e-3 (``-lr1e-3lin``, mean 5e-4).
+LR_SCHEDULES_24: dict[str, dict[str, Any]] = {
+    "mixed-tuned-long-lrlin": {"lr_schedule": "linear"},
+    "mixed-tuned-long-lr1e-3lin": {"lr_schedule": "linear", "learning_rate": 1e-3},
+}
+for _name, _ppo in LR_SCHEDULES_24.items():
+    VARIANTS[_name] = {**VARIANTS["mixed-tuned-long"], "ppo": dict(_ppo)}
+del _name, _ppo
 #: The issue-24 designs of docs/learned_selector.md (``compose``, ``dac`` and
 #: ``portfolio`` substantive, ``mixed`` their common ground, ``mixed-no-scale-free``
 #: its ablation of the scale-free entries; ``compose-dac`` is defined but was left
