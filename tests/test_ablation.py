@@ -202,6 +202,19 @@ def test_the_lr_schedule_designs_change_only_the_rate_of_mixed_tuned_long():
     assert train_config(cfg, "mixed-tuned-long-lrlin", 0).ppo.learning_rate == 3e-4
 
 
+def test_the_long_schedule_design_is_xlong_with_the_linear_rate_from_1e_3():
+    """``mixed-tuned-xlong-lr1e-3lin`` differs from ``mixed-tuned-xlong`` in the rate only."""
+    cfg = AblationConfig(steps=1000, eval_freq=500, variants=["mixed-tuned-xlong-lr1e-3lin"])
+    ref = train_config(cfg, "mixed-tuned-xlong", 1)
+    tc = train_config(cfg, "mixed-tuned-xlong-lr1e-3lin", 1)
+    assert tc.total_timesteps == XLONG_STEPS
+    got, default = dataclasses.asdict(tc.ppo), dataclasses.asdict(ref.ppo)
+    assert {k for k in got if got[k] != default[k]} == {"lr_schedule", "learning_rate"}
+    assert (tc.ppo.lr_schedule, tc.ppo.learning_rate) == ("linear", 1e-3)
+    assert tc.wide == ref.wide and tc.scenarios == ref.scenarios
+    assert tc.run_dir.endswith("runs/mixed-tuned-xlong-lr1e-3lin-s1")
+
+
 def test_a_finished_training_stays_finished_when_a_config_field_is_added(tmp_path):
     """A run saved before a field existed is kept: the new field takes its default."""
     from experiments.studies.ablation import _finished

@@ -172,6 +172,12 @@ LR_SCHEDULES_24: dict[str, dict[str, Any]] = {
 for _name, _ppo in LR_SCHEDULES_24.items():
     VARIANTS[_name] = {**VARIANTS["mixed-tuned-long"], "ppo": dict(_ppo)}
 del _name, _ppo
+#: The better schedule at the length of the shipped design: 360,000 steps
+#: (``mixed-tuned-xlong`` with the rate decayed linearly from 1e-3 to 0).
+VARIANTS["mixed-tuned-xlong-lr1e-3lin"] = {
+    **VARIANTS["mixed-tuned-xlong"],
+    "ppo": dict(LR_SCHEDULES_24["mixed-tuned-long-lr1e-3lin"]),
+}
 #: The issue-24 designs of docs/learned_selector.md (``compose``, ``dac`` and
 #: ``portfolio`` substantive, ``mixed`` their common ground, ``mixed-no-scale-free``
 #: its ablation of the scale-free entries; ``compose-dac`` is defined but was left
