@@ -59,11 +59,11 @@ STREAM = "stream"
 #: and their even mix (issue 24).
 TRAIN_STREAMS = (STREAM, "real_stream", "mixed_stream")
 
-#: The fields a resume may change (the rest describe the model, the env or the
-#: validation scores ``best/`` is compared on, and must stay as saved).
 #: Values of :attr:`PPOConfig.lr_schedule`.
 LR_SCHEDULES = ("constant", "linear")
 
+#: The fields a resume may change (the rest describe the model, the env or the
+#: validation scores ``best/`` is compared on, and must stay as saved).
 RESUME_OVERRIDABLE = ("total_timesteps", "eval_freq", "checkpoint_freq", "progress", "subprocess")
 
 
