@@ -146,7 +146,10 @@ def policy_probabilities(model: Any, obs: np.ndarray, mask: np.ndarray | None = 
     with torch.no_grad():
         obs_t, _ = model.policy.obs_to_tensor(np.asarray(obs, dtype=np.float32).reshape(1, -1))
         dist = model.policy.get_distribution(obs_t)
-        parts = dist.distribution if isinstance(dist.distribution, list) else [dist.distribution]
+        # SB3's MultiCategorical keeps its list in ``distribution``; sb3-contrib's
+        # MaskableMultiCategorical in ``distributions``.
+        inner = getattr(dist, "distributions", None) or dist.distribution
+        parts = inner if isinstance(inner, list) else [inner]
         p = np.concatenate([d.probs.cpu().numpy().reshape(-1) for d in parts]).astype(np.float64)
     return _renormalize(p, action_nvec(model.action_space), mask)
 

@@ -56,6 +56,7 @@ __all__ = [
     "VALIDATION_HALVES",
     "VARIANTS",
     "PPO_PROBE_24",
+    "JOINT_24",
     "LR_SCHEDULES_24",
     "ablation_table",
     "run_ablation",
@@ -178,6 +179,19 @@ VARIANTS["mixed-tuned-xlong-lr1e-3lin"] = {
     **VARIANTS["mixed-tuned-xlong"],
     "ppo": dict(LR_SCHEDULES_24["mixed-tuned-long-lr1e-3lin"]),
 }
+#: Joint changes on the best 180,000-step recipe (``mixed-tuned-long-lr1e-3lin``):
+#: ``-masked`` trains sb3-contrib's MaskablePPO with the env's action masks (a
+#: heuristic that cannot act, or refine without an interior point, gets
+#: probability 0; another algorithm), ``-ent0`` adds the probe's no-entropy-bonus
+#: setting to the schedule (the two best one-field changes together).
+JOINT_24: dict[str, dict[str, Any]] = {
+    "mixed-tuned-long-lr1e-3lin-masked": {"masks": True},
+    "mixed-tuned-long-lr1e-3lin-ent0": {"ppo": dict(PPO_PROBE_24["mixed-tuned-long-ent0"])},
+}
+for _name, _change in JOINT_24.items():
+    _v = VARIANTS["mixed-tuned-long-lr1e-3lin"]
+    VARIANTS[_name] = {**_v, **_change, "ppo": {**_v["ppo"], **_change.get("ppo", {})}}
+del _name, _change, _v
 #: The issue-24 designs of docs/learned_selector.md (``compose``, ``dac`` and
 #: ``portfolio`` substantive, ``mixed`` their common ground, ``mixed-no-scale-free``
 #: its ablation of the scale-free entries; ``compose-dac`` is defined but was left
