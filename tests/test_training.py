@@ -402,6 +402,36 @@ def test_masks_trains_maskable_ppo(sets, tmp_path):
     assert r.evaluations == 40 and r.best_total > 0
 
 
+def test_masked_wide_policy_evaluates_in_run_and_masks_each_component(sets, tmp_path):
+    """MaskablePPO on ``UAVPathWide-v0``: the in-run evaluation runs (it crashed on
+    sb3-contrib's MaskableMultiCategorical), and masked probabilities are 0 with
+    every component's block summing to 1, the torch and numpy paths alike."""
+    from sb3_contrib import MaskablePPO
+
+    from experiments.runs.train_config import WideConfig
+
+    run = tmp_path / "run"
+    train(tiny(sets, run, masks=True, env="UAVPathWide-v0", wide=WideConfig(start="line")))
+    got = [(r["timesteps"], r["phase"]) for r in rows(run / "evaluations.csv")]
+    assert got == [("128", "periodic"), ("256", "periodic"), ("256", "final")]
+    sel = PPOSelector(run)
+    assert sel.masks and isinstance(sel.model, MaskablePPO)
+    env = sel.make_env(load_scenario_set(sets[1])[0], budget=64)
+    obs, _ = env.reset(seed=0)
+    mask = env.action_masks().copy()
+    mask[[0, 12]] = False  # K1 and refine cannot be chosen
+    obs_n = sel.normalize(obs)
+    p = policy_probabilities(sel.model, obs_n, mask)
+    nvec = sel.nvec
+    assert p.shape == (int(nvec.sum()),) and list(nvec) == [13, 4, 4]
+    assert np.all(p[~mask] == 0.0) and np.all(p[mask] > 0.0)
+    ends = np.cumsum(nvec)
+    assert np.allclose([p[a:b].sum() for a, b in zip(ends - nvec, ends)], 1.0)
+    unmasked = policy_probabilities(sel.model, obs_n)
+    assert unmasked[0] > 0.0 and unmasked[12] > 0.0
+    assert np.allclose(sel.action_probabilities(obs, mask), p, atol=1e-6)
+
+
 # ------------------------------------------------------------------ invalid configs
 @pytest.mark.parametrize(
     "kw, match",
