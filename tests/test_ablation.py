@@ -11,6 +11,7 @@ import yaml
 from experiments.runs.config import to_mapping
 from experiments.studies.ablation import (
     DESIGNS_24,
+    JOINT_24,
     LONG_STEPS,
     LR_SCHEDULES_24,
     PPO_PROBE_24,
@@ -213,6 +214,27 @@ def test_the_long_schedule_design_is_xlong_with_the_linear_rate_from_1e_3():
     assert (tc.ppo.lr_schedule, tc.ppo.learning_rate) == ("linear", 1e-3)
     assert tc.wide == ref.wide and tc.scenarios == ref.scenarios
     assert tc.run_dir.endswith("runs/mixed-tuned-xlong-lr1e-3lin-s1")
+
+
+def test_the_joint_designs_change_one_thing_of_the_best_long_recipe():
+    """``JOINT_24`` and ``-restart``: ``mixed-tuned-long-lr1e-3lin`` with masks, no
+    entropy bonus or IPOP restarts in the refine move, nothing else."""
+    names = [*JOINT_24, "mixed-tuned-long-lr1e-3lin-restart"]
+    cfg = AblationConfig(steps=1000, eval_freq=500, variants=names)
+    ref = dataclasses.asdict(train_config(cfg, "mixed-tuned-long-lr1e-3lin", 0))
+    changed = {}
+    for name in names:
+        got = dataclasses.asdict(train_config(cfg, name, 0))
+        assert got["run_dir"].endswith(f"runs/{name}-s0")
+        changed[name] = {
+            (part, k) for part in ("ppo", "wide") for k in got[part] if got[part][k] != ref[part][k]
+        } | {k for k in got if k not in ("ppo", "wide", "run_dir") and got[k] != ref[k]}
+    assert changed == {
+        "mixed-tuned-long-lr1e-3lin-masked": {"masks"},
+        "mixed-tuned-long-lr1e-3lin-ent0": {("ppo", "ent_coef")},
+        "mixed-tuned-long-lr1e-3lin-restart": {("wide", "restart_move")},
+    }
+    assert ref["ppo"]["lr_schedule"] == "linear" and ref["total_timesteps"] == LONG_STEPS
 
 
 def test_a_finished_training_stays_finished_when_a_config_field_is_added(tmp_path):

@@ -149,6 +149,7 @@ class WideConfig:
     sigma_control: bool = False
     scale_free_obs: bool = False
     greedy_move: bool = False
+    restart_move: bool = False
     refine_sigma0: float = REFINE_SIGMA0
     refine_popsize: int = REFINE_POPSIZE
 
@@ -163,14 +164,17 @@ class WideConfig:
             "sigma_control",
             "scale_free_obs",
             "greedy_move",
+            "restart_move",
         ):
             check_bool(getattr(self, name), f"wide.{name}")
         check_choice(self.start, "wide.start", STARTS)
         check_choice(self.refine_carry, "wide.refine_carry", CARRY_MODES)
         check_refine_settings(self.refine_sigma0, self.refine_popsize, prefix="wide.")
-        if (self.aimed_refine or self.sigma_control or self.greedy_move) and not self.refine:
+        needs_refine = (self.aimed_refine, self.sigma_control, self.greedy_move, self.restart_move)
+        if any(needs_refine) and not self.refine:
             raise ValueError(
-                "wide.aimed_refine, wide.sigma_control and wide.greedy_move need wide.refine: true"
+                "wide.aimed_refine, wide.sigma_control, wide.greedy_move and "
+                "wide.restart_move need wide.refine: true"
             )
 
 

@@ -192,6 +192,13 @@ for _name, _change in JOINT_24.items():
     _v = VARIANTS["mixed-tuned-long-lr1e-3lin"]
     VARIANTS[_name] = {**_v, **_change, "ppo": {**_v["ppo"], **_change.get("ppo", {})}}
 del _name, _change, _v
+#: IPOP restarts in the refine move (issue 24's evidence: on the generated test set
+#: CMA-ES's IPOP restarts lead at 5,000 evaluations, and the policy's refine only
+#: restarts locally): the best 180,000-step recipe with ``wide.restart_move``.
+VARIANTS["mixed-tuned-long-lr1e-3lin-restart"] = {
+    **VARIANTS["mixed-tuned-long-lr1e-3lin"],
+    "wide": {**VARIANTS["mixed-tuned-long-lr1e-3lin"]["wide"], "restart_move": True},
+}
 #: The issue-24 designs of docs/learned_selector.md (``compose``, ``dac`` and
 #: ``portfolio`` substantive, ``mixed`` their common ground, ``mixed-no-scale-free``
 #: its ablation of the scale-free entries; ``compose-dac`` is defined but was left

@@ -63,12 +63,20 @@ behaviour, bit for bit):
   :data:`SIGMA_FACTORS` (0.5, 1, 2) applied to the strategy before a refine
   or aimed step (dynamic algorithm configuration of CMA-ES's step size, as
   DACBench's CMA-ES benchmark).
+- ``restart_move=True``: the last move, ``refine-restart``: an IPOP restart
+  of the refinement (Auger & Hansen 2005): a new CMA-ES from the current
+  path at the start step size ``refine_sigma0`` with twice the population
+  of the episode's last strategy (at most :data:`MAX_POPSIZE`), then ``k``
+  generations; later refine steps go on with it.  With this option a
+  strategy that stops (``es.stop()``) restarts the same way, instead of
+  at its own last step size with the same population.
 - ``scale_free_obs=True``: the observation ends with
   :data:`~uavpath_env.envs.scale_free.SCALE_FREE_NAMES` (12 entries in
   ``[0, 1]`` that mean the same at every scale).
 
-The options' own observation entries (``last_aimed``, ``last_greedy``, the
-step-size factor one-hot) come after :data:`EXTRA_OBS_NAMES`, before the
+The options' own observation entries (``last_aimed``, ``last_greedy``,
+``last_restart`` and ``refine_pop_level``: the IPOP doublings so far over 8,
+clipped to 1; the step-size factor one-hot) come after :data:`EXTRA_OBS_NAMES`, before the
 scale-free ones; :attr:`UAVPathWideEnv.obs_names` lists them all.
 
 Observation: ``UAVPath-v0``'s 60 entries (a refine step leaves the heuristic
@@ -129,6 +137,7 @@ __all__ = [
     "ENV_IDS",
     "EXTRA_OBS_NAMES",
     "INTENSITIES",
+    "MAX_POPSIZE",
     "REFINE",
     "REFINE_POPSIZE",
     "REFINE_SIGMA0",
@@ -159,6 +168,8 @@ INTENSITIES = (1, 2, 4, 12)
 #: the ``CMA-ES`` agent's tuned settings (:mod:`agents.blackbox`).
 REFINE_SIGMA0 = 0.075
 REFINE_POPSIZE = 8
+#: Largest population of the refinement (``refine_popsize``'s bound; IPOP restarts stop doubling).
+MAX_POPSIZE = 1000
 #: Initial paths of ``start``.
 STARTS = ("random", "line")
 #: The observation entries ``extra_obs`` adds after ``UAVPath-v0``'s 60.
@@ -174,6 +185,8 @@ EXTRA_OBS_NAMES: tuple[str, ...] = (
 #: All observation names with ``extra_obs=True``.
 WIDE_OBS_NAMES: tuple[str, ...] = (*OBS_NAMES, *EXTRA_OBS_NAMES)
 _N_EXTRA = len(EXTRA_OBS_NAMES)
+#: ``refine_pop_level`` is the IPOP doublings so far over this (clipped to 1).
+_POP_DOUBLINGS = 8.0
 _EMA = 0.1
 
 
@@ -184,7 +197,7 @@ def check_refine_settings(sigma0: float, popsize: int, prefix: str = "") -> tupl
     """
     return (
         check_number(sigma0, f"{prefix}refine_sigma0", low=1e-6, high=1.0),
-        check_int(popsize, f"{prefix}refine_popsize", low=2, high=1000),
+        check_int(popsize, f"{prefix}refine_popsize", low=2, high=MAX_POPSIZE),
     )
 
 
@@ -219,6 +232,7 @@ class UAVPathWideEnv(UAVPathEnv):
         sigma_control: bool = False,
         scale_free_obs: bool = False,
         greedy_move: bool = False,
+        restart_move: bool = False,
         **kwargs: Any,
     ) -> None:
         super().__init__(scenario, **kwargs)
@@ -235,17 +249,27 @@ class UAVPathWideEnv(UAVPathEnv):
         self.sigma_control = check_bool(sigma_control, "sigma_control")
         self.scale_free_obs = check_bool(scale_free_obs, "scale_free_obs")
         self.greedy_move = check_bool(greedy_move, "greedy_move")
-        if (self.aimed_refine or self.sigma_control or self.greedy_move) and not self.refine:
-            raise ValueError("aimed_refine, sigma_control and greedy_move need refine=True")
+        self.restart_move = check_bool(restart_move, "restart_move")
+        if (
+            self.aimed_refine or self.sigma_control or self.greedy_move or self.restart_move
+        ) and not self.refine:
+            raise ValueError(
+                "aimed_refine, sigma_control, greedy_move and restart_move need refine=True"
+            )
         #: Index of the greedy move (the last move; -1 without ``greedy_move``).
         self.greedy_index = (
             N_HEURISTICS + 1 + (1 if self.aimed_refine else 0) if self.greedy_move else -1
         )
-        nvec = [
+        n_moves = (
             N_HEURISTICS
             + (1 if self.refine else 0)
             + (1 if self.aimed_refine else 0)
-            + (1 if self.greedy_move else 0),
+            + (1 if self.greedy_move else 0)
+        )
+        #: Index of the IPOP restart move (the last move; -1 without ``restart_move``).
+        self.restart_index = n_moves if self.restart_move else -1
+        nvec = [
+            n_moves + (1 if self.restart_move else 0),
             len(ACCEPT_LEVELS) if self.acceptance_control else 1,
             len(INTENSITIES) if self.intensity_control else 1,
         ]
@@ -264,6 +288,7 @@ class UAVPathWideEnv(UAVPathEnv):
         more = [
             *(["last_aimed"] if self.aimed_refine else []),
             *(["last_greedy"] if self.greedy_move else []),
+            *(["last_restart", "refine_pop_level"] if self.restart_move else []),
             *([f"last_sigma_x{f:g}" for f in SIGMA_FACTORS] if self.sigma_control else []),
             *(SCALE_FREE_NAMES if self.scale_free_obs else ()),
         ]
@@ -276,6 +301,7 @@ class UAVPathWideEnv(UAVPathEnv):
         self.observation_space = spaces.Box(lo, hi, dtype=np.float32)
         self._obs = np.zeros(OBS_SIZE + _N_EXTRA, dtype=np.float32)
         self._es: Any = None
+        self._pop = self.refine_popsize
 
     # -------------------------------------------------------------- episode
     def _initial_points(self, s: Scenario, n: int) -> np.ndarray:
@@ -288,6 +314,7 @@ class UAVPathWideEnv(UAVPathEnv):
     ) -> tuple[np.ndarray, dict[str, Any]]:
         """As :meth:`UAVPathEnv.reset`; also forgets the refinement's state."""
         self._es = None
+        self._pop = self.refine_popsize
         self._es_anchor: Solution | None = None
         self._es_box: PathBox | None = None
         self._es_rng: np.random.Generator | None = None
@@ -319,6 +346,8 @@ class UAVPathWideEnv(UAVPathEnv):
             moves = np.append(moves, self.current.n > 2)
         if self.greedy_move:
             moves = np.append(moves, bool(moves[:N_HEURISTICS].any()))
+        if self.restart_move:
+            moves = np.append(moves, self.current.n > 2)
         return np.concatenate([moves, np.ones(int(self.nvec[1:].sum()), dtype=bool)])
 
     def _check_wide(self, action: Any) -> tuple[int, int, int, int]:
@@ -348,9 +377,10 @@ class UAVPathWideEnv(UAVPathEnv):
         cur = self._current
         prev_best = self._best.cost.total
         prev_cur = cur.cost.total
-        refining = move == REFINE or (self.aimed_refine and move == AIMED)
-        if move == REFINE:
-            op, cand = self._refine(k, SIGMA_FACTORS[sig])
+        restart = move == self.restart_index
+        refining = move == REFINE or restart or (self.aimed_refine and move == AIMED)
+        if move == REFINE or restart:
+            op, cand = self._refine(k, SIGMA_FACTORS[sig], restart=restart)
         elif move == self.greedy_index:
             op, cand = self._greedy(cur, k)
         elif move == AIMED:
@@ -369,7 +399,7 @@ class UAVPathWideEnv(UAVPathEnv):
             accepted = self._accept(delta, level, prev_cur)
             if accepted:
                 self._current = cand
-                if move == REFINE:
+                if move == REFINE or restart:
                     self._es_anchor = cand  # the strategy goes on from its own candidate
                 elif self.aimed_refine and move == AIMED:
                     self._aim_anchor = cand
@@ -456,9 +486,18 @@ class UAVPathWideEnv(UAVPathEnv):
         return op, (None if best is None else _solution(*best))
 
     def _new_cma(
-        self, x0: np.ndarray, sigma: float, rng: np.random.Generator, stds: Any = None
+        self,
+        x0: np.ndarray,
+        sigma: float,
+        rng: np.random.Generator,
+        stds: Any = None,
+        popsize: int | None = None,
     ) -> Any:
-        """A ``cma.CMAEvolutionStrategy`` drawing its deviates from ``rng`` (not numpy's global)."""
+        """A ``cma.CMAEvolutionStrategy`` drawing its deviates from ``rng`` (not numpy's global).
+
+        ``popsize``: default the refinement's current one (``refine_popsize``, or
+        what the IPOP restarts doubled it to).
+        """
         import cma
 
         def randn(*shape: int) -> np.ndarray:
@@ -466,7 +505,7 @@ class UAVPathWideEnv(UAVPathEnv):
 
         opts: dict[str, Any] = {
             "bounds": [0.0, 1.0],
-            "popsize": self.refine_popsize,
+            "popsize": self._pop if popsize is None else popsize,
             "seed": float("nan"),  # no numpy.random seeding: deviates come from randn
             "randn": randn,
             "verbose": -9,
@@ -477,9 +516,12 @@ class UAVPathWideEnv(UAVPathEnv):
             opts["CMA_stds"] = list(stds)
         return cma.CMAEvolutionStrategy(x0, sigma, opts)
 
-    def _start_es(self, cur: Solution) -> bool:
+    def _start_es(self, cur: Solution, ipop: bool = False) -> bool:
+        """A new strategy from ``cur``; ``ipop``: at ``refine_sigma0`` with twice the population."""
         sigma = self.refine_sigma0
-        if self._es is not None and self._es_box is not None and self._es_box.n == cur.n:
+        if ipop:
+            self._pop = min(2 * self._pop, MAX_POPSIZE)
+        elif self._es is not None and self._es_box is not None and self._es_box.n == cur.n:
             sigma = min(float(self._es.sigma), self.refine_sigma0)
         box = PathBox(self.scenario, cur.n)  # type: ignore[arg-type]
         if box.dim == 0:
@@ -510,12 +552,22 @@ class UAVPathWideEnv(UAVPathEnv):
         self._es_anchor = cur
         return True
 
-    def _refine(self, k: int, factor: float = 1.0) -> tuple[str, Solution | None]:
-        """``k`` CMA-ES generations from the current path; the best candidate or ``None``."""
+    def _refine(
+        self, k: int, factor: float = 1.0, restart: bool = False
+    ) -> tuple[str, Solution | None]:
+        """``k`` CMA-ES generations from the current path; the best candidate or ``None``.
+
+        ``restart`` (the ``refine-restart`` move): an IPOP restart first.
+        """
         cur = self._current
         assert cur is not None
-        if self._es is None or self._es.stop():
-            ready = self._start_es(cur)
+        if restart:
+            if cur.n <= 2:
+                return "none", None
+            ready = self._start_es(cur, ipop=True)
+        elif self._es is None or self._es.stop():
+            ipop = self.restart_move and self._es is not None
+            ready = self._start_es(cur, ipop=ipop)
         elif self._es_anchor is not cur:
             ready = self._carry_es(cur) if self.refine_carry == "recentre" else self._start_es(cur)
         else:
@@ -527,7 +579,8 @@ class UAVPathWideEnv(UAVPathEnv):
         if factor != 1.0:
             es.sigma = float(np.clip(es.sigma * factor, 1e-8, 0.5))
         best = self._generations(es, k, box.decode)
-        return ("refine" if best is not None else "none"), best
+        name = "refine-restart" if restart else "refine"
+        return (name if best is not None else "none"), best
 
     def _aimed(self, k: int, factor: float = 1.0) -> tuple[str, Solution | None]:
         """``k`` generations of a CMA-ES on the costliest interior point and its neighbours."""
@@ -548,7 +601,9 @@ class UAVPathWideEnv(UAVPathEnv):
                 idx = window_coordinates(window)
                 self._aim_rng = np.random.default_rng(int(self.np_random.integers(2**63 - 1)))
                 x = box.encode(cur.points)
-                self._aim_es = self._new_cma(x[idx], self.refine_sigma0, self._aim_rng)
+                self._aim_es = self._new_cma(
+                    x[idx], self.refine_sigma0, self._aim_rng, popsize=self.refine_popsize
+                )
                 self._aim_window = window
                 self._aim_anchor = cur
                 self._aim_full = x
@@ -616,6 +671,10 @@ class UAVPathWideEnv(UAVPathEnv):
         if self.greedy_move:
             last = self._last[0] == self.greedy_index
             parts.append(np.array([1.0 if last else 0.0], np.float32))
+        if self.restart_move:
+            level = math.log2(self._pop / self.refine_popsize) / _POP_DOUBLINGS
+            last = 1.0 if self._last[0] == self.restart_index else 0.0
+            parts.append(np.array([last, min(max(level, 0.0), 1.0)], np.float32))
         if self.sigma_control:
             oh = np.zeros(len(SIGMA_FACTORS), np.float32)
             if self._last_sigma >= 0:
