@@ -672,9 +672,9 @@ class UAVPathWideEnv(UAVPathEnv):
             last = self._last[0] == self.greedy_index
             parts.append(np.array([1.0 if last else 0.0], np.float32))
         if self.restart_move:
-            level = math.log2(self._pop / self.refine_popsize) / _POP_DOUBLINGS
-            last = 1.0 if self._last[0] == self.restart_index else 0.0
-            parts.append(np.array([last, min(max(level, 0.0), 1.0)], np.float32))
+            pop_level = math.log2(self._pop / self.refine_popsize) / _POP_DOUBLINGS
+            restarted = 1.0 if self._last[0] == self.restart_index else 0.0
+            parts.append(np.array([restarted, min(max(pop_level, 0.0), 1.0)], np.float32))
         if self.sigma_control:
             oh = np.zeros(len(SIGMA_FACTORS), np.float32)
             if self._last_sigma >= 0:
