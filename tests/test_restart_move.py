@@ -139,7 +139,9 @@ def test_same_seed_same_episode_with_restarts():
 
     a, b = run(4), run(4)
     assert np.array_equal(a[0], b[0]) and a[1] == b[1]
-    assert not np.array_equal(run(5)[0][: len(a[0])], a[0][: len(run(5)[0])])
+    c = run(5)[0]
+    m = min(len(a[0]), len(c))
+    assert not np.array_equal(c[:m], a[0][:m])  # another seed, another episode
 
 
 def test_wide_config_carries_and_checks_restart_move():
