@@ -152,3 +152,13 @@ def test_wide_config_carries_and_checks_restart_move():
         WideConfig(restart_move=1)
     with pytest.raises(ValueError, match="wide.restart_move"):
         WideConfig(refine=False, restart_move=True)
+
+
+def test_a_restart_without_an_interior_point_does_nothing():
+    """Masked out, and if taken anyway: no evaluation, and the population stays."""
+    env = UAVPathWideEnv("C-rough", budget=100, restart_move=True, n_control_points=2)
+    env.reset(seed=0)
+    assert env.current.n == 2 and not env.action_masks()[RESTART]
+    obs, _, _, _, info = env.step([RESTART, 0, 0])
+    assert (info["op"], info["step_evaluations"], info["acted"]) == ("none", 0, False)
+    assert obs[env.obs_names.index("refine_pop_level")] == 0.0

@@ -517,15 +517,18 @@ class UAVPathWideEnv(UAVPathEnv):
         return cma.CMAEvolutionStrategy(x0, sigma, opts)
 
     def _start_es(self, cur: Solution, ipop: bool = False) -> bool:
-        """A new strategy from ``cur``; ``ipop``: at ``refine_sigma0`` with twice the population."""
+        """A new strategy from ``cur``; ``ipop``: at ``refine_sigma0`` with twice the population.
+
+        ``False`` (nothing changed) when ``cur`` has no interior point.
+        """
+        box = PathBox(self.scenario, cur.n)  # type: ignore[arg-type]
+        if box.dim == 0:
+            return False
         sigma = self.refine_sigma0
         if ipop:
             self._pop = min(2 * self._pop, MAX_POPSIZE)
         elif self._es is not None and self._es_box is not None and self._es_box.n == cur.n:
             sigma = min(float(self._es.sigma), self.refine_sigma0)
-        box = PathBox(self.scenario, cur.n)  # type: ignore[arg-type]
-        if box.dim == 0:
-            return False
         self._es_rng = np.random.default_rng(int(self.np_random.integers(2**63 - 1)))
         self._es = self._new_cma(box.encode(cur.points), sigma, self._es_rng)
         self._es_box = box
@@ -562,8 +565,6 @@ class UAVPathWideEnv(UAVPathEnv):
         cur = self._current
         assert cur is not None
         if restart:
-            if cur.n <= 2:
-                return "none", None
             ready = self._start_es(cur, ipop=True)
         elif self._es is None or self._es.stop():
             ipop = self.restart_move and self._es is not None
