@@ -1,6 +1,7 @@
 """Tuning the baselines on the validation halves (issue 23): ``tools/tune_baselines.py``.
 
-Every baseline family gets at least 20 configurations (:data:`SPACES`),
+Every baseline family gets at least 27 configurations (:data:`SPACES`; 20
+in issue 23's first search, widened when issue 24's policy search reached 24),
 each run on the three validation halves (:data:`VALIDATION_SETS`: the
 shipped validation set, its line-of-sight variant and the real-terrain
 validation half; never a test set, never Christmas Island) with seeds
@@ -120,6 +121,19 @@ def _de() -> list[Config]:
         {"strategy": "best1bin", "popsize": 2, "mutation": 0.5, "recombination": 0.3},
         {"strategy": "best1bin", "popsize": 2, "mutation": 0.5, "init": "sobol"},
     ]
+    # issue 24's widening: around the first search's winner (Sobol start)
+    grid += [
+        {"strategy": "best1bin", "popsize": p, "mutation": 0.5, "init": "sobol"} for p in (1, 3, 4)
+    ]
+    grid += [
+        {"strategy": "best1bin", "popsize": 2, "mutation": m, "init": "sobol"}
+        for m in (0.3, 0.7, (0.5, 1.0))
+    ]
+    grid += [
+        {"strategy": "best1bin", "popsize": 2, "mutation": 0.5, "recombination": r, "init": "sobol"}
+        for r in (0.5, 0.9)
+    ]
+    grid += [{"strategy": "currenttobest1bin", "popsize": 2, "mutation": 0.5, "init": "sobol"}]
     return _cfgs(grid)
 
 
@@ -148,6 +162,18 @@ def _gr() -> list[Config]:
         {"env_options": {"feasible_moves": False}},
         {"env_options": {"feasible_start": False}},
     ]
+    # issue 24's widening: around the first search's winner (margins off)
+    grid += [
+        {"env_options": {"n_control_points": n, "search_margins": False}} for n in (9, 11, 14, 16)
+    ]
+    grid += [
+        {"env_options": {"n_control_points": 10, "search_margins": False, off: False}}
+        for off in ("feasible_moves", "feasible_start")
+    ]
+    grid += [
+        {"env_options": {"search_margins": False, off: False}}
+        for off in ("feasible_moves", "feasible_start")
+    ]
     return _cfgs(grid)
 
 
@@ -157,6 +183,12 @@ def _sa() -> list[Config]:
             {"env_options": {"sa_accept0": a, "sa_end_ratio": e}}
             for a, e in itertools.product((0.1, 0.2, 0.35, 0.5, 0.7), (1e-1, 1e-2, 1e-3, 1e-4))
         ]
+        # issue 24's widening: around the first search's winner (0.35, 1e-4)
+        + [
+            {"env_options": {"sa_accept0": a, "sa_end_ratio": e}}
+            for a, e in itertools.product((0.25, 0.45), (1e-3, 1e-4, 1e-5))
+        ]
+        + [{"env_options": {"sa_accept0": 0.35, "sa_end_ratio": e}} for e in (1e-5, 1e-6)]
     )
 
 
@@ -170,6 +202,13 @@ def _ga() -> list[Config]:
         {"population": 200, "tournament": 7},
         {"population": 30},
     ]
+    # issue 24's widening: around the first search's winner (200, 0.2, 0.9)
+    grid += [
+        {"population": p, "mutation_rate": m, "crossover_rate": 0.9}
+        for p, m in itertools.product((300, 400), (0.2, 0.3))
+    ]
+    grid += [{"population": 200, "mutation_rate": 0.3, "crossover_rate": c} for c in (0.7, 0.9)]
+    grid += [{"population": 200, "mutation_rate": 0.2, "crossover_rate": 0.9, "tournament": 3}]
     return _cfgs(grid)
 
 
@@ -177,6 +216,20 @@ def _ref_ga() -> list[Config]:
     grid = [
         {"population": p, "truncation": t, "nonuniform_mutation": m, "heuristic_crossover": h}
         for p, t, m, h in itertools.product((30, 50, 100), (0.3, 0.5), (0.15, 0.3), (0.5, 0.75))
+    ]
+    # issue 24's widening: around the first search's winner (100, 0.3, 0.3, 0.5)
+    grid += [
+        {"population": p, "truncation": 0.3, "nonuniform_mutation": 0.3, "heuristic_crossover": 0.5}
+        for p in (150, 200)
+    ]
+    grid += [
+        {
+            "population": 100,
+            "truncation": 0.3,
+            "nonuniform_mutation": 0.45,
+            "heuristic_crossover": h,
+        }
+        for h in (0.5, 0.25)
     ]
     return _cfgs(grid)
 
