@@ -2,7 +2,7 @@
 
 Tuned on the validation halves only (``validation.yaml``, ``validation_los.yaml``
 and ``real_validation.yaml``; never a test set) by
-:mod:`experiments.studies.tuning`, at least 20 configurations per agent;
+:mod:`experiments.studies.tuning`, at least 27 configurations per agent;
 the search, its scores and why each winner won are in ``docs/baselines.md``.
 
 :data:`TUNED_PARAMS` maps an agent name (upper case) to the keyword
@@ -26,17 +26,23 @@ __all__ = ["TUNED_PARAMS", "tuned_params"]
 #: selectors share one setting (tuned as one family).
 TUNED_PARAMS: dict[str, dict[str, Any]] = {
     "CMA-ES": {"sigma0": 0.03, "popsize": None},
-    "DE": {"strategy": "best1bin", "popsize": 2, "mutation": 0.5, "init": "sobol"},
+    "DE": {
+        "strategy": "best1bin",
+        "popsize": 2,
+        "mutation": 0.5,
+        "recombination": 0.9,
+        "init": "sobol",
+    },
     "REFINE": {"intensity": 1, "sigma0": 0.05, "popsize": 8},
-    "GR-AM": {"env_options": {"n_control_points": 10, "search_margins": False}},
-    "SR-SA": {"env_options": {"sa_accept0": 0.35, "sa_end_ratio": 0.0001}},
-    "RD-SA": {"env_options": {"sa_accept0": 0.35, "sa_end_ratio": 0.0001}},
-    "RPD-SA": {"env_options": {"sa_accept0": 0.35, "sa_end_ratio": 0.0001}},
-    "GR-SA": {"env_options": {"sa_accept0": 0.35, "sa_end_ratio": 0.0001}},
-    "SCF-SA": {"env_options": {"sa_accept0": 0.35, "sa_end_ratio": 0.0001}},
-    "RCF-SA": {"env_options": {"sa_accept0": 0.35, "sa_end_ratio": 0.0001}},
-    "OCF-SA": {"env_options": {"sa_accept0": 0.35, "sa_end_ratio": 0.0001}},
-    "GA": {"population": 200, "mutation_rate": 0.2, "crossover_rate": 0.9},
+    "GR-AM": {"env_options": {"search_margins": False, "feasible_start": False}},
+    "SR-SA": {"env_options": {"sa_accept0": 0.35, "sa_end_ratio": 1e-05}},
+    "RD-SA": {"env_options": {"sa_accept0": 0.35, "sa_end_ratio": 1e-05}},
+    "RPD-SA": {"env_options": {"sa_accept0": 0.35, "sa_end_ratio": 1e-05}},
+    "GR-SA": {"env_options": {"sa_accept0": 0.35, "sa_end_ratio": 1e-05}},
+    "SCF-SA": {"env_options": {"sa_accept0": 0.35, "sa_end_ratio": 1e-05}},
+    "RCF-SA": {"env_options": {"sa_accept0": 0.35, "sa_end_ratio": 1e-05}},
+    "OCF-SA": {"env_options": {"sa_accept0": 0.35, "sa_end_ratio": 1e-05}},
+    "GA": {"population": 200, "mutation_rate": 0.3, "crossover_rate": 0.9},
     "REF-GA": {
         "population": 100,
         "truncation": 0.3,
