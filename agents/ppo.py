@@ -19,6 +19,7 @@ __all__ = [
     "POLICY_12",
     "POLICY_TUNED_LONG",
     "POLICY_WIDE",
+    "POLICY_XLONG",
     "SHIPPED_POLICIES",
     "PPOSelector",
     "policy_probabilities",
@@ -28,7 +29,7 @@ __all__ = [
 ]
 
 #: The policy shipped with the package, agent ``"PPO"``: the ``best/`` model of issue 24's
-#: design ``mixed-tuned-xlong``, seed 2 (its ``README.md`` gives the recipe;
+#: design ``mixed-tuned-long-lr1e-3lin-ent0``, seed 2 (its ``README.md`` gives the recipe;
 #: ``config.yaml`` and ``run.json`` are that run's).
 POLICIES_DIR = Path(__file__).resolve().parent / "policies"
 DEFAULT_POLICY = POLICIES_DIR / "ppo-default"
@@ -44,6 +45,10 @@ POLICY_MIXED = POLICIES_DIR / "ppo-mixed"
 #: shipped as ``PPO`` until a model of the design trained twice as long replaced it;
 #: agent ``"PPO-TUNED-LONG"``.
 POLICY_TUNED_LONG = POLICIES_DIR / "ppo-tuned-long"
+#: Issue 24's third shipped policy (design ``mixed-tuned-xlong``, seed 2: 360,000 steps),
+#: shipped as ``PPO`` until a model trained with a decaying learning rate and no entropy
+#: bonus replaced it; agent ``"PPO-XLONG"``.
+POLICY_XLONG = POLICIES_DIR / "ppo-xlong"
 #: Agent names of the shipped policies.
 SHIPPED_POLICIES = {
     "PPO": DEFAULT_POLICY,
@@ -51,6 +56,7 @@ SHIPPED_POLICIES = {
     "PPO-WIDE": POLICY_WIDE,
     "PPO-MIXED": POLICY_MIXED,
     "PPO-TUNED-LONG": POLICY_TUNED_LONG,
+    "PPO-XLONG": POLICY_XLONG,
 }
 
 

@@ -1,7 +1,7 @@
 scenarios: mixed_stream
 env: UAVPathWide-v0
 validation: ''
-total_timesteps: 360000
+total_timesteps: 180000
 n_envs: 4
 subprocess: false
 seed: 2
@@ -14,17 +14,18 @@ normalize: true
 eval_freq: 20000
 eval_episodes: 8
 checkpoint_freq: 20000
-run_dir: reports/designs24/runs/mixed-tuned-xlong-s2
+run_dir: reports/designs24g/runs/mixed-tuned-long-lr1e-3lin-ent0-s2
 progress: false
 ppo:
-  learning_rate: 0.0003
+  learning_rate: 0.001
+  lr_schedule: linear
   n_steps: 256
   batch_size: 256
   n_epochs: 10
   gamma: 0.99
   gae_lambda: 0.95
   clip_range: 0.2
-  ent_coef: 0.01
+  ent_coef: 0.0
   vf_coef: 0.5
   max_grad_norm: 0.5
   net_arch:
