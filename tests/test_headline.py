@@ -231,7 +231,8 @@ def test_run_headline_small(tmp_path):
         df = pd.read_csv(tmp_path / f"{s}-30" / "results.csv")
         assert len(df) == 2 * 2 * len(load_scenario_set(data_path("scenarios", f"{s}.yaml")))
         naive = _naive_rows(df)
-        best = min(naive, key=naive.get)
+        cert = df.groupby("agent")["certified"].mean()
+        best = min(naive, key=lambda a: (naive[a], -cert[a]))  # ties: more certified first
         assert f"best: {best})" in text
         assert f"{naive['GR-AM']:.2f}" in text
     assert "## real_test at 30 evaluations" in text
