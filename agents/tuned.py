@@ -2,7 +2,7 @@
 
 Tuned on the validation halves only (``validation.yaml``, ``validation_los.yaml``
 and ``real_validation.yaml``; never a test set) by
-:mod:`experiments.studies.tuning`, at least 27 configurations per agent;
+:mod:`experiments.studies.tuning`, at least 28 configurations per agent;
 the search, its scores and why each winner won are in ``docs/baselines.md``.
 
 :data:`TUNED_PARAMS` maps an agent name (upper case) to the keyword

@@ -1,6 +1,6 @@
 """Tuning the baselines on the validation halves (issue 23): ``tools/tune_baselines.py``.
 
-Every baseline family gets at least 27 configurations (:data:`SPACES`; 20
+Every baseline family gets at least 28 configurations (:data:`SPACES`; 20
 in issue 23's first search, widened when issue 24's policy search reached 24),
 each run on the three validation halves (:data:`VALIDATION_SETS`: the
 shipped validation set, its line-of-sight variant and the real-terrain
@@ -146,6 +146,12 @@ def _refine() -> list[Config]:
         {"level": "SA-low"},
         {"level": "SA-low", "intensity": 4},
         {"level": "SA-high"},
+    ]
+    # issue 24's widening: CMA-ES's winning step (0.03) and larger populations
+    grid += [{"intensity": 1, "sigma0": 0.03, "popsize": p} for p in (8, 12, 16)]
+    grid += [
+        {"intensity": 1, "sigma0": 0.05, "popsize": 16},
+        {"intensity": 2, "sigma0": 0.03, "popsize": 8},
     ]
     return _cfgs(grid)
 
