@@ -147,7 +147,7 @@ def test_tuning_spaces_have_as_many_configurations_as_the_policy_search_and_no_t
     for fam, (agents, space) in tuning.SPACES.items():
         assert len(space) >= 28, fam  # issue 24: as many as the policy search (24)
         assert len({lab for lab, _ in space}) == len(space), f"{fam}: duplicate labels"
-        for _, params in space[:3]:
+        for _, params in space:  # every configuration builds (raises on a bad setting)
             for a in agents[:2]:
                 make_agent(a, **json.loads(json.dumps(params)))
     jobs, tags = tuning._jobs(["GR-AM"], {"GR-AM": [0]}, 1, 100)
