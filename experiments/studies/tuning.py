@@ -1,4 +1,4 @@
-"""Tuning the baselines on the validation halves (issue 23): ``tools/tune_baselines.py``.
+"""Tuning the baselines on the validation halves (issues 23 and 24): ``tools/tune_baselines.py``.
 
 Every baseline family gets at least 28 configurations (:data:`SPACES`; 20
 in issue 23's first search, widened when issue 24's policy search reached 24),
