@@ -237,6 +237,29 @@ def test_the_joint_designs_change_one_thing_of_the_best_long_recipe():
     assert ref["ppo"]["lr_schedule"] == "linear" and ref["total_timesteps"] == LONG_STEPS
 
 
+def test_the_carry_design_is_the_shipped_recipe_with_the_strategy_carried():
+    """``-ent0-carry`` changes ``wide.refine_carry`` of the shipped recipe, nothing else."""
+    name = "mixed-tuned-long-lr1e-3lin-ent0-carry"
+    cfg = AblationConfig(steps=1000, eval_freq=500, variants=[name])
+    ref = dataclasses.asdict(train_config(cfg, "mixed-tuned-long-lr1e-3lin-ent0", 2))
+    got = dataclasses.asdict(train_config(cfg, name, 2))
+    assert {k for k in got if got[k] != ref[k]} == {"wide", "run_dir"}
+    assert {k for k in got["wide"] if got["wide"][k] != ref["wide"][k]} == {"refine_carry"}
+    assert (ref["wide"]["refine_carry"], got["wide"]["refine_carry"]) == ("restart", "recentre")
+    # the shipped ppo-default was trained with the base recipe (its saved config; a
+    # field added after it was saved takes its default, off)
+    shipped = yaml.safe_load(
+        (
+            Path(__file__).resolve().parents[1] / "agents/policies/ppo-default/config.yaml"
+        ).read_text()
+    )
+    for part in ("ppo", "wide"):
+        assert {k: v for k, v in ref[part].items() if k in shipped[part]} == shipped[part]
+    assert {k for k in ref["wide"] if k not in shipped["wide"]} == {"restart_move"}
+    assert ref["wide"]["restart_move"] is False
+    assert shipped["total_timesteps"] == got["total_timesteps"] == LONG_STEPS
+
+
 def test_a_finished_training_stays_finished_when_a_config_field_is_added(tmp_path):
     """A run saved before a field existed is kept: the new field takes its default."""
     from experiments.studies.ablation import _finished

@@ -199,6 +199,16 @@ VARIANTS["mixed-tuned-long-lr1e-3lin-restart"] = {
     **VARIANTS["mixed-tuned-long-lr1e-3lin"],
     "wide": {**VARIANTS["mixed-tuned-long-lr1e-3lin"]["wide"], "restart_move": True},
 }
+#: The shipped recipe (``mixed-tuned-long-lr1e-3lin-ent0``) with the strategy carried
+#: across accepted heuristic moves (``wide.refine_carry="recentre"``, nothing else
+#: changed): issue 24's evidence says CMA-ES and REFINE, the leaders of the generated
+#: test set, run one strategy for a whole episode, while the shipped policy's refine
+#: starts a new one (same step size, fresh covariance) after every accepted heuristic
+#: move; ``compose`` carried the strategy too, but together with the aimed refine move.
+VARIANTS["mixed-tuned-long-lr1e-3lin-ent0-carry"] = {
+    **VARIANTS["mixed-tuned-long-lr1e-3lin-ent0"],
+    "wide": {**VARIANTS["mixed-tuned-long-lr1e-3lin-ent0"]["wide"], "refine_carry": "recentre"},
+}
 #: The issue-24 designs of docs/learned_selector.md (``compose``, ``dac`` and
 #: ``portfolio`` substantive, ``mixed`` their common ground, ``mixed-no-scale-free``
 #: its ablation of the scale-free entries; ``compose-dac`` is defined but was left
