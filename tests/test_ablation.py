@@ -260,6 +260,17 @@ def test_the_carry_design_is_the_shipped_recipe_with_the_strategy_carried():
     assert shipped["total_timesteps"] == got["total_timesteps"] == LONG_STEPS
 
 
+def test_the_budgets_design_is_the_shipped_recipe_at_both_budgets():
+    """``-ent0-budgets`` changes ``train_budgets`` of the shipped recipe, nothing else."""
+    name = "mixed-tuned-long-lr1e-3lin-ent0-budgets"
+    cfg = AblationConfig(steps=1000, eval_freq=500, variants=[name])
+    ref = dataclasses.asdict(train_config(cfg, "mixed-tuned-long-lr1e-3lin-ent0", 1))
+    got = dataclasses.asdict(train_config(cfg, name, 1))
+    assert {k for k in got if got[k] != ref[k]} == {"train_budgets", "run_dir"}
+    assert (ref["train_budgets"], got["train_budgets"]) == ([], [1000, 5000])
+    assert got["budget"] == 1000 and got["n_envs"] == 4
+
+
 def test_a_finished_training_stays_finished_when_a_config_field_is_added(tmp_path):
     """A run saved before a field existed is kept: the new field takes its default."""
     from experiments.studies.ablation import _finished

@@ -543,3 +543,60 @@ def test_lr_schedule_values():
         PPOConfig(lr_schedule="cosine")
     cfg = load_config(TrainConfig, overrides=["ppo.lr_schedule=linear"])
     assert cfg.ppo.lr_schedule == "linear"
+
+
+# ------------------------------------------------------------------ budgets per training env
+def test_train_budgets_are_cycled_over_the_training_envs(sets, tmp_path):
+    """Env ``i`` gets ``train_budgets[i % len]``: its episodes end at that many evaluations."""
+    from experiments.runs.training import make_training_envs
+
+    venv = make_training_envs(sets[0], 3, 5, budget=64, budgets=[20, 50])
+    try:
+        assert [e.unwrapped.budget for e in venv.envs] == [20, 50, 20]
+        assert [w.env._max_episode_steps for w in venv.envs] == [20, 50, 20]  # the TimeLimits
+        rng = np.random.default_rng(0)
+        for env, budget in zip(venv.envs, [20, 50, 20]):
+            env.reset(seed=1)
+            done = False
+            while not done:
+                _, _, term, trunc, _ = env.step(int(rng.integers(12)))
+                done = term or trunc
+            u = env.unwrapped
+            # the episode ends at its own budget (or its TimeLimit of as many steps)
+            assert u.evaluations <= budget and (u.evaluations == budget or u.steps == budget)
+            assert u.evaluations > 20 or budget == 20
+    finally:
+        venv.close()
+    # without train_budgets every env has ``budget``
+    plain = make_training_envs(sets[0], 2, 5, budget=64)
+    assert [e.unwrapped.budget for e in plain.envs] == [64, 64]
+    plain.close()
+
+
+def test_train_budgets_reach_the_training_envs_and_not_the_validation(sets, tmp_path, monkeypatch):
+    from experiments.runs import training
+
+    seen: list[list[int]] = []
+    orig = training.make_training_envs
+
+    def spy(*args, **kw):
+        venv = orig(*args, **kw)
+        seen.append([e.unwrapped.budget for e in venv.envs])
+        return venv
+
+    monkeypatch.setattr(training, "make_training_envs", spy)
+    cfg = tiny(sets, tmp_path / "run", total_timesteps=128, eval_freq=128, train_budgets=[40, 80])
+    train(cfg)
+    assert seen == [[40, 80]]
+    saved = load_config(TrainConfig, tmp_path / "run" / "config.yaml")
+    assert saved.train_budgets == [40, 80] and saved.budget == 64
+    assert training.env_kwargs(saved)["budget"] == 64  # the in-run validation's env
+
+
+@pytest.mark.parametrize(
+    "budgets, match",
+    [([0], r"train_budgets\[0\]"), ([10, True], r"train_budgets\[1\]"), ([1, 2, 3], "n_envs")],
+)
+def test_invalid_train_budgets_name_the_field(budgets, match):
+    with pytest.raises(ValueError, match=match):
+        TrainConfig(n_envs=2, train_budgets=budgets)

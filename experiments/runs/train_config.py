@@ -198,7 +198,13 @@ class TrainConfig:
     :param masks: train ``sb3_contrib.MaskablePPO`` with the env's action masks.
     :param acceptance: acceptance criterion of the env (AM, OI, IE).
     :param reward: reward name of the env.
-    :param budget: cost evaluations per episode.
+    :param budget: cost evaluations per episode (in training and in the in-run
+        validation).
+    :param train_budgets: budgets of the training envs, cycled over them (env
+        ``i`` gets ``train_budgets[i % len(train_budgets)]``, e.g. ``[1000,
+        5000]`` with 4 envs: envs 0 and 2 at 1,000, 1 and 3 at 5,000); empty
+        (the default): every training env has ``budget``.  The in-run
+        validation keeps ``budget``.
     :param n_control_points: initial control points or "auto".
     :param normalize: wrap in ``VecNormalize`` (observations; rewards for training only).
     :param eval_freq: steps between validation evaluations (0: never).
@@ -221,6 +227,7 @@ class TrainConfig:
     acceptance: str = "IE"
     reward: str = "best_improvement"
     budget: int = 1000
+    train_budgets: list[int] = field(default_factory=list)
     n_control_points: int | str = "auto"
     normalize: bool = True
     eval_freq: int = 10_000
@@ -244,6 +251,16 @@ class TrainConfig:
                 raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
             if getattr(self, name) > high:
                 raise ValueError(f"{name} must be <= {high:,}, got {getattr(self, name)}")
+        for i, b in enumerate(self.train_budgets):
+            if isinstance(b, bool) or not isinstance(b, int) or not 0 < b <= MAX_BUDGET:
+                raise ValueError(
+                    f"train_budgets[{i}] must be an integer in [1, {MAX_BUDGET:,}], got {b!r}"
+                )
+        if len(self.train_budgets) > self.n_envs:
+            raise ValueError(
+                f"train_budgets has {len(self.train_budgets)} budgets for {self.n_envs} "
+                "training envs (n_envs); give at most one per env"
+            )
         if self.eval_freq < 0:
             raise ValueError(f"eval_freq must be >= 0, got {self.eval_freq}")
         if self.ppo.n_steps * self.n_envs < 2:

@@ -44,7 +44,7 @@ import os
 import shutil
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -106,6 +106,7 @@ def make_training_envs(
     selection: str = "random",
     env_id: str = "UAVPath-v0",
     env_options: dict[str, Any] | None = None,
+    budgets: Sequence[int] = (),
 ) -> Any:
     """``n_envs`` UAVPath envs (Monitor-wrapped) over a scenario set, seeded ``seed + i``.
 
@@ -114,6 +115,8 @@ def make_training_envs(
     :func:`uavpath_env.model.generators.random_instance`; env ``i``'s stream is
     seeded ``seed + i``).  ``env_id`` is one of
     :data:`experiments.runs.train_config.ENVS`, ``env_options`` the wide env's options.
+    ``budgets`` (non-empty): env ``i`` gets ``budgets[i % len(budgets)]``
+    evaluations per episode instead of ``budget`` (its ``TimeLimit`` too).
     """
     from stable_baselines3.common.monitor import Monitor
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
@@ -125,6 +128,8 @@ def make_training_envs(
     )
 
     def factory(i: int) -> Callable[[], Any]:
+        b = int(budgets[i % len(budgets)]) if len(budgets) else budget
+
         def make() -> Any:
 
             base = make_env(
@@ -133,11 +138,11 @@ def make_training_envs(
                 env_options,
                 acceptance=acceptance,
                 reward=reward,
-                budget=budget,
+                budget=b,
                 n_control_points=n_control_points,
                 scenario_selection=selection,
             )
-            env = Monitor(gym.wrappers.TimeLimit(base, max_episode_steps=budget))
+            env = Monitor(gym.wrappers.TimeLimit(base, max_episode_steps=b))
             env.reset(seed=seed + i)
             return env
 
@@ -314,6 +319,7 @@ def _prepare_model(
         subprocess=cfg.subprocess,
         env_id=cfg.env,
         env_options=to_mapping(cfg.wide) if cfg.env == "UAVPathWide-v0" else None,
+        budgets=cfg.train_budgets,
     )
     try:
         if has_ckpt:

@@ -209,6 +209,14 @@ VARIANTS["mixed-tuned-long-lr1e-3lin-ent0-carry"] = {
     **VARIANTS["mixed-tuned-long-lr1e-3lin-ent0"],
     "wide": {**VARIANTS["mixed-tuned-long-lr1e-3lin-ent0"]["wide"], "refine_carry": "recentre"},
 }
+#: The shipped recipe trained at both headline budgets: two of its four training
+#: envs at 1,000 evaluations an episode, two at 5,000 (``train_budgets``; the
+#: in-run validation stays at 1,000).  The shipped models were trained at 1,000
+#: only and trail CMA-ES most on the generated sets at 5,000.
+VARIANTS["mixed-tuned-long-lr1e-3lin-ent0-budgets"] = {
+    **VARIANTS["mixed-tuned-long-lr1e-3lin-ent0"],
+    "train_budgets": [1000, 5000],
+}
 #: The issue-24 designs of docs/learned_selector.md (``compose``, ``dac`` and
 #: ``portfolio`` substantive, ``mixed`` their common ground, ``mixed-no-scale-free``
 #: its ablation of the scale-free entries; ``compose-dac`` is defined but was left
