@@ -98,6 +98,16 @@ def test_cli_bad_input_exits_2(capsys):
     assert "variants" in err and "Traceback" not in err
 
 
+def test_eval_budget_names_its_files_and_is_checked():
+    base = dict(steps=1000, eval_freq=500, budget=1000)
+    assert AblationConfig(**base).suffix() == ""
+    assert AblationConfig(**base, eval_budget=1000).suffix() == ""
+    assert AblationConfig(**base, eval_budget=5000).suffix() == "-b5000"
+    for bad in (-1, 2.5, True):
+        with pytest.raises(ValueError, match="eval_budget"):
+            AblationConfig(**base, eval_budget=bad)
+
+
 @pytest.mark.slow
 def test_tiny_ablation_end_to_end_and_resume(tmp_path):
     from experiments.studies.ablation import run_ablation
@@ -121,6 +131,19 @@ def test_tiny_ablation_end_to_end_and_resume(tmp_path):
     stamp = (tmp_path / "abl" / "runs" / "full-s0" / "model.zip").stat().st_mtime_ns
     run_ablation(cfg)  # finished trainings are kept
     assert (tmp_path / "abl" / "runs" / "full-s0" / "model.zip").stat().st_mtime_ns == stamp
+    # the same models compared at another budget: nothing retrained, files with a suffix
+    before = (tmp_path / "abl" / "eval" / "results.csv").read_bytes()
+    md2 = run_ablation(dataclasses.replace(cfg, eval_budget=90))
+    assert md2.name == "ablation-b90.md" and "90 evaluations" in md2.read_text()
+    assert (tmp_path / "abl" / "runs" / "full-s0" / "model.zip").stat().st_mtime_ns == stamp
+    got = pd.read_csv(tmp_path / "abl" / "eval-b90" / "results.csv")
+    first = pd.read_csv(tmp_path / "abl" / "eval" / "results.csv")
+    assert got["evaluations"].max() == 90 and first["evaluations"].max() == 60
+    assert (tmp_path / "abl" / "eval" / "results.csv").read_bytes() == before
+    assert set(pd.read_csv(tmp_path / "abl" / "ablation-b90.csv").variant) == set(table.variant)
+    from experiments.studies.ablation_union import union_table
+
+    assert set(union_table([tmp_path / "abl"], eval_dir="eval-b90").variant) == set(table.variant)
 
 
 def test_issue24_designs_train_on_the_mixed_stream_with_their_moves():

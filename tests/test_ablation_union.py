@@ -128,3 +128,22 @@ def test_cli_writes_the_table_and_refuses_bad_input(tmp_path, capsys):
     assert tool.main([str(tmp_path / "nothing")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "results.csv" in err[0] and "Traceback" not in err[0]
+
+
+def test_cli_reads_another_budgets_evaluations(tmp_path, capsys):
+    """``--eval eval-b5000`` reads each study's ``eval-b5000/results.csv``, not ``eval/``."""
+    tool = load_tool()
+    full = results(np.random.default_rng(2))
+    for name, agents in (("A", AGENTS_A), ("B", AGENTS_B)):
+        write_study(tmp_path / name, full, agents, {})
+        (tmp_path / name / "eval").rename(tmp_path / name / "eval-b5000")
+    outs = [str(tmp_path / "A"), str(tmp_path / "B")]
+    assert tool.main(outs) == 2  # no eval/ any more
+    assert "eval" in capsys.readouterr().err
+    out = tmp_path / "u.csv"
+    assert tool.main([*outs, "--eval", "eval-b5000", "--out", str(out)]) == 0
+    want = union_table([tmp_path / "A", tmp_path / "B"], eval_dir="eval-b5000")
+    assert pd.read_csv(out)["mean_rank"].tolist() == pytest.approx(want["mean_rank"].tolist())
+    assert tool.main([*outs, "--eval", "../x"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--eval" in err[0] and "Traceback" not in err[0]

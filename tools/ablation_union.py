@@ -21,8 +21,15 @@ def main(argv: list[str]) -> int:
     ap = OneLineParser(description="one design table from several ablation studies")
     ap.add_argument("outs", nargs="+", type=Path, help="ablation output folders")
     ap.add_argument("--out", type=Path, default=None, help="write the table as CSV here")
+    ap.add_argument(
+        "--eval",
+        default="eval",
+        help="the evaluations' folder in each study (eval-b5000: eval_budget=5000)",
+    )
     args = ap.parse_args(argv)
-    table = union_table(args.outs)
+    if "/" in args.eval or args.eval in ("", ".", ".."):
+        raise ValueError(f"--eval: a folder name inside each study, got {args.eval!r}")
+    table = union_table(args.outs, eval_dir=args.eval)
     if args.out is not None:
         atomic_write_text(args.out, table.to_csv(index=False))
     print(table.to_string(index=False, float_format=lambda x: f"{x:.3g}"))

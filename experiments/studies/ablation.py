@@ -19,7 +19,10 @@ resumes where it stopped.
 
 Outputs in ``out``: ``runs/<variant>-s<seed>/`` (training runs),
 ``eval/`` (an ``eval.py`` report), ``ablation.csv`` and ``ablation.md``
-(the table), ``ablation.json`` (config, wall times, versions).
+(the table), ``ablation.json`` (config, wall times, versions).  With
+``eval_budget`` another budget than the training's (the trainings of the same
+``out`` are kept), the comparison's files get the suffix ``-b<eval_budget>``:
+``eval-b5000/``, ``ablation-b5000.csv``, ``.md`` and ``.json``.
 """
 
 from __future__ import annotations
@@ -236,6 +239,7 @@ class AblationConfig:
     :param steps: PPO steps per training.
     :param eval_freq: steps between in-run validations (``best/`` selection).
     :param budget: cost evaluations per episode, in training and evaluation.
+    :param eval_budget: the comparison's budget when it is not ``budget`` (0: ``budget``).
     :param eval_seeds: seeds per validation scenario in the final comparison.
     :param references: non-learned agents run beside the models.
     :param scenarios: the comparison's scenario set (``""``: the shipped validation set),
@@ -252,6 +256,7 @@ class AblationConfig:
     steps: int = 200_000
     eval_freq: int = 50_000
     budget: int = 1000
+    eval_budget: int = 0
     eval_seeds: int = 5
     references: list[str] = field(default_factory=lambda: ["GR-AM", "CMA-ES"])
     scenarios: str = ""
@@ -275,6 +280,13 @@ class AblationConfig:
             v = getattr(self, name)
             if not isinstance(v, int) or isinstance(v, bool) or v <= 0:
                 raise ValueError(f"{name} must be a positive integer, got {v!r}")
+        v = self.eval_budget
+        if not isinstance(v, int) or isinstance(v, bool) or v < 0:
+            raise ValueError(f"eval_budget must be a non-negative integer, got {v!r}")
+
+    def suffix(self) -> str:
+        """``""``, or ``"-b<eval_budget>"`` for a comparison at another budget than ``budget``."""
+        return "" if self.eval_budget in (0, self.budget) else f"-b{self.eval_budget}"
 
 
 def train_config(cfg: AblationConfig, variant: str, seed: int) -> Any:
@@ -325,9 +337,11 @@ def run_ablation(cfg: AblationConfig, *, command: list[str] | None = None) -> Pa
     ]
     todo = [i for i, (_, _, tc) in enumerate(jobs) if not _finished(tc)]
     walls: dict[str, float] = {}
-    meta_path = out / "ablation.json"
-    if meta_path.is_file():
-        walls = dict(json.loads(meta_path.read_text(encoding="utf-8")).get("train_seconds", {}))
+    sfx = cfg.suffix()
+    meta_path = out / f"ablation{sfx}.json"
+    for m in (out / "ablation.json", meta_path):  # the trainings' times, then this comparison's
+        if m.is_file():
+            walls.update(json.loads(m.read_text(encoding="utf-8")).get("train_seconds", {}))
     bar = tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc="trainings", unit="run")
 
     def done(i: int, res: tuple[str, float]) -> None:
@@ -345,12 +359,13 @@ def run_ablation(cfg: AblationConfig, *, command: list[str] | None = None) -> Pa
     sets = [x.strip() for x in cfg.scenarios.split(",") if x.strip()] or [str(_validation_file())]
     frames = []
     for name in sets:
-        sub = out / "eval" if len(sets) == 1 else out / "eval" / Path(name).stem
+        sub = out / f"eval{sfx}"
+        sub = sub if len(sets) == 1 else sub / Path(name).stem
         ecfg = EvalConfig(
             agents=specs + list(cfg.references),
             scenarios=name,
             seeds=cfg.eval_seeds,
-            budget=cfg.budget,
+            budget=cfg.eval_budget or cfg.budget,
             n_jobs=cfg.workers,
             out=str(sub),
             title=f"learned-selector ablation: {Path(name).stem}",
@@ -362,14 +377,14 @@ def run_ablation(cfg: AblationConfig, *, command: list[str] | None = None) -> Pa
         frames.append(got)
     df = pd.concat(frames, ignore_index=True)
     if len(sets) > 1:
-        atomic_write_text(out / "eval" / "results.csv", df.to_csv(index=False))
+        atomic_write_text(out / f"eval{sfx}" / "results.csv", df.to_csv(index=False))
     labels = {_label(tc.run_dir): (v, s) for v, s, tc in jobs}
     table = ablation_table(df, labels, walls)
-    atomic_write_text(out / "ablation.csv", table.to_csv(index=False))
+    atomic_write_text(out / f"ablation{sfx}.csv", table.to_csv(index=False))
     md = _markdown(table, cfg)
-    atomic_write_text(out / "ablation.md", md)
+    atomic_write_text(out / f"ablation{sfx}.md", md)
     _write_meta(meta_path, cfg, walls, command, package_versions())
-    return out / "ablation.md"
+    return out / f"ablation{sfx}.md"
 
 
 def _validation_file() -> Path:
@@ -423,7 +438,7 @@ def ablation_table(df: Any, labels: dict[str, tuple[str, int]], walls: dict[str,
 def _markdown(table: Any, cfg: AblationConfig) -> str:
     lines = [
         f"Validation set(s) {cfg.scenarios or 'validation'}, {cfg.eval_seeds} seeds, "
-        f"{cfg.budget} evaluations; "
+        f"{cfg.eval_budget or cfg.budget} evaluations; "
         f"trainings of {cfg.steps:,} steps, seeds {cfg.seeds} (more: {cfg.more_seeds or 'none'}); "
         "ranks within "
         "(scenario, seed) blocks of all runs.",

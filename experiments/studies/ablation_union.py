@@ -66,8 +66,12 @@ def union_results(frames: list[Any]) -> Any:
     return df.drop_duplicates(_KEY).reset_index(drop=True)
 
 
-def union_table(outs: list[Path]) -> Any:
-    """The design table of the ablation studies in ``outs`` (their ``eval/results.csv``).
+def union_table(outs: list[Path], eval_dir: str = "eval") -> Any:
+    """The design table of the ablation studies in ``outs`` (their ``<eval_dir>/results.csv``).
+
+    ``eval_dir``: ``"eval"``, the comparison at the training budget, or
+    ``"eval-b<budget>"``, one at another budget
+    (:attr:`~experiments.studies.ablation.AblationConfig.eval_budget`).
 
     :returns: :func:`experiments.studies.ablation.ablation_table`'s columns
         (``variant``, ``seeds``, ``mean_rank``, ``rank_sd_seeds``,
@@ -78,7 +82,7 @@ def union_table(outs: list[Path]) -> Any:
 
     frames, walls = [], {}
     for out in outs:
-        f = Path(out) / "eval" / "results.csv"
+        f = Path(out) / eval_dir / "results.csv"
         if not f.is_file():
             raise ValueError(f"outs: {f} not found (run the ablation first)")
         frames.append(pd.read_csv(f))
