@@ -280,9 +280,9 @@ class AblationConfig:
             v = getattr(self, name)
             if not isinstance(v, int) or isinstance(v, bool) or v <= 0:
                 raise ValueError(f"{name} must be a positive integer, got {v!r}")
-        v = self.eval_budget
-        if not isinstance(v, int) or isinstance(v, bool) or v < 0:
-            raise ValueError(f"eval_budget must be a non-negative integer, got {v!r}")
+        eb = self.eval_budget
+        if not isinstance(eb, int) or isinstance(eb, bool) or eb < 0:
+            raise ValueError(f"eval_budget must be a non-negative integer, got {eb!r}")
 
     def suffix(self) -> str:
         """``""``, or ``"-b<eval_budget>"`` for a comparison at another budget than ``budget``."""
