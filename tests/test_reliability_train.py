@@ -99,6 +99,7 @@ def finished(sets, tmp_path) -> Path:
         ("n_envs=4", "n_envs"),
         ("ppo.learning_rate=1e-3", "ppo.learning_rate"),
         ("ppo.lr_schedule=linear", "ppo.lr_schedule"),
+        ("train_budgets=[64,128]", "train_budgets"),
         ("acceptance=AM", "acceptance"),
         ("validation=none", "validation"),
     ],
@@ -191,6 +192,9 @@ def test_ppo_hyperparameters_validated(kw, field):
         ("ppo.n_epochs=0", "ppo.n_epochs"),
         ("ppo.net_arch=[-5]", "ppo.net_arch"),
         ("ppo.lr_schedule=cosine", "ppo.lr_schedule"),
+        ("train_budgets=[1000,0]", "train_budgets[1]"),
+        ("train_budgets=[1,2,3,4,5]", "train_budgets"),
+        ("train_budgets=1000", "train_budgets"),
     ],
 )
 def test_ppo_hyperparameters_cli(override, field, tmp_path, capsys):
