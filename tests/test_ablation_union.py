@@ -147,3 +147,28 @@ def test_cli_reads_another_budgets_evaluations(tmp_path, capsys):
     assert tool.main([*outs, "--eval", "../x"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--eval" in err[0] and "Traceback" not in err[0]
+
+
+def test_exclude_leaves_a_retuned_reference_out_of_every_study(tmp_path, capsys):
+    """A reference with other totals in study B is refused, and unions once excluded."""
+    full = results(np.random.default_rng(4))
+    write_study(tmp_path / "A", full, AGENTS_A, {})
+    b = full.copy()
+    b.loc[b.agent == "REF", "total"] += 1.0  # REF retuned between the studies
+    write_study(tmp_path / "B", b, AGENTS_B, {})
+    outs = [tmp_path / "A", tmp_path / "B"]
+    with pytest.raises(ValueError, match="not the same protocol"):
+        union_table(outs)
+    t = union_table(outs, exclude=["REF"]).set_index("variant")
+    assert set(t.index) == {"a", "b", "CMA"}
+    # the ranks are those of the union without REF, counted naively
+    rest = full[full.agent != "REF"]
+    naive = rest.assign(r=rest.groupby(["scenario", "seed"])["total"].rank())
+    assert t.loc["CMA", "mean_rank"] == pytest.approx(naive[naive.agent == "CMA"]["r"].mean())
+    with pytest.raises(ValueError, match="exclude"):
+        union_table(outs, exclude=["NOPE"])
+    tool = load_tool()
+    assert tool.main([str(o) for o in outs]) == 2
+    capsys.readouterr()
+    assert tool.main([*map(str, outs), "--exclude", "REF"]) == 0
+    assert "CMA" in capsys.readouterr().out

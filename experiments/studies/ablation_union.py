@@ -66,12 +66,20 @@ def union_results(frames: list[Any]) -> Any:
     return df.drop_duplicates(_KEY).reset_index(drop=True)
 
 
-def union_table(outs: list[Path], eval_dir: str = "eval") -> Any:
+def union_table(
+    outs: list[Path], eval_dir: str = "eval", exclude: tuple[str, ...] | list[str] = ()
+) -> Any:
     """The design table of the ablation studies in ``outs`` (their ``<eval_dir>/results.csv``).
 
     ``eval_dir``: ``"eval"``, the comparison at the training budget, or
     ``"eval-b<budget>"``, one at another budget
     (:attr:`~experiments.studies.ablation.AblationConfig.eval_budget`).
+    ``exclude``: agent labels left out of every study before the union (a
+    reference whose settings changed between the studies, or a label that
+    names another model in a later study, as ``PPO`` after a new
+    ``ppo-default`` shipped).
+
+    :raises ValueError: an ``exclude`` label that no study has.
 
     :returns: :func:`experiments.studies.ablation.ablation_table`'s columns
         (``variant``, ``seeds``, ``mean_rank``, ``rank_sd_seeds``,
@@ -89,6 +97,10 @@ def union_table(outs: list[Path], eval_dir: str = "eval") -> Any:
         meta = Path(out) / "ablation.json"
         if meta.is_file():
             walls.update(json.loads(meta.read_text(encoding="utf-8")).get("train_seconds", {}))
+    missing = [a for a in exclude if not any((f["agent"] == a).any() for f in frames)]
+    if missing:
+        raise ValueError(f"exclude: no study has the agents {missing}")
+    frames = [f[~f["agent"].isin(list(exclude))] for f in frames]
     df = union_results(frames)
     labels = model_labels(df["agent"].unique())
     table = ablation_table(df, labels, walls)
