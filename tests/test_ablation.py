@@ -108,6 +108,34 @@ def test_eval_budget_names_its_files_and_is_checked():
             AblationConfig(**base, eval_budget=bad)
 
 
+def test_markdown_states_each_variants_own_training_length():
+    """Before: the line said "trainings of <steps> steps" for variants that train longer."""
+    import numpy as np
+
+    from experiments.studies.ablation import LONG_STEPS, XLONG_STEPS, ablation_markdown
+
+    cfg = AblationConfig(
+        steps=60_000, eval_freq=20_000, variants=["mixed", "mixed-tuned-long", "mixed-tuned-xlong"]
+    )
+    table = pd.DataFrame(
+        {
+            "variant": ["mixed", "REFINE"],
+            "seeds": [3, 0],
+            "mean_rank": [1.5, 1.5],
+            "rank_sd_seeds": [0.5, np.nan],
+            "feasible": [1.0, 0.5],
+            "mean_J": [0.01, 0.02],
+            "train_minutes": [3.0, np.nan],
+        }
+    )
+    md = ablation_markdown(table, cfg)
+    head = md.splitlines()[0]
+    assert "mixed 60,000" in head and f"mixed-tuned-long {LONG_STEPS:,}" in head
+    assert f"mixed-tuned-xlong {XLONG_STEPS:,}" in head and LONG_STEPS != 60_000
+    assert "| mixed | 3 | 1.50 | 0.50 | 100 % | 0.01000 | 3.0 |" in md
+    assert "| REFINE | (reference) | 1.50 |  | 50 % | 0.02000 |  |" in md
+
+
 @pytest.mark.slow
 def test_tiny_ablation_end_to_end_and_resume(tmp_path):
     from experiments.studies.ablation import run_ablation

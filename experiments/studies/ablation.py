@@ -381,7 +381,7 @@ def run_ablation(cfg: AblationConfig, *, command: list[str] | None = None) -> Pa
     labels = {_label(tc.run_dir): (v, s) for v, s, tc in jobs}
     table = ablation_table(df, labels, walls)
     atomic_write_text(out / f"ablation{sfx}.csv", table.to_csv(index=False))
-    md = _markdown(table, cfg)
+    md = ablation_markdown(table, cfg)
     atomic_write_text(out / f"ablation{sfx}.md", md)
     _write_meta(meta_path, cfg, walls, command, package_versions())
     return out / f"ablation{sfx}.md"
@@ -435,11 +435,20 @@ def ablation_table(df: Any, labels: dict[str, tuple[str, int]], walls: dict[str,
     return pd.DataFrame(rows).sort_values("mean_rank").reset_index(drop=True)
 
 
-def _markdown(table: Any, cfg: AblationConfig) -> str:
+def ablation_markdown(table: Any, cfg: AblationConfig) -> str:
+    """The table of :func:`ablation_table` as markdown, under a one-line protocol.
+
+    The line names the sets, seeds, budget and each variant's PPO steps.
+    """
+    # a variant's own ``total_timesteps`` wins over the study's ``steps`` (train_config)
+    lengths = "; ".join(
+        f"{v} {VARIANTS[v].get('total_timesteps', cfg.steps):,}" for v in cfg.variants
+    )
     lines = [
         f"Validation set(s) {cfg.scenarios or 'validation'}, {cfg.eval_seeds} seeds, "
         f"{cfg.eval_budget or cfg.budget} evaluations; "
-        f"trainings of {cfg.steps:,} steps, seeds {cfg.seeds} (more: {cfg.more_seeds or 'none'}); "
+        f"PPO steps a training: {lengths}; "
+        f"seeds {cfg.seeds} (more: {cfg.more_seeds or 'none'}); "
         "ranks within "
         "(scenario, seed) blocks of all runs.",
         "",
