@@ -17,6 +17,7 @@ __all__ = [
     "DEFAULT_POLICY",
     "action_nvec",
     "POLICY_12",
+    "POLICY_ENT0",
     "POLICY_TUNED_LONG",
     "POLICY_WIDE",
     "POLICY_XLONG",
@@ -29,8 +30,9 @@ __all__ = [
 ]
 
 #: The policy shipped with the package, agent ``"PPO"``: the ``best/`` model of issue 24's
-#: design ``mixed-tuned-long-lr1e-3lin-ent0``, seed 2 (its ``README.md`` gives the recipe;
-#: ``config.yaml`` and ``run.json`` are that run's).
+#: design ``mixed-tuned-long-lr1e-3lin-ent0-budgets``, seed 0 (trained at 1,000 and 5,000
+#: evaluations an episode; its ``README.md`` gives the recipe; ``config.yaml`` and
+#: ``run.json`` are that run's).
 POLICIES_DIR = Path(__file__).resolve().parent / "policies"
 DEFAULT_POLICY = POLICIES_DIR / "ppo-default"
 #: The shipped 12-action policy (``UAVPath-v0``, the paper's design), agent ``"PPO-12"``.
@@ -49,6 +51,11 @@ POLICY_TUNED_LONG = POLICIES_DIR / "ppo-tuned-long"
 #: shipped as ``PPO`` until a model trained with a decaying learning rate and no entropy
 #: bonus replaced it; agent ``"PPO-XLONG"``.
 POLICY_XLONG = POLICIES_DIR / "ppo-xlong"
+#: Issue 24's fourth shipped policy (design ``mixed-tuned-long-lr1e-3lin-ent0``, seed 2:
+#: the learning rate decayed from 1e-3, no entropy bonus), shipped as ``PPO`` until a
+#: model of the same recipe trained at both headline budgets replaced it; agent
+#: ``"PPO-ENT0"``.
+POLICY_ENT0 = POLICIES_DIR / "ppo-ent0"
 #: Agent names of the shipped policies.
 SHIPPED_POLICIES = {
     "PPO": DEFAULT_POLICY,
@@ -57,6 +64,7 @@ SHIPPED_POLICIES = {
     "PPO-MIXED": POLICY_MIXED,
     "PPO-TUNED-LONG": POLICY_TUNED_LONG,
     "PPO-XLONG": POLICY_XLONG,
+    "PPO-ENT0": POLICY_ENT0,
 }
 
 

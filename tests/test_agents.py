@@ -114,6 +114,7 @@ EVERY_KIND = [
     "PPO-MIXED",
     "PPO-TUNED-LONG",
     "PPO-XLONG",
+    "PPO-ENT0",
 ]
 
 
@@ -146,7 +147,7 @@ def test_policy_agents_share_the_model_not_the_state():
 
 
 def test_shipped_policies_run_on_the_env_they_were_trained_on():
-    """Issue 24: ppo-default, ppo-xlong, ppo-tuned-long refine at REFINE's tuned step (0.05).
+    """Issue 24: ppo-default, ppo-ent0, ppo-xlong, ppo-tuned-long refine at REFINE's step 0.05.
 
     ppo-mixed and ppo-wide refine at the env's default, 0.075.
     """
@@ -157,6 +158,7 @@ def test_shipped_policies_run_on_the_env_they_were_trained_on():
         "PPO": (0.05, 85),
         "PPO-TUNED-LONG": (0.05, 85),
         "PPO-XLONG": (0.05, 85),
+        "PPO-ENT0": (0.05, 85),
         "PPO-MIXED": (0.075, 85),
         "PPO-WIDE": (0.075, 73),
     }

@@ -346,3 +346,22 @@ def test_tools_bad_input_is_one_line(tmp_path):
     ):
         p = run(tool, *args, "--out", str(tmp_path / "o"))
         assert_clean_error(p, field)
+
+
+def test_mainjob_trains_with_the_shipped_recipe_budgets_included():
+    """The short training takes every recipe field of ppo-default's config.yaml; the
+    shipped model was trained at 1,000 and 5,000 evaluations an episode (before,
+    ``train_budgets`` was not a recipe field and the main job trained at one budget)."""
+    import yaml
+
+    from agents.ppo import DEFAULT_POLICY
+    from experiments.runs.config import from_mapping
+    from experiments.runs.mainjob import RECIPE_KEYS, shipped_recipe
+    from experiments.runs.train_config import TrainConfig
+
+    saved = yaml.safe_load((DEFAULT_POLICY / "config.yaml").read_text(encoding="utf-8"))
+    got = shipped_recipe()
+    assert got == {k: saved[k] for k in RECIPE_KEYS if k in saved}
+    assert got["train_budgets"] == saved["train_budgets"] == [1000, 5000]
+    cfg = from_mapping(TrainConfig, {**got, "total_timesteps": 64, "budget": 1000})
+    assert cfg.train_budgets == [1000, 5000] and cfg.n_envs == saved["n_envs"]

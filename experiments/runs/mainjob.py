@@ -1,7 +1,8 @@
 """The main job (``make run``): train a short PPO run, then compare it at equal work.
 
 1. trains PPO with the shipped policy's recipe (its ``config.yaml``: env,
-   its options, training scenarios, reward, PPO settings; :func:`shipped_recipe`)
+   its options, training scenarios, reward, the training envs' budgets, PPO
+   settings; :func:`shipped_recipe`)
    for ``--timesteps`` steps into ``runs/main``;
 2. runs the three-set headline (:mod:`experiments.studies.headline`, issue
    23) with that policy added: the shipped policies (``PPO``, ``PPO-12``),
@@ -47,6 +48,7 @@ RECIPE_KEYS = (
     "masks",
     "normalize",
     "n_envs",
+    "train_budgets",
     "ppo",
 )
 

@@ -5,8 +5,8 @@ README, the main job's report, ``tools/run_headline.py``):
 
 - the sets :data:`HEADLINE_SETS`: the shipped test set, its line-of-sight
   variant and the real-terrain test half (Olinda and Christmas Island);
-- every agent of :data:`HEADLINE_AGENTS` (51 with the groups expanded, the
-  shipped policies PPO, PPO-XLONG, PPO-TUNED-LONG, PPO-MIXED, PPO-WIDE and PPO-12
+- every agent of :data:`HEADLINE_AGENTS` (52 with the groups expanded, the
+  shipped policies PPO, PPO-ENT0, PPO-XLONG, PPO-TUNED-LONG, PPO-MIXED, PPO-WIDE and PPO-12
   among them),
   with its tuned settings (:data:`agents.tuned.TUNED_PARAMS`);
 - the budgets (default 1,000 and 5,000 cost evaluations) and seeds (0-9).
@@ -52,8 +52,8 @@ __all__ = [
 #: The three test sets (file stems under ``uavpath_env/data/scenarios``).
 HEADLINE_SETS = ("test", "test_los", "real_test")
 #: The shipped policies, newest first (the order of their rows).
-_POLICIES = ("PPO", "PPO-XLONG", "PPO-TUNED-LONG", "PPO-MIXED", "PPO-WIDE", "PPO-12")
-#: Every agent ``eval.py`` compares (groups expand to 51 agents).
+_POLICIES = ("PPO", "PPO-ENT0", "PPO-XLONG", "PPO-TUNED-LONG", "PPO-MIXED", "PPO-WIDE", "PPO-12")
+#: Every agent ``eval.py`` compares (groups expand to 52 agents).
 HEADLINE_AGENTS = (
     *_POLICIES,
     "REFINE",

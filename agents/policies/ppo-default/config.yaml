@@ -4,17 +4,20 @@ validation: ''
 total_timesteps: 180000
 n_envs: 4
 subprocess: false
-seed: 2
+seed: 0
 masks: false
 acceptance: IE
 reward: log_best
 budget: 1000
+train_budgets:
+- 1000
+- 5000
 n_control_points: auto
 normalize: true
 eval_freq: 20000
 eval_episodes: 8
 checkpoint_freq: 20000
-run_dir: reports/designs24g/runs/mixed-tuned-long-lr1e-3lin-ent0-s2
+run_dir: reports/designs24j/runs/mixed-tuned-long-lr1e-3lin-ent0-budgets-s0
 progress: false
 ppo:
   learning_rate: 0.001
@@ -42,5 +45,6 @@ wide:
   sigma_control: false
   scale_free_obs: true
   greedy_move: false
+  restart_move: false
   refine_sigma0: 0.05
   refine_popsize: 8

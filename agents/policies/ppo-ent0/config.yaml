@@ -1,0 +1,46 @@
+scenarios: mixed_stream
+env: UAVPathWide-v0
+validation: ''
+total_timesteps: 180000
+n_envs: 4
+subprocess: false
+seed: 2
+masks: false
+acceptance: IE
+reward: log_best
+budget: 1000
+n_control_points: auto
+normalize: true
+eval_freq: 20000
+eval_episodes: 8
+checkpoint_freq: 20000
+run_dir: reports/designs24g/runs/mixed-tuned-long-lr1e-3lin-ent0-s2
+progress: false
+ppo:
+  learning_rate: 0.001
+  lr_schedule: linear
+  n_steps: 256
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  net_arch:
+  - 64
+  - 64
+wide:
+  refine: true
+  acceptance_control: true
+  intensity_control: true
+  extra_obs: true
+  start: line
+  refine_carry: restart
+  aimed_refine: false
+  sigma_control: false
+  scale_free_obs: true
+  greedy_move: false
+  refine_sigma0: 0.05
+  refine_popsize: 8
