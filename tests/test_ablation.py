@@ -297,12 +297,10 @@ def test_the_carry_design_is_the_shipped_recipe_with_the_strategy_carried():
     assert {k for k in got if got[k] != ref[k]} == {"wide", "run_dir"}
     assert {k for k in got["wide"] if got["wide"][k] != ref["wide"][k]} == {"refine_carry"}
     assert (ref["wide"]["refine_carry"], got["wide"]["refine_carry"]) == ("restart", "recentre")
-    # the shipped ppo-default was trained with the base recipe (its saved config; a
-    # field added after it was saved takes its default, off)
+    # ppo-ent0 (ppo-default when this design was trained) was trained with the base
+    # recipe (its saved config; a field added after it was saved takes its default, off)
     shipped = yaml.safe_load(
-        (
-            Path(__file__).resolve().parents[1] / "agents/policies/ppo-default/config.yaml"
-        ).read_text()
+        (Path(__file__).resolve().parents[1] / "agents/policies/ppo-ent0/config.yaml").read_text()
     )
     for part in ("ppo", "wide"):
         assert {k: v for k, v in ref[part].items() if k in shipped[part]} == shipped[part]
@@ -320,6 +318,18 @@ def test_the_budgets_design_is_the_shipped_recipe_at_both_budgets():
     assert {k for k in got if got[k] != ref[k]} == {"train_budgets", "run_dir"}
     assert (ref["train_budgets"], got["train_budgets"]) == ([], [1000, 5000])
     assert got["budget"] == 1000 and got["n_envs"] == 4
+    # the shipped ppo-default is this design's seed 0: its saved config is the design's
+    shipped = yaml.safe_load(
+        (
+            Path(__file__).resolve().parents[1] / "agents/policies/ppo-default/config.yaml"
+        ).read_text()
+    )
+    study = AblationConfig(steps=60_000, eval_freq=20_000, variants=[name])  # its command's
+    s0 = dataclasses.asdict(train_config(study, name, 0))
+    assert {k: v for k, v in s0.items() if k != "run_dir" and k in shipped} == {
+        k: v for k, v in shipped.items() if k != "run_dir"
+    }
+    assert set(s0) - set(shipped) == set()
 
 
 def test_a_finished_training_stays_finished_when_a_config_field_is_added(tmp_path):
