@@ -14,6 +14,9 @@ from __future__ import annotations
 import math
 from typing import Any
 
+import numpy as np
+from scipy.stats import wilcoxon
+
 __all__ = ["block_ranks", "paired_comparison"]
 
 
@@ -36,9 +39,6 @@ def paired_comparison(frames: list[Any], agent: str, against: str) -> dict[str, 
         ``worse`` and ``ties`` (block counts), ``p_less`` (NaN when every block
         ties), and ``certified`` / ``certified_against`` (shares of runs).
     """
-    import numpy as np
-    from scipy.stats import wilcoxon
-
     if not frames:
         raise ValueError("frames: no evaluations given")
     a_all, b_all, ca, cb = [], [], [], []
