@@ -17,15 +17,13 @@ import json
 from pathlib import Path
 
 from experiments.runs.cli import OneLineParser, guarded
-from experiments.studies.ablation_union import union_results
+from experiments.studies.ablation_union import study_results, union_results
 from experiments.studies.paired import paired_comparison
 from uavpath_env.model.atomic import atomic_write_text
 
 
 @guarded
 def main(argv: list[str] | None) -> int:
-    import pandas as pd
-
     ap = OneLineParser(description="one model against another, block by block")
     ap.add_argument("outs", nargs="+", type=Path, help="ablation output folders")
     ap.add_argument("--eval", nargs="+", default=["eval"], help="evaluation folders in each")
@@ -38,14 +36,7 @@ def main(argv: list[str] | None) -> int:
     for ev in args.eval:
         if "/" in ev or ev in ("", ".", ".."):
             raise ValueError(f"--eval: a folder name inside each study, got {ev!r}")
-        parts = []
-        for out in args.outs:
-            f = out / ev / "results.csv"
-            if not f.is_file():
-                raise ValueError(f"outs: {f} not found (run the ablation first)")
-            d = pd.read_csv(f)
-            parts.append(d[~d["agent"].isin(args.exclude)])
-        frames[ev] = union_results(parts)
+        frames[ev] = union_results(study_results(args.outs, ev, args.exclude))
     lines = [
         dict(paired_comparison([f], args.agent, args.against), eval=ev) for ev, f in frames.items()
     ]

@@ -25,7 +25,7 @@ import numpy as np
 
 from experiments.studies.ablation import ablation_table
 
-__all__ = ["model_labels", "union_results", "union_table"]
+__all__ = ["model_labels", "study_results", "union_results", "union_table"]
 
 _MODEL = re.compile(r"^PPO\[(?P<variant>.+)-s(?P<seed>\d+)\]$")
 _KEY = ["agent", "scenario", "seed"]
@@ -66,6 +66,28 @@ def union_results(frames: list[Any]) -> Any:
     return df.drop_duplicates(_KEY).reset_index(drop=True)
 
 
+def study_results(
+    outs: list[Path], eval_dir: str = "eval", exclude: tuple[str, ...] | list[str] = ()
+) -> list[Any]:
+    """The ``<eval_dir>/results.csv`` frames of the studies in ``outs``, ``exclude`` left out.
+
+    :raises ValueError: a study without that file, or an ``exclude`` label that
+        no study has.
+    """
+    import pandas as pd
+
+    frames = []
+    for out in outs:
+        f = Path(out) / eval_dir / "results.csv"
+        if not f.is_file():
+            raise ValueError(f"outs: {f} not found (run the ablation first)")
+        frames.append(pd.read_csv(f))
+    missing = [a for a in exclude if not any((f["agent"] == a).any() for f in frames)]
+    if missing:
+        raise ValueError(f"exclude: no study has the agents {missing}")
+    return [f[~f["agent"].isin(list(exclude))] for f in frames]
+
+
 def union_table(
     outs: list[Path], eval_dir: str = "eval", exclude: tuple[str, ...] | list[str] = ()
 ) -> Any:
@@ -86,22 +108,12 @@ def union_table(
         ``feasible``, ``mean_J``, ``train_minutes``) plus ``rank_<set>`` and
         ``certified_<set>`` for each validation set, sorted by mean rank.
     """
-    import pandas as pd
-
-    frames, walls = [], {}
+    walls: dict[str, float] = {}
     for out in outs:
-        f = Path(out) / eval_dir / "results.csv"
-        if not f.is_file():
-            raise ValueError(f"outs: {f} not found (run the ablation first)")
-        frames.append(pd.read_csv(f))
         meta = Path(out) / "ablation.json"
         if meta.is_file():
             walls.update(json.loads(meta.read_text(encoding="utf-8")).get("train_seconds", {}))
-    missing = [a for a in exclude if not any((f["agent"] == a).any() for f in frames)]
-    if missing:
-        raise ValueError(f"exclude: no study has the agents {missing}")
-    frames = [f[~f["agent"].isin(list(exclude))] for f in frames]
-    df = union_results(frames)
+    df = union_results(study_results(outs, eval_dir, exclude))
     labels = model_labels(df["agent"].unique())
     table = ablation_table(df, labels, walls)
     d = df.copy()
