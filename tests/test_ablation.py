@@ -329,7 +329,19 @@ def test_the_budgets_design_is_the_shipped_recipe_at_both_budgets():
     assert {k: v for k, v in s0.items() if k != "run_dir" and k in shipped} == {
         k: v for k, v in shipped.items() if k != "run_dir"
     }
-    assert set(s0) - set(shipped) == set()
+    # real_share was added after it was saved: its default is the even mix it trained on
+    assert set(s0) - set(shipped) == {"real_share"} and s0["real_share"] == 0.5
+
+
+def test_the_real_share_design_is_the_budgets_design_with_more_real_terrain():
+    """``-budgets-real75`` changes ``real_share`` of the shipped recipe, nothing else."""
+    name = "mixed-tuned-long-lr1e-3lin-ent0-budgets-real75"
+    cfg = AblationConfig(steps=1000, eval_freq=500, variants=[name])
+    ref = dataclasses.asdict(train_config(cfg, "mixed-tuned-long-lr1e-3lin-ent0-budgets", 2))
+    got = dataclasses.asdict(train_config(cfg, name, 2))
+    assert {k for k in got if got[k] != ref[k]} == {"real_share", "run_dir"}
+    assert (ref["real_share"], got["real_share"]) == (0.5, 0.75)
+    assert got["scenarios"] == "mixed_stream" and got["total_timesteps"] == LONG_STEPS
 
 
 def test_a_finished_training_stays_finished_when_a_config_field_is_added(tmp_path):

@@ -284,6 +284,54 @@ def test_mixed_stream_is_reproducible_and_draws_both_kinds():
     assert 0 < len(real) < len(a), a
 
 
+def test_real_share_sets_the_mix_of_the_mixed_stream():
+    """0: every reset generated; 1: every reset a real crop; 0.5: the default's draws exactly."""
+
+    def names(**kw):
+        env = UAVPathEnv("mixed_stream", budget=50, **kw)
+        out = []
+        for i in range(10):
+            env.reset(seed=5 if i == 0 else None)
+            out.append(env.scenario.name)
+        return out
+
+    assert not any(n.startswith("real") for n in names(real_share=0.0))
+    assert all(n.startswith("real") for n in names(real_share=1.0))
+    assert names(real_share=0.5) == names()
+    more = names(real_share=0.75)
+    assert more == names(real_share=0.75)  # same seed, same stream
+    assert more != names()
+
+
+@pytest.mark.parametrize("share", [-0.1, 1.5, float("nan"), "half", True])
+def test_an_invalid_real_share_names_the_field(share):
+    with pytest.raises(ValueError, match="real_share"):
+        UAVPathEnv("mixed_stream", real_share=share)
+    with pytest.raises(ValueError, match="real_share"):
+        TrainConfig(env="UAVPathWide-v0", scenarios="mixed_stream", real_share=share)
+
+
+def test_real_share_is_refused_without_the_mixed_stream():
+    with pytest.raises(ValueError, match="real_share applies to scenario='mixed_stream'"):
+        UAVPathEnv("stream", real_share=0.75)
+    with pytest.raises(ValueError, match="real_share applies to scenarios: mixed_stream"):
+        TrainConfig(env="UAVPathWide-v0", scenarios="stream", real_share=0.75)
+    assert UAVPathEnv("stream", real_share=0.5).real_share == 0.5  # the default is no change
+
+
+def test_real_share_reaches_the_training_envs():
+    from experiments.runs.training import make_training_envs
+
+    venv = make_training_envs("mixed_stream", 2, 3, budget=20, real_share=0.75)
+    try:
+        assert [e.unwrapped.real_share for e in venv.envs] == [0.75, 0.75]
+    finally:
+        venv.close()
+    plain = make_training_envs("mixed_stream", 1, 3, budget=20)
+    assert plain.envs[0].unwrapped.real_share == 0.5
+    plain.close()
+
+
 def test_wide_config_checks_the_new_fields():
     assert WideConfig(refine_carry="recentre", aimed_refine=True).aimed_refine
     with pytest.raises(ValueError, match="wide.refine_carry"):

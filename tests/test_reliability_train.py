@@ -195,6 +195,8 @@ def test_ppo_hyperparameters_validated(kw, field):
         ("train_budgets=[1000,0]", "train_budgets[1]"),
         ("train_budgets=[1,2,3,4,5]", "train_budgets"),
         ("train_budgets=1000", "train_budgets"),
+        ("real_share=2", "real_share"),
+        ("real_share=0.75", "real_share applies to scenarios: mixed_stream"),
     ],
 )
 def test_ppo_hyperparameters_cli(override, field, tmp_path, capsys):

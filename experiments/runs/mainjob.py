@@ -49,6 +49,7 @@ RECIPE_KEYS = (
     "normalize",
     "n_envs",
     "train_budgets",
+    "real_share",
     "ppo",
 )
 

@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from experiments.runs.config import to_mapping
-from uavpath_env.envs.env import ACCEPTANCE, REWARDS
+from uavpath_env.envs.env import ACCEPTANCE, REAL_SHARE, REWARDS
 from uavpath_env.envs.wide_env import (
     CARRY_MODES,
     ENV_IDS,
@@ -205,6 +205,11 @@ class TrainConfig:
         5000]`` with 4 envs: envs 0 and 2 at 1,000, 1 and 3 at 5,000); empty
         (the default): every training env has ``budget``.  The in-run
         validation keeps ``budget``.
+    :param real_share: with ``scenarios: mixed_stream``, the probability that a
+        training reset draws a real-terrain crop rather than a generated
+        instance, in ``[0, 1]`` (default 0.5, the even mix;
+        :class:`uavpath_env.envs.env.UAVPathEnv`'s ``real_share``).  Another
+        value with other ``scenarios`` is refused.
     :param n_control_points: initial control points or "auto".
     :param normalize: wrap in ``VecNormalize`` (observations; rewards for training only).
     :param eval_freq: steps between validation evaluations (0: never).
@@ -228,6 +233,7 @@ class TrainConfig:
     reward: str = "best_improvement"
     budget: int = 1000
     train_budgets: list[int] = field(default_factory=list)
+    real_share: float = REAL_SHARE
     n_control_points: int | str = "auto"
     normalize: bool = True
     eval_freq: int = 10_000
@@ -260,6 +266,12 @@ class TrainConfig:
             raise ValueError(
                 f"train_budgets has {len(self.train_budgets)} budgets for {self.n_envs} "
                 "training envs (n_envs); give at most one per env"
+            )
+        self.real_share = check_number(self.real_share, "real_share", low=0.0, high=1.0)
+        if self.real_share != REAL_SHARE and self.scenarios != "mixed_stream":
+            raise ValueError(
+                f"real_share applies to scenarios: mixed_stream only, got real_share="
+                f"{self.real_share!r} with scenarios: {self.scenarios!r}"
             )
         if self.eval_freq < 0:
             raise ValueError(f"eval_freq must be >= 0, got {self.eval_freq}")

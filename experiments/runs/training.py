@@ -75,6 +75,7 @@ from experiments.runs.train_config import (
     make_env,
     resume_conflicts,
 )
+from uavpath_env.envs.env import REAL_SHARE
 from uavpath_env.model.atomic import atomic_write_text, check_output_dir, prepare_output_dir
 from uavpath_env.model.scenario import ScenarioSet
 from uavpath_env.model.scenario_io import load_scenario_set
@@ -107,6 +108,7 @@ def make_training_envs(
     env_id: str = "UAVPath-v0",
     env_options: dict[str, Any] | None = None,
     budgets: Sequence[int] = (),
+    real_share: float = REAL_SHARE,
 ) -> Any:
     """``n_envs`` UAVPath envs (Monitor-wrapped) over a scenario set, seeded ``seed + i``.
 
@@ -117,6 +119,8 @@ def make_training_envs(
     :data:`experiments.runs.train_config.ENVS`, ``env_options`` the wide env's options.
     ``budgets`` (non-empty): env ``i`` gets ``budgets[i % len(budgets)]``
     evaluations per episode instead of ``budget`` (its ``TimeLimit`` too).
+    ``real_share`` is the envs' share of real-terrain crops with
+    ``"mixed_stream"`` (:class:`uavpath_env.envs.env.UAVPathEnv`).
     """
     from stable_baselines3.common.monitor import Monitor
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
@@ -141,6 +145,7 @@ def make_training_envs(
                 budget=b,
                 n_control_points=n_control_points,
                 scenario_selection=selection,
+                real_share=real_share,
             )
             env = Monitor(gym.wrappers.TimeLimit(base, max_episode_steps=b))
             env.reset(seed=seed + i)
@@ -320,6 +325,7 @@ def _prepare_model(
         env_id=cfg.env,
         env_options=to_mapping(cfg.wide) if cfg.env == "UAVPathWide-v0" else None,
         budgets=cfg.train_budgets,
+        real_share=cfg.real_share,
     )
     try:
         if has_ckpt:

@@ -220,6 +220,15 @@ VARIANTS["mixed-tuned-long-lr1e-3lin-ent0-budgets"] = {
     **VARIANTS["mixed-tuned-long-lr1e-3lin-ent0"],
     "train_budgets": [1000, 5000],
 }
+#: The shipped recipe (trained at both budgets) with three real-terrain crops in
+#: four training resets instead of one in two (``real_share`` 0.75): every policy
+#: ranks lowest on the real-terrain halves, and the shipped model is below the one
+#: it replaced on the real-terrain test half; the training share of real terrain
+#: had been 0.5 in every issue-24 design.
+VARIANTS["mixed-tuned-long-lr1e-3lin-ent0-budgets-real75"] = {
+    **VARIANTS["mixed-tuned-long-lr1e-3lin-ent0-budgets"],
+    "real_share": 0.75,
+}
 #: The issue-24 designs of docs/learned_selector.md (``compose``, ``dac`` and
 #: ``portfolio`` substantive, ``mixed`` their common ground, ``mixed-no-scale-free``
 #: its ablation of the scale-free entries; ``compose-dac`` is defined but was left

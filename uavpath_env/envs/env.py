@@ -24,6 +24,7 @@ from uavpath_env.model.validation import (
     MAX_BUDGET,
     check_bool,
     check_int,
+    check_number,
     check_positive_int,
     check_seed,
     is_int,
@@ -54,6 +55,7 @@ __all__ = [
     "OBS_HIGH",
     "OBS_LOW",
     "OBS_NAMES",
+    "REAL_SHARE",
     "REWARDS",
     "STREAMS",
     "StepInfo",
@@ -66,6 +68,8 @@ REWARDS = ("best_improvement", "current_improvement", "log_best", "new_best")
 NEW_BEST_REWARD = 5.0
 #: The ``scenario`` values that draw a new seeded scenario at each reset.
 STREAMS = ("random", "stream", "real_stream", "mixed_stream")
+#: ``real_share``'s default: the share of real-terrain crops in ``"mixed_stream"``.
+REAL_SHARE = 0.5
 SELECTION = ("random", "round_robin")
 #: ``max_episode_steps`` of ``UAVPath-v0`` (the paper's 1000 iterations).
 MAX_EPISODE_STEPS = 1000
@@ -238,8 +242,8 @@ class UAVPathEnv(gym.Env):
         relief from flat to ten times the clearance band, both missions,
         ``n_max: "auto"``; reproducible the same way), ``"mixed_stream"``
         (each reset one ``np_random.random()`` draw picks ``"stream"`` below
-        0.5, else ``"real_stream"``; issue 24's training distribution) or ``None`` (the
-        shipped default, benchmark A-smooth).
+        ``1 - real_share`` (0.5 by default), else ``"real_stream"``; issue 24's
+        training distribution) or ``None`` (the shipped default, benchmark A-smooth).
     :param acceptance: ``"AM"``, ``"OI"``, ``"IE"`` (default) or ``"SA"``
         (simulated annealing, not one of the paper's three; :data:`ACCEPTANCE_PLUS`).
         SA's rule, with ``p`` the budget fraction spent once the candidate is
@@ -296,6 +300,10 @@ class UAVPathEnv(gym.Env):
     :param sa_end_ratio: with ``acceptance="SA"``, the temperature at the
         budget's end over the start temperature (default
         :data:`~uavpath_env.search.acceptance.SA_END_RATIO`, 1e-3).
+    :param real_share: with ``scenario="mixed_stream"``, the probability that a
+        reset draws a real-terrain crop (``"real_stream"``) rather than a
+        generated instance, in ``[0, 1]`` (default :data:`REAL_SHARE`, 0.5, the
+        even mix); any other value with another ``scenario`` raises ``ValueError``.
 
     ## Version History
 
@@ -339,6 +347,7 @@ class UAVPathEnv(gym.Env):
         search_margins: bool = True,
         sa_accept0: float = SA_ACCEPT0,
         sa_end_ratio: float = SA_END_RATIO,
+        real_share: float = REAL_SHARE,
     ) -> None:
         super().__init__()
         self._set: ScenarioSet | None = _scenario_set(scenario)
@@ -346,6 +355,12 @@ class UAVPathEnv(gym.Env):
         self._stream = self._random and scenario == "stream"
         self._real_stream = self._random and scenario == "real_stream"
         self._mixed_stream = self._random and scenario == "mixed_stream"
+        self.real_share = check_number(real_share, "real_share", low=0.0, high=1.0)
+        if self.real_share != REAL_SHARE and not self._mixed_stream:
+            raise ValueError(
+                f"real_share applies to scenario='mixed_stream' only, got real_share="
+                f"{real_share!r} with scenario={scenario!r}"
+            )
         if acceptance not in ACCEPTANCE_PLUS:
             raise ValueError(f"acceptance must be one of {ACCEPTANCE_PLUS}, got {acceptance!r}")
         if reward not in REWARDS:
@@ -432,7 +447,7 @@ class UAVPathEnv(gym.Env):
             if sid is not None:
                 raise ValueError(f"scenario_id cannot be used with scenario={self._kind()!r}")
             if self._mixed_stream:
-                if self.np_random.random() < 0.5:
+                if self.np_random.random() < 1.0 - self.real_share:
                     return random_instance(self.np_random)
                 return real_instance(self.np_random)
             if self._stream:
