@@ -7,6 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
+from tool_loader import load_tool
 
 from experiments.runs.config import to_mapping
 from experiments.studies.ablation import (
@@ -85,14 +86,7 @@ def test_bad_config_names_the_field(bad, field):
 
 
 def test_cli_bad_input_exits_2(capsys):
-    import importlib.util
-    from pathlib import Path
-
-    spec = importlib.util.spec_from_file_location(
-        "ablation_tool", Path(__file__).resolve().parents[1] / "tools" / "ablation.py"
-    )
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+    mod = load_tool("ablation")
     assert mod.main(["variants=[bogus]"]) == 2
     err = capsys.readouterr().err
     assert "variants" in err and "Traceback" not in err

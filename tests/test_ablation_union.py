@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
+from tool_loader import load_tool
 
 from experiments.studies.ablation_union import model_labels, union_results, union_table
 
@@ -105,17 +104,8 @@ def test_model_labels():
     assert got == {"PPO[mixed-tuned-long-s2]": ("mixed-tuned-long", 2), "PPO[x-s10]": ("x", 10)}
 
 
-def load_tool():
-    spec = importlib.util.spec_from_file_location(
-        "ablation_union_tool", Path(__file__).resolve().parents[1] / "tools" / "ablation_union.py"
-    )
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
 def test_cli_writes_the_table_and_refuses_bad_input(tmp_path, capsys):
-    tool = load_tool()
+    tool = load_tool("ablation_union")
     full = results(np.random.default_rng(1))
     write_study(tmp_path / "A", full, AGENTS_A, {})
     write_study(tmp_path / "B", full, AGENTS_B, {})
@@ -132,7 +122,7 @@ def test_cli_writes_the_table_and_refuses_bad_input(tmp_path, capsys):
 
 def test_cli_reads_another_budgets_evaluations(tmp_path, capsys):
     """``--eval eval-b5000`` reads each study's ``eval-b5000/results.csv``, not ``eval/``."""
-    tool = load_tool()
+    tool = load_tool("ablation_union")
     full = results(np.random.default_rng(2))
     for name, agents in (("A", AGENTS_A), ("B", AGENTS_B)):
         write_study(tmp_path / name, full, agents, {})
@@ -167,7 +157,7 @@ def test_exclude_leaves_a_retuned_reference_out_of_every_study(tmp_path, capsys)
     assert t.loc["CMA", "mean_rank"] == pytest.approx(naive[naive.agent == "CMA"]["r"].mean())
     with pytest.raises(ValueError, match="exclude"):
         union_table(outs, exclude=["NOPE"])
-    tool = load_tool()
+    tool = load_tool("ablation_union")
     assert tool.main([str(o) for o in outs]) == 2
     capsys.readouterr()
     assert tool.main([*map(str, outs), "--exclude", "REF"]) == 0

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import importlib.util
 import sys
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
+from tool_loader import load_tool
 
 from experiments.studies.anova import chi2_by_factor, fit, fit_summary, press
 from experiments.studies.designs import (
@@ -129,12 +129,7 @@ def test_table2_resume_gives_the_same_rows(tmp_path: Path) -> None:
 
 
 def _tool():
-    path = Path(__file__).resolve().parents[1] / "tools" / "paper_tables.py"
-    spec = importlib.util.spec_from_file_location("paper_tables", path)
-    mod = importlib.util.module_from_spec(spec)
-    assert spec.loader is not None
-    spec.loader.exec_module(mod)
-    return mod
+    return load_tool("paper_tables")
 
 
 def test_cli_bad_input_exits_2(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:

@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 import pandas as pd
 import pytest
+from tool_loader import load_tool
 
 pytest.importorskip("statsmodels")
 pytestmark = pytest.mark.slow
@@ -15,12 +15,7 @@ KEY = ["agent", "scenario", "seed"]
 
 
 def _tool():
-    path = Path(__file__).resolve().parents[1] / "tools" / "paper_tables.py"
-    spec = importlib.util.spec_from_file_location("paper_tables", path)
-    mod = importlib.util.module_from_spec(spec)
-    assert spec.loader is not None
-    spec.loader.exec_module(mod)
-    return mod
+    return load_tool("paper_tables")
 
 
 def test_table3_one_replication(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

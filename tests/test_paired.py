@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 from scipy.stats import wilcoxon
+from tool_loader import load_tool
 
 from experiments.studies.paired import block_ranks, paired_comparison
 
@@ -97,12 +96,7 @@ def test_missing_agent_or_run_names_the_frame():
 
 
 def _tool():
-    path = Path(__file__).resolve().parents[1] / "tools" / "ablation_compare.py"
-    spec = importlib.util.spec_from_file_location("ablation_compare", path)
-    mod = importlib.util.module_from_spec(spec)
-    assert spec.loader is not None
-    spec.loader.exec_module(mod)
-    return mod
+    return load_tool("ablation_compare")
 
 
 def test_cli_pools_the_budgets_and_writes_json(tmp_path, capsys):

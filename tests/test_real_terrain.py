@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import hashlib
-import importlib.util
 import math
 from pathlib import Path
 
 import numpy as np
 import pytest
 import tifffile
+from tool_loader import load_tool
 
 import uavpath_env as ue
 from uavpath_env.model.datasets import DATA_DIR, data_path
@@ -33,13 +33,6 @@ MODELS = {
     "maunga_whau.tif": (10.0, "Maunga Whau"),
     "christmas.tif": (5.0, "Christmas Island"),
 }
-
-
-def _tool(name: str):
-    spec = importlib.util.spec_from_file_location(name, ROOT / "tools" / f"{name}.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
 
 
 def _sets():
@@ -91,7 +84,7 @@ def test_models_load_at_their_true_ground_spacing(file, spacing_place):
 
 def test_derived_models_are_made_again_bit_for_bit():
     pytest.importorskip("pyproj")
-    tool = _tool("make_real_terrains")
+    tool = load_tool("make_real_terrains")
     h, tags = tool.luxembourg()
     with tifffile.TiffFile(TERRAINS / "luxembourg_utm32n.tif") as tf:
         shipped = tf.pages[0].asarray()
@@ -169,7 +162,7 @@ def test_endpoints_pass_their_own_tests_and_flown_margins():
 
 
 def test_real_sets_are_regenerated_identically(tmp_path):
-    tool = _tool("make_scenario_sets")
+    tool = load_tool("make_scenario_sets")
     scen = tmp_path / "scenarios"
     scen.mkdir()
     (tmp_path / "terrains").symlink_to(TERRAINS)
