@@ -327,14 +327,15 @@ def test_the_budgets_design_is_the_shipped_recipe_at_both_budgets():
     assert set(s0) - set(shipped) == {"real_share"} and s0["real_share"] == 0.5
 
 
-def test_the_real_share_design_is_the_budgets_design_with_more_real_terrain():
-    """``-budgets-real75`` changes ``real_share`` of the shipped recipe, nothing else."""
-    name = "mixed-tuned-long-lr1e-3lin-ent0-budgets-real75"
+@pytest.mark.parametrize("share", [75, 25])
+def test_the_real_share_designs_are_the_budgets_design_with_another_mix(share):
+    """``-budgets-real75`` and ``-real25`` change ``real_share`` of the shipped recipe only."""
+    name = f"mixed-tuned-long-lr1e-3lin-ent0-budgets-real{share}"
     cfg = AblationConfig(steps=1000, eval_freq=500, variants=[name])
     ref = dataclasses.asdict(train_config(cfg, "mixed-tuned-long-lr1e-3lin-ent0-budgets", 2))
     got = dataclasses.asdict(train_config(cfg, name, 2))
     assert {k for k in got if got[k] != ref[k]} == {"real_share", "run_dir"}
-    assert (ref["real_share"], got["real_share"]) == (0.5, 0.75)
+    assert (ref["real_share"], got["real_share"]) == (0.5, share / 100)
     assert got["scenarios"] == "mixed_stream" and got["total_timesteps"] == LONG_STEPS
 
 

@@ -229,6 +229,13 @@ VARIANTS["mixed-tuned-long-lr1e-3lin-ent0-budgets-real75"] = {
     **VARIANTS["mixed-tuned-long-lr1e-3lin-ent0-budgets"],
     "real_share": 0.75,
 }
+#: The other direction, one real-terrain crop in four training resets (``real_share``
+#: 0.25): ``-real75`` ranked below the shipped recipe on all three validation halves,
+#: the real-terrain one included.
+VARIANTS["mixed-tuned-long-lr1e-3lin-ent0-budgets-real25"] = {
+    **VARIANTS["mixed-tuned-long-lr1e-3lin-ent0-budgets"],
+    "real_share": 0.25,
+}
 #: The issue-24 designs of docs/learned_selector.md (``compose``, ``dac`` and
 #: ``portfolio`` substantive, ``mixed`` their common ground, ``mixed-no-scale-free``
 #: its ablation of the scale-free entries; ``compose-dac`` is defined but was left
