@@ -47,6 +47,7 @@ from experiments.runs.pool import run_pool
 from experiments.runs.provenance import package_versions
 from experiments.runs.train_config import TrainConfig
 from experiments.runs.training import train
+from experiments.studies.paired import block_ranks
 from uavpath_env.model.atomic import atomic_write_text
 from uavpath_env.model.datasets import data_path
 
@@ -428,8 +429,7 @@ def ablation_table(df: Any, labels: dict[str, tuple[str, int]], walls: dict[str,
     """
     import pandas as pd
 
-    d = df.copy()
-    d["rank"] = d.groupby(["scenario", "seed"])["total"].rank()
+    d = block_ranks(df)
     d["variant"] = [labels.get(a, (a, -1))[0] for a in d["agent"]]
     d["tseed"] = [labels.get(a, (a, -1))[1] for a in d["agent"]]
     rows = []

@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from experiments.studies.ablation import ablation_table
+from experiments.studies.paired import block_ranks
 
 __all__ = ["model_labels", "study_results", "union_results", "union_table"]
 
@@ -116,8 +117,7 @@ def union_table(
     df = union_results(study_results(outs, eval_dir, exclude))
     labels = model_labels(df["agent"].unique())
     table = ablation_table(df, labels, walls)
-    d = df.copy()
-    d["rank"] = d.groupby(["scenario", "seed"])["total"].rank()
+    d = block_ranks(df)
     d["variant"] = [labels.get(a, (a, -1))[0] for a in d["agent"]]
     d["set"] = d["scenario"].astype(str).str.split("/").str[0]
     for name, g in d.groupby("set"):

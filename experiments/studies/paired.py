@@ -1,8 +1,8 @@
 """One agent against another, block by block: the rule a model is shipped by (issue 24).
 
-Ranks are those of :mod:`experiments.studies.ablation_union`: every run ranked by
-``total`` within its (scenario, seed) block among all the runs of the evaluation
-(ties share the mean rank; lower is better).  :func:`paired_comparison` counts the
+Ranks (:func:`block_ranks`, which the ablation and union tables use too): every run
+ranked by ``total`` within its (scenario, seed) block among all the runs of the
+evaluation (ties share the mean rank; lower is better).  :func:`paired_comparison` counts the
 blocks where ``agent`` ranks better and worse than ``against`` and gives the
 one-sided Wilcoxon signed-rank p of "``agent`` ranks lower" (``scipy.stats.wilcoxon``,
 ``alternative="less"``, its default zero handling), on one evaluation or on the
