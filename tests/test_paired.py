@@ -10,7 +10,8 @@ import pytest
 from scipy.stats import wilcoxon
 from tool_loader import load_tool
 
-from experiments.studies.paired import block_ranks, paired_comparison
+from experiments.report.stats import block_ranks
+from experiments.studies.paired import paired_comparison
 
 AGENTS = ["A", "B", "C"]
 
@@ -78,7 +79,7 @@ def test_a_clearly_better_agent_is_significant_and_the_reverse_is_not():
     assert paired_comparison([df], "B", "A")["p_less"] > 0.99
     same = paired_comparison([df], "A", "A")
     assert same["ties"] == 15 and np.isnan(same["p_less"])
-    assert block_ranks(df).groupby("agent")["rank"].mean().to_dict() == {
+    assert block_ranks(df).groupby(df["agent"]).mean().to_dict() == {
         "A": 1.0,
         "B": 3.0,
         "C": 2.0,

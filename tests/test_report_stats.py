@@ -149,6 +149,24 @@ def test_summarize_matches_naive_reference():
         assert g["mean_rank"].is_monotonic_increasing
 
 
+def test_block_ranks_match_a_naive_loop():
+    """report.stats.block_ranks, every table's ranks: 1 = lowest total of a block, ties shared."""
+    rng = np.random.default_rng(11)
+    rows = [
+        {"agent": a, "scenario": f"set/s{k}", "seed": seed, "total": float(rng.integers(0, 4))}
+        for k in range(3)
+        for seed in (0, 1)
+        for a in ("A", "B", "C", "D")
+    ]
+    df = pd.DataFrame(rows).sample(frac=1.0, random_state=3)  # block order must not matter
+    got = report.stats.block_ranks(df)
+    assert got.index.equals(df.index)
+    for i, row in df.iterrows():
+        block = df[(df.scenario == row.scenario) & (df.seed == row.seed)]["total"]
+        lower, equal = int((block < row.total).sum()), int((block == row.total).sum())
+        assert got[i] == lower + (equal + 1) / 2
+
+
 def test_f1_points_share_ties():
     df = pd.DataFrame(
         {

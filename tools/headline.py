@@ -22,14 +22,14 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from experiments.report.stats import flag_column
+from experiments.report.stats import block_ranks, flag_column
 
 
 def load(folder: str) -> pd.DataFrame:
     df = pd.read_csv(Path(folder) / "results.csv")
     df["feasible"] = flag_column(df["feasible"])
     df["certified"] = flag_column(df["certified"]) if "certified" in df else np.nan
-    df["rank"] = df.groupby(["scenario", "seed"])["total"].rank(method="average")
+    df["rank"] = block_ranks(df)
     return df
 
 

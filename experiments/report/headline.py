@@ -20,7 +20,7 @@ import pandas as pd
 from scipy import stats as sps
 
 from experiments.report.significance import holm
-from experiments.report.stats import flag_column
+from experiments.report.stats import block_ranks, flag_column
 
 __all__ = [
     "headline_markdown",
@@ -44,7 +44,7 @@ def headline_rows(df: pd.DataFrame) -> pd.DataFrame:
     d = df.copy()
     d["feasible"] = flag_column(d["feasible"])
     d["certified"] = flag_column(d["certified"])
-    d["rank"] = d.groupby(["scenario", "seed"])["total"].rank(method="average")
+    d["rank"] = block_ranks(d)
     g = d.groupby("agent")
     tab = pd.DataFrame(
         {

@@ -29,6 +29,7 @@ from experiments.report.stats import (
     ALL,
     CONSTRAINTS,
     REFERENCE_AGENT,
+    block_ranks,
     check_results,
     finite,
     format_number,
@@ -349,7 +350,7 @@ def _mission_blocks(r: _Report) -> list[Block]:
             "the feasible runs, mean hidden samples (f6) and runs.",
         )
     )
-    df["_rank"] = df.groupby(["scenario", "seed"])["total"].rank()
+    df["_rank"] = block_ranks(df)
     rows = []
     for (mission, agent), g in df.groupby(["mission", "agent"], sort=True):
         feas = g["feasible"].astype(bool) if has_feas else None

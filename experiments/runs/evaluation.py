@@ -293,7 +293,9 @@ def report_views(df: Any, res: list[Any], focus: list[str]) -> dict[str, dict[st
     feasibility first); a path is the agent's lowest-total run on the scenario.
     Returns ``{scenario: {label: (n, 3) control points}}``.
     """
-    ranks = df.groupby(["scenario", "seed"])["total"].rank()
+    from experiments.report.stats import block_ranks  # pandas only when asked for
+
+    ranks = block_ranks(df)
     mean_rank = ranks.groupby(df["agent"]).mean()
     classic = mean_rank[mean_rank.index.isin(CLASSIC_AGENTS)]
     pool = classic if len(classic) else mean_rank

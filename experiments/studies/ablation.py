@@ -41,13 +41,13 @@ from tqdm.auto import tqdm
 
 from agents.registry import agent_label
 from agents.tuned import TUNED_PARAMS
+from experiments.report.stats import block_ranks
 from experiments.runs.config import from_mapping, merge_mappings, parse_overrides, to_mapping
 from experiments.runs.evaluation import EvalConfig, evaluate
 from experiments.runs.pool import run_pool
 from experiments.runs.provenance import package_versions
 from experiments.runs.train_config import TrainConfig
 from experiments.runs.training import train
-from experiments.studies.paired import block_ranks
 from uavpath_env.model.atomic import atomic_write_text
 from uavpath_env.model.datasets import data_path
 
@@ -429,7 +429,7 @@ def ablation_table(df: Any, labels: dict[str, tuple[str, int]], walls: dict[str,
     """
     import pandas as pd
 
-    d = block_ranks(df)
+    d = df.assign(rank=block_ranks(df))
     d["variant"] = [labels.get(a, (a, -1))[0] for a in d["agent"]]
     d["tseed"] = [labels.get(a, (a, -1))[1] for a in d["agent"]]
     rows = []

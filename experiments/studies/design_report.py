@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 from scipy import stats
 
+from experiments.report.stats import block_ranks
 from experiments.studies.anova import anova_markdown, chi2_by_factor, fit, fit_summary
 from experiments.studies.designs import GA_FACTORS, PAPER_GA_SETTING, TERRAINS, design_factors
 
@@ -340,7 +341,7 @@ def table2_markdown(df: Any) -> str:
     out.append("")
     res_r = fit(
         df.assign(
-            r=df.groupby(["scenario", "seed"])["total"].rank(),
+            r=block_ranks(df),
             **{f: df[f].astype(str) for f in factors},
         ),
         f"r ~ {main}",

@@ -1,12 +1,13 @@
 """One agent against another, block by block: the rule a model is shipped by (issue 24).
 
-Ranks (:func:`block_ranks`, which the ablation and union tables use too): every run
-ranked by ``total`` within its (scenario, seed) block among all the runs of the
-evaluation (ties share the mean rank; lower is better).  :func:`paired_comparison` counts the
-blocks where ``agent`` ranks better and worse than ``against`` and gives the
-one-sided Wilcoxon signed-rank p of "``agent`` ranks lower" (``scipy.stats.wilcoxon``,
-``alternative="less"``, its default zero handling), on one evaluation or on the
-blocks of several pooled (e.g. the comparisons at 1,000 and at 5,000 evaluations).
+Ranks (:func:`experiments.report.stats.block_ranks`, which every table of the
+project ranks by): every run ranked by ``total`` within its (scenario, seed) block
+among all the runs of the evaluation (ties share the mean rank; lower is better).
+:func:`paired_comparison` counts the blocks where ``agent`` ranks better and worse
+than ``against`` and gives the one-sided Wilcoxon signed-rank p of "``agent`` ranks
+lower" (``scipy.stats.wilcoxon``, ``alternative="less"``, its default zero handling),
+on one evaluation or on the blocks of several pooled (e.g. the comparisons at 1,000
+and at 5,000 evaluations).
 """
 
 from __future__ import annotations
@@ -17,14 +18,9 @@ from typing import Any
 import numpy as np
 from scipy.stats import wilcoxon
 
-__all__ = ["block_ranks", "paired_comparison"]
+from experiments.report.stats import block_ranks
 
-
-def block_ranks(df: Any) -> Any:
-    """``df`` (``results.csv`` rows) with a ``rank`` column: 1 = lowest total in its block."""
-    out = df.copy()
-    out["rank"] = out.groupby(["scenario", "seed"])["total"].rank()
-    return out
+__all__ = ["paired_comparison"]
 
 
 def paired_comparison(frames: list[Any], agent: str, against: str) -> dict[str, Any]:
@@ -43,7 +39,7 @@ def paired_comparison(frames: list[Any], agent: str, against: str) -> dict[str, 
         raise ValueError("frames: no evaluations given")
     a_all, b_all, ca, cb = [], [], [], []
     for i, df in enumerate(frames):
-        r = block_ranks(df)
+        r = df.assign(rank=block_ranks(df))
         nblocks = r.groupby(["scenario", "seed"]).ngroups
         for name in (agent, against):
             got = r[r["agent"] == name]
