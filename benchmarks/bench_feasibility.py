@@ -35,6 +35,7 @@ import pandas as pd
 
 import uavpath_env as ue
 from agents.registry import CLASSIC_AGENTS, FIXED_AGENTS
+from experiments.report.stats import block_ranks
 from experiments.runs.evaluation import EvalConfig, evaluate
 from experiments.runs.pool import run_many
 
@@ -54,8 +55,7 @@ ABLATION = (
 
 def ranked(df: pd.DataFrame) -> pd.DataFrame:
     """Feasible rate and mean rank (over scenario x seed blocks) per agent, best first."""
-    df = df.copy()
-    df["rank"] = df.groupby(["scenario", "seed"])["total"].rank()
+    df = df.assign(rank=block_ranks(df))
     g = df.groupby("agent")
     out = pd.DataFrame(
         {

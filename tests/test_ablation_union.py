@@ -151,10 +151,15 @@ def test_exclude_leaves_a_retuned_reference_out_of_every_study(tmp_path, capsys)
         union_table(outs)
     t = union_table(outs, exclude=["REF"]).set_index("variant")
     assert set(t.index) == {"a", "b", "CMA"}
-    # the ranks are those of the union without REF, counted naively
+    # the ranks are those of the union without REF, counted naively:
+    # 1 + the runs below in the block + half the other runs level with it
     rest = full[full.agent != "REF"]
-    naive = rest.assign(r=rest.groupby(["scenario", "seed"])["total"].rank())
-    assert t.loc["CMA", "mean_rank"] == pytest.approx(naive[naive.agent == "CMA"]["r"].mean())
+    cma = [
+        1 + (blk.total < row.total).sum() + ((blk.total == row.total).sum() - 1) / 2
+        for _, row in rest[rest.agent == "CMA"].iterrows()
+        for blk in [rest[(rest.scenario == row.scenario) & (rest.seed == row.seed)]]
+    ]
+    assert t.loc["CMA", "mean_rank"] == pytest.approx(np.mean(cma))
     with pytest.raises(ValueError, match="exclude"):
         union_table(outs, exclude=["NOPE"])
     tool = load_tool("ablation_union")

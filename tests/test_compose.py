@@ -285,7 +285,7 @@ def test_mixed_stream_is_reproducible_and_draws_both_kinds():
 
 
 def test_real_share_sets_the_mix_of_the_mixed_stream():
-    """0: every reset generated; 1: every reset a real crop; 0.5: the default's draws exactly."""
+    """0: every reset generated; 1: every reset a real crop; the default is 0.5."""
 
     def names(**kw):
         env = UAVPathEnv("mixed_stream", budget=50, **kw)
@@ -298,6 +298,14 @@ def test_real_share_sets_the_mix_of_the_mixed_stream():
     assert not any(n.startswith("real") for n in names(real_share=0.0))
     assert all(n.startswith("real") for n in names(real_share=1.0))
     assert names(real_share=0.5) == names()
+    # a reset's kind is its first draw against 1 - real_share (seeded as gymnasium
+    # seeds np_random), so 0.5 keeps the earlier "generated when u < 0.5" draws
+    for share in (0.25, 0.5, 0.75):
+        env = UAVPathEnv("mixed_stream", budget=50, real_share=share)
+        for seed in range(20):
+            env.reset(seed=seed)
+            u = np.random.default_rng(seed).random()
+            assert env.scenario.name.startswith("real") == (u >= 1.0 - share), (share, seed)
     more = names(real_share=0.75)
     assert more == names(real_share=0.75)  # same seed, same stream
     assert more != names()

@@ -128,12 +128,8 @@ def test_table2_resume_gives_the_same_rows(tmp_path: Path) -> None:
     assert not (tmp_path / "cut" / "results.partial.csv").exists()
 
 
-def _tool():
-    return load_tool("paper_tables")
-
-
 def test_cli_bad_input_exits_2(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
-    tool = _tool()
+    tool = load_tool("paper_tables")
     assert tool.main(["table2", "--seeds", "0"]) == 2
     assert tool.main(["table3", "--from-results", str(tmp_path / "none.csv")]) == 2
     assert tool.main(["table567", "--ga-params", "population", "--seeds", "1"]) == 2
@@ -144,7 +140,7 @@ def test_cli_bad_input_exits_2(capsys: pytest.CaptureFixture[str], tmp_path: Pat
 def test_cli_missing_statsmodels_exits_2(
     monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    tool = _tool()
+    tool = load_tool("paper_tables")
     monkeypatch.setitem(sys.modules, "statsmodels.formula.api", None)
     assert tool.main(["table3", "--seeds", "1", "--out", "/nonexistent/x"]) == 2
     err = capsys.readouterr().err.strip()

@@ -14,13 +14,9 @@ pytestmark = pytest.mark.slow
 KEY = ["agent", "scenario", "seed"]
 
 
-def _tool():
-    return load_tool("paper_tables")
-
-
 def test_table3_one_replication(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """The whole Table 3 design at one replication, with Table 4 and the ANOVA."""
-    tool = _tool()
+    tool = load_tool("paper_tables")
     assert tool.main(["table3", "--seeds", "1", "--jobs", "2", "--out", str(tmp_path / "t3")]) == 0
     df = pd.read_csv(tmp_path / "t3" / "results.csv")
     assert len(df) == 4 * 3 * 2 * 21
@@ -38,7 +34,7 @@ def test_table3_one_replication(tmp_path: Path, capsys: pytest.CaptureFixture[st
 
 
 def test_table3_feasibility_first_one_replication(tmp_path: Path) -> None:
-    tool = _tool()
+    tool = load_tool("paper_tables")
     out = tmp_path / "ff"
     args = ["table3", "--seeds", "1", "--constraints", "feasibility_first", "--out", str(out)]
     assert tool.main(args) == 0
@@ -48,7 +44,7 @@ def test_table3_feasibility_first_one_replication(tmp_path: Path) -> None:
 
 def test_table2_one_replication(tmp_path: Path) -> None:
     """All 648 GA settings on the four terrains, one replication, 1,000 generations."""
-    tool = _tool()
+    tool = load_tool("paper_tables")
     assert tool.main(["table2", "--seeds", "1", "--jobs", "2", "--out", str(tmp_path / "t2")]) == 0
     df = pd.read_csv(tmp_path / "t2" / "results.csv")
     assert len(df) == 648 * 4

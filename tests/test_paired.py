@@ -96,10 +96,6 @@ def test_missing_agent_or_run_names_the_frame():
         paired_comparison([], "A", "B")
 
 
-def _tool():
-    return load_tool("ablation_compare")
-
-
 def test_cli_pools_the_budgets_and_writes_json(tmp_path, capsys):
     rng = np.random.default_rng(7)
     f1, f2 = results(rng), results(rng)
@@ -108,21 +104,33 @@ def test_cli_pools_the_budgets_and_writes_json(tmp_path, capsys):
         f.to_csv(tmp_path / "S" / ev / "results.csv", index=False)
     out = tmp_path / "pick.json"
     argv = [str(tmp_path / "S"), "--eval", "eval", "eval-b5000", "--agent", "A"]
-    assert _tool().main([*argv, "--against", "B", "--out", str(out)]) == 0
+    assert load_tool("ablation_compare").main([*argv, "--against", "B", "--out", str(out)]) == 0
     lines = json.loads(out.read_text())
     assert [r["eval"] for r in lines] == ["eval", "eval-b5000", "pooled"]
     want = paired_comparison([f1, f2], "A", "B")
     assert lines[2]["blocks"] == 24 and lines[2]["better"] == want["better"]
     assert "pooled: A" in capsys.readouterr().out
     # excluding C changes the ranks (fewer runs a block), not the pair's order
-    assert _tool().main([*argv, "--against", "B", "--exclude", "C", "--out", str(out)]) == 0
+    assert (
+        load_tool("ablation_compare").main(
+            [*argv, "--against", "B", "--exclude", "C", "--out", str(out)]
+        )
+        == 0
+    )
     ex = json.loads(out.read_text())[2]
     assert (ex["better"], ex["worse"]) == (want["better"], want["worse"])
 
 
 def test_cli_bad_input_one_line_exit_2(tmp_path, capsys):
-    assert _tool().main([str(tmp_path), "--agent", "A", "--against", "B"]) == 2
+    assert (
+        load_tool("ablation_compare").main([str(tmp_path), "--agent", "A", "--against", "B"]) == 2
+    )
     err = capsys.readouterr().err
     assert "not found" in err and "Traceback" not in err
-    assert _tool().main([str(tmp_path), "--eval", "../x", "--agent", "A", "--against", "B"]) == 2
+    assert (
+        load_tool("ablation_compare").main(
+            [str(tmp_path), "--eval", "../x", "--agent", "A", "--against", "B"]
+        )
+        == 2
+    )
     assert "--eval" in capsys.readouterr().err

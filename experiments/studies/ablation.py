@@ -63,6 +63,7 @@ __all__ = [
     "JOINT_24",
     "LR_SCHEDULES_24",
     "ablation_table",
+    "ranked_runs",
     "run_ablation",
 ]
 
@@ -414,6 +415,19 @@ def _label(run_dir: str) -> str:
     return agent_label(f"PPO:{run_dir}")
 
 
+def ranked_runs(df: Any, labels: dict[str, tuple[str, int]]) -> Any:
+    """``df`` with ``rank`` (:func:`~experiments.report.stats.block_ranks`), ``variant``, ``tseed``.
+
+    :param df: ``results.csv`` rows.
+    :param labels: result label of each model -> (variant, training seed); any
+        other agent is its own variant with training seed -1.
+    """
+    d = df.assign(rank=block_ranks(df))
+    d["variant"] = [labels.get(a, (a, -1))[0] for a in d["agent"]]
+    d["tseed"] = [labels.get(a, (a, -1))[1] for a in d["agent"]]
+    return d
+
+
 def ablation_table(df: Any, labels: dict[str, tuple[str, int]], walls: dict[str, float]) -> Any:
     """One row per variant (and per reference agent) from an evaluation's results.
 
@@ -429,9 +443,7 @@ def ablation_table(df: Any, labels: dict[str, tuple[str, int]], walls: dict[str,
     """
     import pandas as pd
 
-    d = df.assign(rank=block_ranks(df))
-    d["variant"] = [labels.get(a, (a, -1))[0] for a in d["agent"]]
-    d["tseed"] = [labels.get(a, (a, -1))[1] for a in d["agent"]]
+    d = ranked_runs(df, labels)
     rows = []
     for v, g in d.groupby("variant", sort=False):
         per_seed = g.groupby("tseed")["rank"].mean()

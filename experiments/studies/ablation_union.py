@@ -23,8 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from experiments.report.stats import block_ranks
-from experiments.studies.ablation import ablation_table
+from experiments.studies.ablation import ablation_table, ranked_runs
 
 __all__ = ["model_labels", "study_results", "union_results", "union_table"]
 
@@ -117,8 +116,7 @@ def union_table(
     df = union_results(study_results(outs, eval_dir, exclude))
     labels = model_labels(df["agent"].unique())
     table = ablation_table(df, labels, walls)
-    d = df.assign(rank=block_ranks(df))
-    d["variant"] = [labels.get(a, (a, -1))[0] for a in d["agent"]]
+    d = ranked_runs(df, labels)
     d["set"] = d["scenario"].astype(str).str.split("/").str[0]
     for name, g in d.groupby("set"):
         ranks = g.groupby("variant")["rank"].mean()

@@ -359,7 +359,7 @@ class UAVPathEnv(gym.Env):
         if self.real_share != REAL_SHARE and not self._mixed_stream:
             raise ValueError(
                 f"real_share applies to scenario='mixed_stream' only, got real_share="
-                f"{real_share!r} with scenario={scenario!r}"
+                f"{self.real_share!r} with scenario={scenario!r}"
             )
         if acceptance not in ACCEPTANCE_PLUS:
             raise ValueError(f"acceptance must be one of {ACCEPTANCE_PLUS}, got {acceptance!r}")
