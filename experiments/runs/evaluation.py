@@ -293,7 +293,7 @@ def report_views(df: Any, res: list[Any], focus: list[str]) -> dict[str, dict[st
     feasibility first); a path is the agent's lowest-total run on the scenario.
     Returns ``{scenario: {label: (n, 3) control points}}``.
     """
-    from experiments.report.stats import block_ranks  # pandas only when asked for
+    from experiments.report import block_ranks
 
     ranks = block_ranks(df)
     mean_rank = ranks.groupby(df["agent"]).mean()
