@@ -2,7 +2,7 @@
 
 Tuned on the validation halves only (``validation.yaml``, ``validation_los.yaml``
 and ``real_validation.yaml``; never a test set) by
-:mod:`experiments.studies.tuning`, at least 28 configurations per agent;
+:mod:`experiments.studies.tuning`, 32 configurations per agent;
 the search, its scores and why each winner won are in ``docs/baselines.md``.
 
 :data:`TUNED_PARAMS` maps an agent name (upper case) to the keyword
@@ -25,16 +25,16 @@ __all__ = ["TUNED_PARAMS", "tuned_params"]
 #: docs/baselines.md has every configuration's score).  The seven SA
 #: selectors share one setting (tuned as one family).
 TUNED_PARAMS: dict[str, dict[str, Any]] = {
-    "CMA-ES": {"sigma0": 0.03, "popsize": None},
+    "CMA-ES": {"sigma0": 0.03, "popsize": 16},
     "DE": {
         "strategy": "best1bin",
         "popsize": 2,
         "mutation": 0.5,
-        "recombination": 0.9,
+        "recombination": 0.95,
         "init": "sobol",
     },
     "REFINE": {"intensity": 1, "sigma0": 0.05, "popsize": 8},
-    "GR-AM": {"env_options": {"search_margins": False, "feasible_start": False}},
+    "GR-AM": {"env_options": {"n_control_points": 5, "search_margins": False}},
     "SR-SA": {"env_options": {"sa_accept0": 0.35, "sa_end_ratio": 1e-05}},
     "RD-SA": {"env_options": {"sa_accept0": 0.35, "sa_end_ratio": 1e-05}},
     "RPD-SA": {"env_options": {"sa_accept0": 0.35, "sa_end_ratio": 1e-05}},

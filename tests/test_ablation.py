@@ -339,6 +339,18 @@ def test_the_real_share_designs_are_the_budgets_design_with_another_mix(share):
     assert got["scenarios"] == "mixed_stream" and got["total_timesteps"] == LONG_STEPS
 
 
+def test_the_sigma_design_is_the_budgets_design_with_step_size_control():
+    """``-budgets-sigma`` adds ``wide.sigma_control`` to the shipped recipe, nothing else."""
+    name = "mixed-tuned-long-lr1e-3lin-ent0-budgets-sigma"
+    cfg = AblationConfig(steps=1000, eval_freq=500, variants=[name])
+    ref = dataclasses.asdict(train_config(cfg, "mixed-tuned-long-lr1e-3lin-ent0-budgets", 2))
+    got = dataclasses.asdict(train_config(cfg, name, 2))
+    assert {k for k in got if got[k] != ref[k]} == {"wide", "run_dir"}
+    assert got["wide"] == {**ref["wide"], "sigma_control": True}
+    assert ref["wide"]["sigma_control"] is False
+    assert got["total_timesteps"] == LONG_STEPS and got["train_budgets"] == [1000, 5000]
+
+
 def test_a_finished_training_stays_finished_when_a_config_field_is_added(tmp_path):
     """A run saved before a field existed is kept: the new field takes its default."""
     from experiments.studies.ablation import _finished

@@ -145,7 +145,7 @@ def test_tuned_settings_are_valid_agents_and_reach_the_evaluation():
 
 def test_tuning_spaces_have_as_many_configurations_as_the_policy_search_and_no_test_data():
     for fam, (agents, space) in tuning.SPACES.items():
-        assert len(space) >= 28, fam  # issue 24: as many as the policy search (24)
+        assert len(space) >= 32, fam  # issue 24: more than the policy search (28, then 29)
         assert len({lab for lab, _ in space}) == len(space), f"{fam}: duplicate labels"
         for _, params in space:  # every configuration builds (raises on a bad setting)
             for a in agents[:2]:

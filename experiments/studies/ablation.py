@@ -238,6 +238,18 @@ VARIANTS["mixed-tuned-long-lr1e-3lin-ent0-budgets-real25"] = {
     **VARIANTS["mixed-tuned-long-lr1e-3lin-ent0-budgets"],
     "real_share": 0.25,
 }
+#: The shipped recipe (trained at both budgets) with the step-size component of
+#: dynamic algorithm configuration (``wide.sigma_control``: a factor 0.5, 1 or 2 on
+#: the strategy's step before each refine, as in DACBench's CMA-ES step-size
+#: benchmark, where a learned step-size control beats CSA): the shipped policy
+#: refines at almost every step, so the step size of its strategy is the one
+#: setting of what it does most that it cannot choose.  ``dac`` gave the policy
+#: the same control on the 60,000-step issue-12 recipe, with acceptance and
+#: intensity fixed; here nothing else of the shipped recipe changes.
+VARIANTS["mixed-tuned-long-lr1e-3lin-ent0-budgets-sigma"] = {
+    **VARIANTS["mixed-tuned-long-lr1e-3lin-ent0-budgets"],
+    "wide": {**VARIANTS["mixed-tuned-long-lr1e-3lin-ent0-budgets"]["wide"], "sigma_control": True},
+}
 #: The issue-24 designs of docs/learned_selector.md (``compose``, ``dac`` and
 #: ``portfolio`` substantive, ``mixed`` their common ground, ``mixed-no-scale-free``
 #: its ablation of the scale-free entries; ``compose-dac`` is defined but was left

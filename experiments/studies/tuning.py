@@ -1,7 +1,8 @@
 """Tuning the baselines on the validation halves (issues 23 and 24): ``tools/tune_baselines.py``.
 
-Every baseline family gets at least 28 configurations (:data:`SPACES`; 20
-in issue 23's first search, widened when issue 24's policy search reached 24),
+Every baseline family gets 32 configurations (:data:`SPACES`; 20 in issue
+23's first search, widened to at least 28 when issue 24's policy search
+reached 24, and to 32 when it reached 28),
 each run on the three validation halves (:data:`VALIDATION_SETS`: the
 shipped validation set, its line-of-sight variant and the real-terrain
 validation half; never a test set, never Christmas Island) with seeds
@@ -106,6 +107,10 @@ def _cma() -> list[Config]:
         {"sigma0": 0.05, "popsize": 8, "incpopsize": 3.0},
         {"sigma0": 0.1, "popsize": 8, "start": "band"},
     ]
+    # issue 24's second widening: around the winner (0.03, cma's default population)
+    grid += [
+        {"sigma0": s, "popsize": p} for s, p in ((0.02, None), (0.02, 8), (0.04, None), (0.03, 16))
+    ]
     return _cfgs(grid)
 
 
@@ -134,6 +139,11 @@ def _de() -> list[Config]:
         for r in (0.5, 0.9)
     ]
     grid += [{"strategy": "currenttobest1bin", "popsize": 2, "mutation": 0.5, "init": "sobol"}]
+    # issue 24's second widening: around the winner (recombination 0.9, Sobol start)
+    grid += [
+        {"strategy": "best1bin", "popsize": p, "mutation": 0.5, "recombination": r, "init": "sobol"}
+        for p, r in ((2, 0.95), (3, 0.9))
+    ]
     return _cfgs(grid)
 
 
@@ -180,6 +190,14 @@ def _gr() -> list[Config]:
         {"env_options": {"search_margins": False, off: False}}
         for off in ("feasible_moves", "feasible_start")
     ]
+    # issue 24's second widening: around the winner (margins off, the paper's start)
+    grid += [
+        {"env_options": {"n_control_points": n, "search_margins": False, "feasible_start": False}}
+        for n in (3, 5, 7)
+    ]
+    grid += [
+        {"env_options": {"search_margins": False, "feasible_start": False, "feasible_moves": False}}
+    ]
     return _cfgs(grid)
 
 
@@ -195,6 +213,11 @@ def _sa() -> list[Config]:
             for a, e in itertools.product((0.25, 0.45), (1e-3, 1e-4, 1e-5))
         ]
         + [{"env_options": {"sa_accept0": 0.35, "sa_end_ratio": e}} for e in (1e-5, 1e-6)]
+        # issue 24's second widening: around the winner (0.35, 1e-5)
+        + [
+            {"env_options": {"sa_accept0": a, "sa_end_ratio": e}}
+            for a, e in ((0.3, 1e-5), (0.4, 1e-5), (0.3, 1e-6), (0.4, 1e-4))
+        ]
     )
 
 
@@ -215,6 +238,11 @@ def _ga() -> list[Config]:
     ]
     grid += [{"population": 200, "mutation_rate": 0.3, "crossover_rate": c} for c in (0.7, 0.9)]
     grid += [{"population": 200, "mutation_rate": 0.2, "crossover_rate": 0.9, "tournament": 3}]
+    # issue 24's second widening: around the winner (200, 0.3, 0.9)
+    grid += [
+        {"population": p, "mutation_rate": m, "crossover_rate": c}
+        for p, m, c in ((150, 0.3, 0.9), (250, 0.3, 0.9), (200, 0.4, 0.9), (200, 0.3, 0.8))
+    ]
     return _cfgs(grid)
 
 
@@ -236,6 +264,11 @@ def _ref_ga() -> list[Config]:
             "heuristic_crossover": h,
         }
         for h in (0.5, 0.25)
+    ]
+    # issue 24's second widening: around the winner (100, 0.3, 0.3, 0.5)
+    grid += [
+        {"population": p, "truncation": t, "nonuniform_mutation": 0.3, "heuristic_crossover": 0.5}
+        for p, t in ((75, 0.3), (125, 0.3), (100, 0.2), (100, 0.4))
     ]
     return _cfgs(grid)
 
