@@ -282,12 +282,18 @@ def test_the_joint_designs_change_one_thing_of_the_best_long_recipe():
     assert ref["ppo"]["lr_schedule"] == "linear" and ref["total_timesteps"] == LONG_STEPS
 
 
+def _design_and_base(name, base, seed):
+    """TrainConfig fields (dicts) of design ``base`` and of design ``name``, which changes it."""
+    cfg = AblationConfig(steps=1000, eval_freq=500, variants=[name])
+    base_fields = dataclasses.asdict(train_config(cfg, base, seed))
+    return base_fields, dataclasses.asdict(train_config(cfg, name, seed))
+
+
 def test_the_carry_design_is_the_shipped_recipe_with_the_strategy_carried():
     """``-ent0-carry`` changes ``wide.refine_carry`` of the shipped recipe, nothing else."""
-    name = "mixed-tuned-long-lr1e-3lin-ent0-carry"
-    cfg = AblationConfig(steps=1000, eval_freq=500, variants=[name])
-    ref = dataclasses.asdict(train_config(cfg, "mixed-tuned-long-lr1e-3lin-ent0", 2))
-    got = dataclasses.asdict(train_config(cfg, name, 2))
+    ref, got = _design_and_base(
+        "mixed-tuned-long-lr1e-3lin-ent0-carry", "mixed-tuned-long-lr1e-3lin-ent0", 2
+    )
     assert {k for k in got if got[k] != ref[k]} == {"wide", "run_dir"}
     assert {k for k in got["wide"] if got["wide"][k] != ref["wide"][k]} == {"refine_carry"}
     assert (ref["wide"]["refine_carry"], got["wide"]["refine_carry"]) == ("restart", "recentre")
@@ -306,9 +312,7 @@ def test_the_carry_design_is_the_shipped_recipe_with_the_strategy_carried():
 def test_the_budgets_design_is_the_shipped_recipe_at_both_budgets():
     """``-ent0-budgets`` changes ``train_budgets`` of the shipped recipe, nothing else."""
     name = "mixed-tuned-long-lr1e-3lin-ent0-budgets"
-    cfg = AblationConfig(steps=1000, eval_freq=500, variants=[name])
-    ref = dataclasses.asdict(train_config(cfg, "mixed-tuned-long-lr1e-3lin-ent0", 1))
-    got = dataclasses.asdict(train_config(cfg, name, 1))
+    ref, got = _design_and_base(name, "mixed-tuned-long-lr1e-3lin-ent0", 1)
     assert {k for k in got if got[k] != ref[k]} == {"train_budgets", "run_dir"}
     assert (ref["train_budgets"], got["train_budgets"]) == ([], [1000, 5000])
     assert got["budget"] == 1000 and got["n_envs"] == 4
@@ -330,10 +334,11 @@ def test_the_budgets_design_is_the_shipped_recipe_at_both_budgets():
 @pytest.mark.parametrize("share", [75, 25])
 def test_the_real_share_designs_are_the_budgets_design_with_another_mix(share):
     """``-budgets-real75`` and ``-real25`` change ``real_share`` of the shipped recipe only."""
-    name = f"mixed-tuned-long-lr1e-3lin-ent0-budgets-real{share}"
-    cfg = AblationConfig(steps=1000, eval_freq=500, variants=[name])
-    ref = dataclasses.asdict(train_config(cfg, "mixed-tuned-long-lr1e-3lin-ent0-budgets", 2))
-    got = dataclasses.asdict(train_config(cfg, name, 2))
+    ref, got = _design_and_base(
+        f"mixed-tuned-long-lr1e-3lin-ent0-budgets-real{share}",
+        "mixed-tuned-long-lr1e-3lin-ent0-budgets",
+        2,
+    )
     assert {k for k in got if got[k] != ref[k]} == {"real_share", "run_dir"}
     assert (ref["real_share"], got["real_share"]) == (0.5, share / 100)
     assert got["scenarios"] == "mixed_stream" and got["total_timesteps"] == LONG_STEPS
@@ -341,10 +346,11 @@ def test_the_real_share_designs_are_the_budgets_design_with_another_mix(share):
 
 def test_the_sigma_design_is_the_budgets_design_with_step_size_control():
     """``-budgets-sigma`` adds ``wide.sigma_control`` to the shipped recipe, nothing else."""
-    name = "mixed-tuned-long-lr1e-3lin-ent0-budgets-sigma"
-    cfg = AblationConfig(steps=1000, eval_freq=500, variants=[name])
-    ref = dataclasses.asdict(train_config(cfg, "mixed-tuned-long-lr1e-3lin-ent0-budgets", 2))
-    got = dataclasses.asdict(train_config(cfg, name, 2))
+    ref, got = _design_and_base(
+        "mixed-tuned-long-lr1e-3lin-ent0-budgets-sigma",
+        "mixed-tuned-long-lr1e-3lin-ent0-budgets",
+        2,
+    )
     assert {k for k in got if got[k] != ref[k]} == {"wide", "run_dir"}
     assert got["wide"] == {**ref["wide"], "sigma_control": True}
     assert ref["wide"]["sigma_control"] is False
