@@ -22,6 +22,7 @@ from experiments.studies.ablation import (
     ablation_table,
     train_config,
 )
+from uavpath_env.envs.wide_env import UAVPathWideEnv
 
 
 def _naive_mean_rank(df, agents):
@@ -304,8 +305,8 @@ def test_the_carry_design_is_the_shipped_recipe_with_the_strategy_carried():
     )
     for part in ("ppo", "wide"):
         assert {k: v for k, v in ref[part].items() if k in shipped[part]} == shipped[part]
-    assert {k for k in ref["wide"] if k not in shipped["wide"]} == {"restart_move"}
-    assert ref["wide"]["restart_move"] is False
+    later = {"restart_move": False, "heuristic_moves": True}  # the options' "off"
+    assert {k: ref["wide"][k] for k in ref["wide"] if k not in shipped["wide"]} == later
     assert shipped["total_timesteps"] == got["total_timesteps"] == LONG_STEPS
 
 
@@ -324,6 +325,9 @@ def test_the_budgets_design_is_the_shipped_recipe_at_both_budgets():
     )
     study = AblationConfig(steps=60_000, eval_freq=20_000, variants=[name])  # its command's
     s0 = dataclasses.asdict(train_config(study, name, 0))
+    # wide.heuristic_moves was added after it was saved: its default offers the heuristics
+    assert set(s0["wide"]) - set(shipped["wide"]) == {"heuristic_moves"}
+    assert s0["wide"].pop("heuristic_moves") is True
     assert {k: v for k, v in s0.items() if k != "run_dir" and k in shipped} == {
         k: v for k, v in shipped.items() if k != "run_dir"
     }
@@ -373,3 +377,26 @@ def test_a_finished_training_stays_finished_when_a_config_field_is_added(tmp_pat
     saved["wide"]["aimed_refine"] = False  # a real difference still counts
     (run / "config.yaml").write_text(yaml.safe_dump(saved))
     assert not _finished(tc)
+
+
+def test_the_refine_dac_designs_are_the_budgets_design_with_refine_only_moves():
+    """``-refine-dac``: no heuristics, step-size control on; ``-restart`` adds IPOP restarts."""
+    ref, got = _design_and_base(
+        "mixed-tuned-long-lr1e-3lin-ent0-budgets-refine-dac",
+        "mixed-tuned-long-lr1e-3lin-ent0-budgets",
+        1,
+    )
+    assert {k for k in got if got[k] != ref[k]} == {"wide", "run_dir"}
+    assert got["wide"] == {**ref["wide"], "heuristic_moves": False, "sigma_control": True}
+    assert ref["wide"]["heuristic_moves"] is True and ref["wide"]["sigma_control"] is False
+    dac, restart = _design_and_base(
+        "mixed-tuned-long-lr1e-3lin-ent0-budgets-refine-dac-restart",
+        "mixed-tuned-long-lr1e-3lin-ent0-budgets-refine-dac",
+        1,
+    )
+    assert {k for k in restart if restart[k] != dac[k]} == {"wide", "run_dir"}
+    assert restart["wide"] == {**dac["wide"], "restart_move": True}
+    # the design's envs build: refine (and restart) x acceptance x intensity x step-size factor
+    for fields, nvec in ((got, [1, 4, 4, 3]), (restart, [2, 4, 4, 3])):
+        env = UAVPathWideEnv("C-rough", budget=100, **fields["wide"])
+        assert env.action_space.nvec.tolist() == nvec

@@ -150,6 +150,7 @@ class WideConfig:
     scale_free_obs: bool = False
     greedy_move: bool = False
     restart_move: bool = False
+    heuristic_moves: bool = True
     refine_sigma0: float = REFINE_SIGMA0
     refine_popsize: int = REFINE_POPSIZE
 
@@ -165,6 +166,7 @@ class WideConfig:
             "scale_free_obs",
             "greedy_move",
             "restart_move",
+            "heuristic_moves",
         ):
             check_bool(getattr(self, name), f"wide.{name}")
         check_choice(self.start, "wide.start", STARTS)
@@ -175,6 +177,11 @@ class WideConfig:
             raise ValueError(
                 "wide.aimed_refine, wide.sigma_control, wide.greedy_move and "
                 "wide.restart_move need wide.refine: true"
+            )
+        if not self.heuristic_moves and (not self.refine or self.greedy_move):
+            raise ValueError(
+                "wide.heuristic_moves: false needs wide.refine: true and "
+                "wide.greedy_move: false (the move component is the refine family only)"
             )
 
 

@@ -250,6 +250,32 @@ VARIANTS["mixed-tuned-long-lr1e-3lin-ent0-budgets-sigma"] = {
     **VARIANTS["mixed-tuned-long-lr1e-3lin-ent0-budgets"],
     "wide": {**VARIANTS["mixed-tuned-long-lr1e-3lin-ent0-budgets"]["wide"], "sigma_control": True},
 }
+#: Refine-only dynamic algorithm configuration (issue 24's "the policy sets CMA-ES's
+#: step size or restarts"): the shipped recipe (trained at both budgets) with the
+#: twelve heuristics taken out of the move component (``wide.heuristic_moves``
+#: false) and step-size control on.  The shipped policy refines at almost every
+#: step, and ``-sigma``, which added step-size control beside the heuristics,
+#: pulled its policies off refinement instead of teaching them to tune it; here
+#: every step is a refine, whose acceptance, generations and step size the policy
+#: sets.  Its constant action (refine, IE, 1 generation, factor 1) is REFINE's.
+VARIANTS["mixed-tuned-long-lr1e-3lin-ent0-budgets-refine-dac"] = {
+    **VARIANTS["mixed-tuned-long-lr1e-3lin-ent0-budgets"],
+    "wide": {
+        **VARIANTS["mixed-tuned-long-lr1e-3lin-ent0-budgets"]["wide"],
+        "heuristic_moves": False,
+        "sigma_control": True,
+    },
+}
+#: The refine-only design with restarts too (``wide.restart_move``: a second move,
+#: an IPOP restart at the start step size with twice the population): the retuned
+#: CMA-ES, which leads the generated sets at 5,000 evaluations, runs IPOP restarts.
+VARIANTS["mixed-tuned-long-lr1e-3lin-ent0-budgets-refine-dac-restart"] = {
+    **VARIANTS["mixed-tuned-long-lr1e-3lin-ent0-budgets-refine-dac"],
+    "wide": {
+        **VARIANTS["mixed-tuned-long-lr1e-3lin-ent0-budgets-refine-dac"]["wide"],
+        "restart_move": True,
+    },
+}
 #: The issue-24 designs of docs/learned_selector.md (``compose``, ``dac`` and
 #: ``portfolio`` substantive, ``mixed`` their common ground, ``mixed-no-scale-free``
 #: its ablation of the scale-free entries; ``compose-dac`` is defined but was left

@@ -70,6 +70,14 @@ behaviour, bit for bit):
   generations; later refine steps go on with it.  With this option a
   strategy that stops (``es.stop()``) restarts the same way, instead of
   at its own last step size with the same population.
+- ``heuristic_moves=False``: the move component offers only the refine
+  family (refine, and ``refine-aimed`` / ``refine-restart`` where their
+  options are on, in that order): a refine-only dynamic algorithm
+  configuration, where the policy sets the refinement's acceptance,
+  generations a step and (with ``sigma_control``) step size, and (with
+  ``restart_move``) when it restarts.  The move index the agent passes is
+  a position in that list; ``info["action"]`` gives the env's move index
+  (12 for refine) and ``info["op"]`` names the move.
 - ``scale_free_obs=True``: the observation ends with
   :data:`~uavpath_env.envs.scale_free.SCALE_FREE_NAMES` (12 entries in
   ``[0, 1]`` that mean the same at every scale).
@@ -213,6 +221,8 @@ class UAVPathWideEnv(UAVPathEnv):
     :param intensity_control: the agent picks ``k``; ``False``: ``k = 1``.
     :param extra_obs: append :data:`EXTRA_OBS_NAMES` to the observation.
     :param start: ``"random"`` or ``"line"`` (:data:`STARTS`).
+    :param heuristic_moves: offer the twelve heuristics (and ``greedy``);
+        ``False``: the move component is the refine family only (module docstring).
     :param kwargs: every other :class:`UAVPathEnv` argument.
     """
 
@@ -233,6 +243,7 @@ class UAVPathWideEnv(UAVPathEnv):
         scale_free_obs: bool = False,
         greedy_move: bool = False,
         restart_move: bool = False,
+        heuristic_moves: bool = True,
         **kwargs: Any,
     ) -> None:
         super().__init__(scenario, **kwargs)
@@ -250,6 +261,12 @@ class UAVPathWideEnv(UAVPathEnv):
         self.scale_free_obs = check_bool(scale_free_obs, "scale_free_obs")
         self.greedy_move = check_bool(greedy_move, "greedy_move")
         self.restart_move = check_bool(restart_move, "restart_move")
+        self.heuristic_moves = check_bool(heuristic_moves, "heuristic_moves")
+        if not self.heuristic_moves and (not self.refine or self.greedy_move):
+            raise ValueError(
+                "heuristic_moves=False needs refine=True and greedy_move=False "
+                "(the move component is the refine family only)"
+            )
         if (
             self.aimed_refine or self.sigma_control or self.greedy_move or self.restart_move
         ) and not self.refine:
@@ -268,8 +285,19 @@ class UAVPathWideEnv(UAVPathEnv):
         )
         #: Index of the IPOP restart move (the last move; -1 without ``restart_move``).
         self.restart_index = n_moves if self.restart_move else -1
+        #: The env's move index of each value of the move component (all moves, or
+        #: the refine family with ``heuristic_moves=False``).
+        self.moves: tuple[int, ...] = (
+            tuple(range(n_moves + (1 if self.restart_move else 0)))
+            if self.heuristic_moves
+            else (
+                REFINE,
+                *((AIMED,) if self.aimed_refine else ()),
+                *((self.restart_index,) if self.restart_move else ()),
+            )
+        )
         nvec = [
-            n_moves + (1 if self.restart_move else 0),
+            len(self.moves),
             len(ACCEPT_LEVELS) if self.acceptance_control else 1,
             len(INTENSITIES) if self.intensity_control else 1,
         ]
@@ -338,6 +366,8 @@ class UAVPathWideEnv(UAVPathEnv):
 
         The move block is :meth:`UAVPathEnv.action_masks` plus refine (possible
         with an interior point); every acceptance level and intensity is possible.
+        With ``heuristic_moves=False`` the move block has the refine family's
+        entries only (:attr:`moves`).
         """
         moves = super().action_masks()
         if self.refine:
@@ -348,6 +378,7 @@ class UAVPathWideEnv(UAVPathEnv):
             moves = np.append(moves, bool(moves[:N_HEURISTICS].any()))
         if self.restart_move:
             moves = np.append(moves, self.current.n > 2)
+        moves = moves[list(self.moves)]
         return np.concatenate([moves, np.ones(int(self.nvec[1:].sum()), dtype=bool)])
 
     def _check_wide(self, action: Any) -> tuple[int, int, int, int]:
@@ -365,7 +396,7 @@ class UAVPathWideEnv(UAVPathEnv):
                 f"got {action!r}"
             )
         sig = int(a[3]) if size == 4 else SIGMA_FACTORS.index(1.0)
-        return int(a[0]), int(a[1]), int(a[2]), sig
+        return self.moves[int(a[0])], int(a[1]), int(a[2]), sig
 
     # ----------------------------------------------------------------- step
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
