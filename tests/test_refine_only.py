@@ -10,6 +10,8 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
+from agents.episode import run_episode
+from agents.refine import RefineOnly
 from experiments.runs.train_config import TrainConfig, WideConfig, env_kwargs
 from uavpath_env.envs.wide_env import AIMED, REFINE, UAVPathWideEnv
 
@@ -69,7 +71,7 @@ def test_same_episode_as_the_full_env_with_the_same_moves(restart):
         o1, r1, _, t1, i1 = env.step(a)
         o2, r2, _, t2, i2 = full.step(b)
         assert np.array_equal(o1, o2) and r1 == r2 and t1 == t2
-        assert i1["action"] == i2["action"] and i1["action"][0] == b[0]
+        assert tuple(i1["action"]) == tuple(a) and tuple(i2["action"]) == tuple(b)
         assert i1["op"] == i2["op"] and i1["cost"] == i2["cost"]
         ops.add(i1["op"])
         if t1:
@@ -115,3 +117,32 @@ def test_wide_config_carries_and_checks_heuristic_moves():
         WideConfig(heuristic_moves=False, refine=False)
     with pytest.raises(ValueError, match="wide.heuristic_moves"):
         WideConfig(heuristic_moves=False, greedy_move=True)
+
+
+class _RandomRefineFamily(RefineOnly):
+    """Random (position, level, k, factor) on the refine-only env: what a trained policy sends."""
+
+    def make_env(self, scenario, **kwargs):
+        return UAVPathWideEnv(
+            scenario,
+            start="line",
+            heuristic_moves=False,
+            sigma_control=True,
+            restart_move=True,
+            **kwargs,
+        )
+
+    def predict(self, observation=None, state=None, episode_start=None, deterministic=False):
+        a = np.array([self.rng.integers(n) for n in self.env.action_space.nvec], dtype=np.int64)
+        self.sent.append(a)
+        return a, None
+
+
+def test_an_episode_records_the_actions_as_sent():
+    """run_episode records the refine-only env's actions (flat MultiDiscrete index) as sent."""
+    agent = _RandomRefineFamily()
+    agent.sent = []
+    res = run_episode(agent, "C-rough", 3, budget=300, record_actions=True)
+    nvec = (2, 4, 4, 3)
+    assert len(res.actions) == len(agent.sent) > 0
+    assert list(res.actions) == [int(np.ravel_multi_index(a, nvec)) for a in agent.sent]

@@ -76,8 +76,8 @@ behaviour, bit for bit):
   configuration, where the policy sets the refinement's acceptance,
   generations a step and (with ``sigma_control``) step size, and (with
   ``restart_move``) when it restarts.  The move index the agent passes is
-  a position in that list; ``info["action"]`` gives the env's move index
-  (12 for refine) and ``info["op"]`` names the move.
+  a position in that list (as is ``info["action"]``'s, the action as
+  passed); ``info["op"]`` names the move.
 - ``scale_free_obs=True``: the observation ends with
   :data:`~uavpath_env.envs.scale_free.SCALE_FREE_NAMES` (12 entries in
   ``[0, 1]`` that mean the same at every scale).
@@ -396,14 +396,15 @@ class UAVPathWideEnv(UAVPathEnv):
                 f"got {action!r}"
             )
         sig = int(a[3]) if size == 4 else SIGMA_FACTORS.index(1.0)
-        return self.moves[int(a[0])], int(a[1]), int(a[2]), sig
+        return int(a[0]), int(a[1]), int(a[2]), sig
 
     # ----------------------------------------------------------------- step
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """Apply (move, acceptance level, intensity); Gymnasium's 5-tuple."""
         if self._current is None:
             raise RuntimeError("call reset() before step()")
-        move, level, ik, sig = self._check_wide(action)
+        pos, level, ik, sig = self._check_wide(action)
+        move = self.moves[pos]  # the env's move index (``pos`` itself unless heuristic_moves=False)
         k = INTENSITIES[ik] if self.intensity_control else 1
         cur = self._current
         prev_best = self._best.cost.total
@@ -453,7 +454,7 @@ class UAVPathWideEnv(UAVPathEnv):
         left = self._budget_left()
         info = self._info()
         info.update(
-            action=(move, level, ik, sig) if self.sigma_control else (move, level, ik),
+            action=(pos, level, ik, sig) if self.sigma_control else (pos, level, ik),
             acted=acted,
             op=op,
             accepted=accepted,
