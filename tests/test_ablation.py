@@ -380,7 +380,8 @@ def test_a_finished_training_stays_finished_when_a_config_field_is_added(tmp_pat
 
 
 def test_the_refine_dac_designs_are_the_budgets_design_with_refine_only_moves():
-    """``-refine-dac``: no heuristics, step-size control on; ``-restart`` adds IPOP restarts."""
+    """``-refine-dac``: no heuristics, step-size control on; ``-restart`` adds IPOP restarts,
+    ``-aimed`` aimed refinement with the whole-path strategy carried across it."""
     ref, got = _design_and_base(
         "mixed-tuned-long-lr1e-3lin-ent0-budgets-refine-dac",
         "mixed-tuned-long-lr1e-3lin-ent0-budgets",
@@ -396,7 +397,15 @@ def test_the_refine_dac_designs_are_the_budgets_design_with_refine_only_moves():
     )
     assert {k for k in restart if restart[k] != dac[k]} == {"wide", "run_dir"}
     assert restart["wide"] == {**dac["wide"], "restart_move": True}
-    # the design's envs build: refine (and restart) x acceptance x intensity x step-size factor
-    for fields, nvec in ((got, [1, 4, 4, 3]), (restart, [2, 4, 4, 3])):
+    dac, aimed = _design_and_base(
+        "mixed-tuned-long-lr1e-3lin-ent0-budgets-refine-dac-aimed",
+        "mixed-tuned-long-lr1e-3lin-ent0-budgets-refine-dac",
+        1,
+    )
+    assert {k for k in aimed if aimed[k] != dac[k]} == {"wide", "run_dir"}
+    assert aimed["wide"] == {**dac["wide"], "aimed_refine": True, "refine_carry": "recentre"}
+    assert dac["wide"]["refine_carry"] == "restart" and dac["wide"]["aimed_refine"] is False
+    # the design's envs build: refine (and restart or aimed) x acceptance x intensity x factor
+    for fields, nvec in ((got, [1, 4, 4, 3]), (restart, [2, 4, 4, 3]), (aimed, [2, 4, 4, 3])):
         env = UAVPathWideEnv("C-rough", budget=100, **fields["wide"])
         assert env.action_space.nvec.tolist() == nvec

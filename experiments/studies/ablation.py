@@ -276,6 +276,20 @@ VARIANTS["mixed-tuned-long-lr1e-3lin-ent0-budgets-refine-dac-restart"] = {
         "restart_move": True,
     },
 }
+#: The refine-only design with aimed refinement as a second move (``wide.aimed_refine``:
+#: a CMA-ES on the costliest interior point and its neighbours, the violating
+#: segment's points while the path is infeasible) and the whole-path strategy
+#: carried across it (``wide.refine_carry`` "recentre": after an accepted aimed step
+#: its mean moves to the new path, step size and covariance kept), so the two
+#: refinements compose instead of the aimed one restarting the other.
+VARIANTS["mixed-tuned-long-lr1e-3lin-ent0-budgets-refine-dac-aimed"] = {
+    **VARIANTS["mixed-tuned-long-lr1e-3lin-ent0-budgets-refine-dac"],
+    "wide": {
+        **VARIANTS["mixed-tuned-long-lr1e-3lin-ent0-budgets-refine-dac"]["wide"],
+        "aimed_refine": True,
+        "refine_carry": "recentre",
+    },
+}
 #: The issue-24 designs of docs/learned_selector.md (``compose``, ``dac`` and
 #: ``portfolio`` substantive, ``mixed`` their common ground, ``mixed-no-scale-free``
 #: its ablation of the scale-free entries; ``compose-dac`` is defined but was left
