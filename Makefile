@@ -4,6 +4,9 @@ PYTHON ?= python3
 TORCH  ?= torch==2.13.0
 PY     := $(VENV)/bin/python
 PIP    := $(PY) -m pip
+# pytest processes of `make test` (pytest-xdist); `make test PYTEST_N=auto` takes every core,
+# `PYTEST_N=0` runs in this process, as plain `pytest` does.
+PYTEST_N ?= 2
 STAMP  := $(VENV)/.installed
 
 .DEFAULT_GOAL := help
@@ -41,7 +44,7 @@ type: $(STAMP)
 	$(VENV)/bin/mypy
 
 test: lint type
-	$(VENV)/bin/pytest
+	$(VENV)/bin/pytest -n $(PYTEST_N) --dist loadgroup
 
 test-slow: $(STAMP)
 	$(VENV)/bin/pytest -m slow

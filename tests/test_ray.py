@@ -25,6 +25,9 @@ from experiments.runs.evaluation import EvalConfig, evaluate, run_job, run_jobs
 from uavpath_env import ScenarioSet, random_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
+#: One pytest-xdist process runs this module (``make test``'s ``--dist loadgroup``), so
+#: its tests never start two local Ray instances at once.
+pytestmark = pytest.mark.xdist_group("ray")
 needs_ray = pytest.mark.skipif(
     not ray_backend.ray_available(), reason="Ray is not installed (pip install -e '.[ray]')"
 )
