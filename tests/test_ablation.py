@@ -9,6 +9,7 @@ import pytest
 import yaml
 from tool_loader import load_tool
 
+from agents.tuned import TUNED_PARAMS
 from experiments.runs.config import to_mapping
 from experiments.studies.ablation import (
     DESIGNS_24,
@@ -405,7 +406,30 @@ def test_the_refine_dac_designs_are_the_budgets_design_with_refine_only_moves():
     assert {k for k in aimed if aimed[k] != dac[k]} == {"wide", "run_dir"}
     assert aimed["wide"] == {**dac["wide"], "aimed_refine": True, "refine_carry": "recentre"}
     assert dac["wide"]["refine_carry"] == "restart" and dac["wide"]["aimed_refine"] is False
+    dac, cma = _design_and_base(
+        "mixed-tuned-long-lr1e-3lin-ent0-budgets-refine-dac-cma",
+        "mixed-tuned-long-lr1e-3lin-ent0-budgets-refine-dac",
+        1,
+    )
+    assert {k for k in cma if cma[k] != dac[k]} == {"wide", "total_timesteps", "run_dir"}
+    assert cma["wide"] == {**dac["wide"], "refine_sigma0": 0.03, "refine_popsize": 16}
+    assert (dac["total_timesteps"], cma["total_timesteps"]) == (LONG_STEPS, LONG_STEPS // 2)
+    assert (cma["wide"]["refine_sigma0"], cma["wide"]["refine_popsize"]) == (
+        TUNED_PARAMS["CMA-ES"]["sigma0"],
+        TUNED_PARAMS["CMA-ES"]["popsize"],
+    )
     # the design's envs build: refine (and restart or aimed) x acceptance x intensity x factor
-    for fields, nvec in ((got, [1, 4, 4, 3]), (restart, [2, 4, 4, 3]), (aimed, [2, 4, 4, 3])):
+    for fields, nvec in (
+        (got, [1, 4, 4, 3]),
+        (restart, [2, 4, 4, 3]),
+        (aimed, [2, 4, 4, 3]),
+        (cma, [1, 4, 4, 3]),
+    ):
         env = UAVPathWideEnv("C-rough", budget=100, **fields["wide"])
         assert env.action_space.nvec.tolist() == nvec
+    # a one-generation refine of the -cma design costs one population of 16 (8 before)
+    for fields, pop in ((got, 8), (cma, 16)):
+        env = UAVPathWideEnv("C-rough", budget=1000, **fields["wide"])
+        env.reset(seed=3)
+        _, _, _, _, info = env.step(np.array([0, 0, 0, 1]))
+        assert info["op"] == "refine" and info["step_evaluations"] == pop

@@ -290,6 +290,24 @@ VARIANTS["mixed-tuned-long-lr1e-3lin-ent0-budgets-refine-dac-aimed"] = {
         "refine_carry": "recentre",
     },
 }
+#: The refine-only design with the refine strategy at the retuned CMA-ES's settings
+#: (start step 0.03 of the box, population 16; agents/tuned.py), trained on half the
+#: steps, so on about as many cost evaluations as ``-refine-dac`` (each generation
+#: costs twice as many): the retuned CMA-ES leads the generated sets at 5,000
+#: evaluations and ``-refine-dac`` is the policy design closest to it there; its
+#: constant action (refine, IE, 1 generation, factor 1) is then that CMA-ES's
+#: strategy without its restarts, so the question is whether learned acceptance,
+#: generations and step size add to the best 5,000-evaluation baseline, as in
+#: DACBench's CMA-ES step-size benchmark.
+VARIANTS["mixed-tuned-long-lr1e-3lin-ent0-budgets-refine-dac-cma"] = {
+    **VARIANTS["mixed-tuned-long-lr1e-3lin-ent0-budgets-refine-dac"],
+    "wide": {
+        **VARIANTS["mixed-tuned-long-lr1e-3lin-ent0-budgets-refine-dac"]["wide"],
+        "refine_sigma0": 0.03,
+        "refine_popsize": 16,
+    },
+    "total_timesteps": LONG_STEPS // 2,
+}
 #: The issue-24 designs of docs/learned_selector.md (``compose``, ``dac`` and
 #: ``portfolio`` substantive, ``mixed`` their common ground, ``mixed-no-scale-free``
 #: its ablation of the scale-free entries; ``compose-dac`` is defined but was left
