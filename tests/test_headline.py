@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy import stats
@@ -150,7 +151,7 @@ def test_tuning_spaces_have_as_many_configurations_as_the_policy_search_and_no_t
         for _, params in space:  # every configuration builds (raises on a bad setting)
             for a in agents[:2]:
                 make_agent(a, **json.loads(json.dumps(params)))
-    jobs, tags = tuning._jobs(["GR-AM"], {"GR-AM": [0]}, 1, 100)
+    jobs, tags = tuning._jobs(["GR-AM"], {"GR-AM": [0]}, [tuning.TUNING_SEED], [100, 200])
     names = {j[2] for j in jobs}
     test_names = {
         s.name
@@ -160,6 +161,9 @@ def test_tuning_spaces_have_as_many_configurations_as_the_policy_search_and_no_t
     assert names and not names & test_names
     assert all("christmas" not in n for n in names)
     assert {j[3] for j in jobs} == {tuning.TUNING_SEED}
+    assert {j[4]["budget"] for j in jobs} == {100, 200}
+    assert {t[2] for t in tags} == {100, 200}
+    assert all(t[2] == j[4]["budget"] for t, j in zip(tags, jobs, strict=True))
 
 
 def test_tuning_score_ranks_certified_runs_first():
@@ -203,16 +207,47 @@ def test_tune_end_to_end_small(tmp_path, monkeypatch):
     monkeypatch.setattr(tuning, "SPACES", {"CMA-ES": (("CMA-ES",), space)})
     monkeypatch.setattr(tuning, "VALIDATION_SETS", ("validation",))
     monkeypatch.setattr(tuning, "FINALISTS", 2)
-    winners = tuning.tune(tmp_path, ["CMA-ES"], seeds=1, n_jobs=1, progress=False, budgets=(40, 80))
+    monkeypatch.setattr(tuning, "SCREEN_SEEDS", 1)
+    winners = tuning.tune(tmp_path, ["CMA-ES"], seeds=2, n_jobs=1, progress=False, budgets=(40, 80))
     res = pd.read_csv(tmp_path / "results.csv")
-    assert set(res["round"]) == {1, 2}
-    assert res[res["round"] == 1]["config"].nunique() == 3
-    assert res[res["round"] == 2]["config"].nunique() == 2
+    r1, r2 = res[res["round"] == 1], res[res["round"] == 2]
+    # round 1: every configuration at both budgets with the first seed
+    assert r1["config"].nunique() == 3
+    assert set(r1["budget"]) == {40, 80} and set(r1["seed"]) == {tuning.TUNING_SEED}
+    n_scen = len(load_scenario_set(data_path("scenarios", "validation.yaml")))
+    assert len(r1) == 3 * 2 * n_scen
+    # round 2: the two best of round 1 (naive mean rank over its blocks), the other seed
+    rank = r1.assign(key=r1["total"] + (~r1["certified"].astype(bool)) * tuning.UNCERTIFIED_OFFSET)
+    rank["rank"] = rank.groupby(["scenario", "seed", "budget"])["key"].rank()
+    want_fin = set(rank.groupby("config")["rank"].mean().nsmallest(2).index)
+    assert set(r2["config"]) == want_fin
+    assert set(r2["budget"]) == {40, 80} and set(r2["seed"]) == {tuning.TUNING_SEED + 1}
+    # the winner: best mean rank among the finalists over both rounds' blocks
+    fin = res[res["config"].isin(want_fin)].copy()
+    fin["key"] = fin["total"] + (~fin["certified"].astype(bool)) * tuning.UNCERTIFIED_OFFSET
+    fin["rank"] = fin.groupby(["scenario", "seed", "budget"])["key"].rank()
+    best = fin.groupby("config")["rank"].mean().idxmin()
+    assert winners["CMA-ES"] == space[int(best)][1]
     scores = pd.read_csv(tmp_path / "scores.csv")
-    r2 = scores[scores["round"] == 2].sort_values("mean_rank")
-    assert winners["CMA-ES"] == space[int(r2.iloc[0]["config"])][1]
+    r2s = scores[scores["round"] == 2].sort_values("mean_rank")
+    assert int(r2s.iloc[0]["config"]) == int(best)
     assert json.loads((tmp_path / "tuned.json").read_text()) == winners
-    assert "Winner" in (tmp_path / "summary.md").read_text()
+    summary = (tmp_path / "summary.md").read_text()
+    assert f"Winner: `{space[int(best)][0]}`." in summary
+    assert "Round 1: every configuration, seed 1000, budgets 40 + 80; " in summary
+    assert "the best 2 of each family, the rest of seeds 1000-1001;" in summary
+    cfg = yaml.safe_load((tmp_path / "config.yaml").read_text())
+    assert cfg["screen_seeds"] == 1 and cfg["finalists"] == 2 and cfg["budgets"] == [40, 80]
+    # one seed only: the screen is the whole search, the winner among its finalists
+    w1 = tuning.tune(
+        tmp_path / "one", ["CMA-ES"], seeds=1, n_jobs=1, progress=False, budgets=(40, 80)
+    )
+    one = pd.read_csv(tmp_path / "one" / "results.csv")
+    assert set(one["round"]) == {1}
+    pd.testing.assert_series_equal(one["total"], r1["total"].reset_index(drop=True))  # by seed
+    fin1 = rank[rank["config"].isin(want_fin)].copy()
+    fin1["rank"] = fin1.groupby(["scenario", "seed", "budget"])["key"].rank()
+    assert w1["CMA-ES"] == space[int(fin1.groupby("config")["rank"].mean().idxmin())][1]
 
 
 def test_run_headline_small(tmp_path):

@@ -9,4 +9,6 @@ families:
 - SA
 - GA
 - REF-GA
+finalists: 8
+screen_seeds: 1
 seeds: 3

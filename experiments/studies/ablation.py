@@ -40,7 +40,6 @@ import yaml
 from tqdm.auto import tqdm
 
 from agents.registry import agent_label
-from agents.tuned import TUNED_PARAMS
 from experiments.report.stats import block_ranks
 from experiments.runs.config import from_mapping, merge_mappings, parse_overrides, to_mapping
 from experiments.runs.evaluation import EvalConfig, evaluate
@@ -76,6 +75,12 @@ BASE: dict[str, Any] = {
     "eval_episodes": 8,
     "progress": False,
 }
+#: The refine step (``sigma0``, a share of the box) of the ``-tuned`` designs: REFINE's
+#: tuned step when they were defined (issue 24's first and second tunings), kept as a
+#: number so that a later tuning cannot change a trained design (the fourth gave
+#: REFINE 0.03; ``agents.tuned.TUNED_PARAMS``).
+DESIGN_REFINE_SIGMA0 = 0.05
+
 #: Variant name -> the TrainConfig fields it changes from :data:`BASE` (a
 #: ``total_timesteps`` of its own wins over the study's ``steps``).
 VARIANTS: dict[str, dict[str, Any]] = {
@@ -119,7 +124,7 @@ VARIANTS: dict[str, dict[str, Any]] = {
     # ``mixed-long`` and ``mixed-tuned-long`` (added below) train three times as long.
     "mixed-tuned": {
         "scenarios": "mixed_stream",
-        "wide": {"scale_free_obs": True, "refine_sigma0": TUNED_PARAMS["REFINE"]["sigma0"]},
+        "wide": {"scale_free_obs": True, "refine_sigma0": DESIGN_REFINE_SIGMA0},
     },
     "portfolio": {
         "scenarios": "mixed_stream",
@@ -145,7 +150,7 @@ for _name in ("compose", "dac"):
     _v = VARIANTS[_name]
     VARIANTS[f"{_name}-tuned-long"] = {
         **_v,
-        "wide": {**_v["wide"], "refine_sigma0": TUNED_PARAMS["REFINE"]["sigma0"]},
+        "wide": {**_v["wide"], "refine_sigma0": DESIGN_REFINE_SIGMA0},
         "total_timesteps": LONG_STEPS,
     }
 del _name, _v

@@ -6,12 +6,19 @@ reached 24, and to 32 when it reached 28),
 each run on the three validation halves (:data:`VALIDATION_SETS`: the
 shipped validation set, its line-of-sight variant and the real-terrain
 validation half; never a test set, never Christmas Island) with seeds
-:data:`TUNING_SEED` onwards (not the headline's 0-9), in two rounds
-(successive halving):
+:data:`TUNING_SEED` onwards (not the headline's 0-9), at both of the
+headline's budgets (:data:`BUDGETS`: 1,000 and 5,000 evaluations), in two
+rounds (successive halving over seeds):
 
-1. every configuration at 1,000 evaluations, ``--seeds`` seeds;
+1. the screen: every configuration at both budgets with the first
+   :data:`SCREEN_SEEDS` seed(s);
 2. the best :data:`FINALISTS` of each family by round-1 mean rank, again at
-   5,000 evaluations with the same seeds.
+   both budgets with the rest of the ``--seeds`` seeds.
+
+(Until issue 24's fourth tuning round 1 ran at 1,000 evaluations only and
+took three finalists to 5,000, so a setting that pays only at 5,000 could
+not get through: REFINE at step 0.03 and population 16, 15th of 32 at
+1,000, is better than that tuning's winner at 5,000 on its own seeds.)
 
 The score of a configuration is its mean rank among the family's
 configurations over the blocks (agent, scenario, seed, budget): within each
@@ -20,8 +27,8 @@ flown check, SPEC §4: a setting that buys rank with paths that fail as
 flown is not a better baseline), then by final total (feasible first, since
 an infeasible total carries the SPEC §4 penalty; ties averaged).  A family
 of several agents (the seven SA selectors) ranks each agent's runs apart and
-averages.  The winner is the finalist of best mean rank over both rounds'
-blocks (round 1's 1,000-evaluation blocks and round 2's 5,000 ones).
+averages.  The winner is the finalist of best mean rank over its blocks of both
+rounds (every ``--seeds`` seed at both budgets), ranked among the finalists.
 
 Writes to ``--out`` (default ``reports/tuning``): ``results.csv`` (one row
 per run, with ``family``, ``config`` and ``budget``), ``scores.csv`` (mean
@@ -58,7 +65,9 @@ from uavpath_env.model.scenario_io import load_scenario_set
 from uavpath_env.model.validation import check_int
 
 __all__ = [
+    "BUDGETS",
     "FINALISTS",
+    "SCREEN_SEEDS",
     "SPACES",
     "TUNING_SEED",
     "VALIDATION_SETS",
@@ -72,9 +81,11 @@ __all__ = [
 VALIDATION_SETS = ("validation", "validation_los", "real_validation")
 #: First seed of the tuning runs (the headline uses seeds 0-9).
 TUNING_SEED = 1000
-#: Configurations of each family that go on to round 2 (5,000 evaluations).
-FINALISTS = 3
-#: The two rounds' budgets, cost evaluations.
+#: Configurations of each family that go on to round 2 (a quarter of 32).
+FINALISTS = 8
+#: Seeds of round 1 (the screen); round 2 runs the finalists with the rest.
+SCREEN_SEEDS = 1
+#: The budgets every configuration runs at in both rounds, cost evaluations.
 BUDGETS = (1000, 5000)
 
 #: Added to an uncertified run's total when ranking, so it ranks after every certified one.
@@ -289,11 +300,15 @@ SPACES: dict[str, tuple[tuple[str, ...], list[Config]]] = {
 def _jobs(
     families: Sequence[str],
     configs: dict[str, list[int]],
-    seeds: int,
-    budget: int,
-) -> tuple[list[Any], list[tuple[str, int]]]:
+    seeds: Sequence[int],
+    budgets: Sequence[int],
+) -> tuple[list[Any], list[tuple[str, int, int]]]:
+    """The runs of ``configs`` (family -> configuration indices) with ``seeds`` at ``budgets``.
+
+    Returns the evaluation jobs and, per job, its ``(family, configuration index, budget)``.
+    """
     jobs: list[Any] = []
-    tags: list[tuple[str, int]] = []
+    tags: list[tuple[str, int, int]] = []
     for fam in families:
         agents, space = SPACES[fam]
         for ci in configs[fam]:
@@ -302,16 +317,17 @@ def _jobs(
                 sfile = str(data_path("scenarios", f"{stem}.yaml").resolve())
                 for s in load_scenario_set(sfile):
                     for a in agents:
-                        for seed in range(TUNING_SEED, TUNING_SEED + seeds):
-                            opts = {
-                                "budget": budget,
-                                "budget_mode": "evaluations",
-                                "n_control_points": "auto",
-                                "constraints": "",
-                                "agent_params": params,
-                            }
-                            jobs.append((a, sfile, s.name, seed, opts))
-                            tags.append((fam, ci))
+                        for budget in budgets:
+                            for seed in seeds:
+                                opts = {
+                                    "budget": budget,
+                                    "budget_mode": "evaluations",
+                                    "n_control_points": "auto",
+                                    "constraints": "",
+                                    "agent_params": params,
+                                }
+                                jobs.append((a, sfile, s.name, seed, opts))
+                                tags.append((fam, ci, budget))
     return jobs, tags
 
 
@@ -358,31 +374,46 @@ def tune(
     n_jobs: int = 0,
     progress: bool = True,
     command: list[str] | None = None,
-    budgets: tuple[int, int] = BUDGETS,
+    budgets: Sequence[int] = BUDGETS,
 ) -> dict[str, dict[str, Any]]:
     """Run both rounds for ``families``; returns the winners' settings (``tuned.json``).
 
-    ``budgets``: round 1's and round 2's cost evaluations per run.
+    ``seeds``: seeds per (configuration, scenario, budget) over both rounds,
+    the first :data:`SCREEN_SEEDS` of them in round 1 (all of them if fewer);
+    ``budgets``: the cost evaluations per run, every configuration at each.
     """
     t0 = time.time()
     prepare_output_dir(out, "out")
     atomic_write_text(
         out / "config.yaml",
-        yaml.safe_dump({"families": list(families), "seeds": seeds, "budgets": list(budgets)}),
+        yaml.safe_dump(
+            {
+                "families": list(families),
+                "seeds": seeds,
+                "screen_seeds": min(SCREEN_SEEDS, seeds),
+                "finalists": FINALISTS,
+                "budgets": list(budgets),
+            }
+        ),
     )
     n = n_jobs or (os.cpu_count() or 1)
     frames = []
     chosen = {f: list(range(len(SPACES[f][1]))) for f in families}
-    for rnd, budget in enumerate(budgets, start=1):
-        jobs, tags = _jobs(families, chosen, seeds, budget)
+    screen = min(SCREEN_SEEDS, seeds)
+    rounds = (
+        range(TUNING_SEED, TUNING_SEED + screen),
+        range(TUNING_SEED + screen, TUNING_SEED + seeds),
+    )
+    for rnd, rseeds in enumerate(rounds, start=1):
+        jobs, tags = _jobs(families, chosen, list(rseeds), budgets)
         res = run_jobs(jobs, n, progress, out / f"round{rnd}.partial.csv", desc=f"round {rnd}")
         rows = []
-        for (fam, ci), (row, _, _) in zip(tags, res, strict=True):
+        for (fam, ci, budget), (row, _, _) in zip(tags, res, strict=True):
             rows.append({"family": fam, "config": ci, "round": rnd, "budget": budget, **row})
-        df = pd.DataFrame(rows)
-        frames.append(df)
+        if rows:
+            frames.append(pd.DataFrame(rows))
         if rnd == 1:
-            sc = score(df)
+            sc = score(frames[0])
             chosen = {
                 f: list(sc[sc.family == f].nsmallest(FINALISTS, "mean_rank")["config"])
                 for f in families
@@ -394,7 +425,7 @@ def tune(
     r1 = score(allrows[allrows["round"] == 1]).assign(round=1)
     fin = allrows[
         allrows.apply(lambda r: r["config"] in chosen[r["family"]], axis=1)
-    ]  # the finalists' blocks of both rounds
+    ]  # the finalists' blocks of both rounds: every seed at every budget
     r2 = score(fin).assign(round=2)
     scores = pd.concat([r1, r2], ignore_index=True)
     scores["label"] = [
@@ -403,6 +434,13 @@ def tune(
     atomic_save(out / "scores.csv", lambda tmp: scores.to_csv(tmp, index=False))
     winners: dict[str, dict[str, Any]] = {}
     lines = [f"# Baseline tuning on the validation halves ({', '.join(VALIDATION_SETS)})", ""]
+    budget_txt = " + ".join(f"{b:,}" for b in budgets)
+    lines += [
+        f"Round 1: every configuration, {_seeds_text(screen)}, budgets {budget_txt}; "
+        f"round 2: the best {FINALISTS} of each family, the rest of {_seeds_text(seeds)}; "
+        "the winner has the best mean rank among the finalists over both rounds' blocks.",
+        "",
+    ]
     for fam in families:
         agents, space = SPACES[fam]
         s2 = r2[r2.family == fam].sort_values("mean_rank")
@@ -415,9 +453,9 @@ def tune(
             "",
             f"Winner: `{space[best][0]}`.",
             "",
-            *_score_table("round 2 (1k + 5k)", s2, space),
+            *_score_table(f"round 2 ({_seeds_text(seeds)}, {budget_txt})", s2, space),
             "",
-            *_score_table("round 1 (1k)", s1, space),
+            *_score_table(f"round 1 ({_seeds_text(screen)}, {budget_txt})", s1, space),
         ]
         lines.append("")
     atomic_write_text(out / "summary.md", "\n".join(lines))
@@ -430,6 +468,12 @@ def tune(
     }
     atomic_write_text(out / "run.json", json.dumps(meta, indent=2))
     return winners
+
+
+def _seeds_text(n: int) -> str:
+    """``seed 1000`` or ``seeds 1000-1002``: the first ``n`` tuning seeds."""
+    last = TUNING_SEED + n - 1
+    return f"seed {TUNING_SEED}" if n == 1 else f"seeds {TUNING_SEED}-{last}"
 
 
 def run_from_args(argv: Sequence[str]) -> dict[str, dict[str, Any]]:
