@@ -198,6 +198,43 @@ def test_tuning_score_ranks_certified_runs_first():
     assert sc.loc[1, "certified"] == 1.0 and sc.loc[0, "certified"] == 0.0
 
 
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.integers(0, 3), min_size=6, max_size=6), st.integers(1, 5))
+def test_tuning_finalists_leave_out_repeats(kind, k):
+    """Configurations with the same runs as a better-placed one are not finalists."""
+    rows = []
+    for c in range(6):  # configuration c runs as strategy kind[c]
+        for scen, seed, budget in itertools.product(("a", "b"), (0, 1), (10, 20)):
+            h = (kind[c] * 7 + {"a": 0, "b": 1}[scen] * 3 + seed * 5 + budget) % 11
+            rows.append(
+                {
+                    "family": "F",
+                    "config": c,
+                    "agent": "A",
+                    "scenario": scen,
+                    "seed": seed,
+                    "budget": budget,
+                    "total": 0.1 + h / 10,
+                    "feasible": True,
+                    "certified": True,
+                }
+            )
+    df = pd.DataFrame(rows)
+    chosen, same = tuning.finalists(df, k)
+    sc = tuning.score(df).sort_values(["mean_rank", "config"])
+    order = [int(c) for c in sc["config"]]
+    want, seen = [], {}  # naive: walk the ranking, one configuration per strategy
+    for c in order:
+        if kind[c] in seen:
+            assert same[("F", c)] == seen[kind[c]]
+        else:
+            seen[kind[c]] = c
+            if len(want) < k:
+                want.append(c)
+    assert chosen == {"F": want}
+    assert len(same) == 6 - len(set(kind))
+
+
 def test_tune_end_to_end_small(tmp_path, monkeypatch):
     space = [
         ("sigma0=0.05", {"sigma0": 0.05}),

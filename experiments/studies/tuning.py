@@ -13,7 +13,9 @@ rounds (successive halving over seeds):
 1. the screen: every configuration at both budgets with the first
    :data:`SCREEN_SEEDS` seed(s);
 2. the best :data:`FINALISTS` of each family by round-1 mean rank, again at
-   both budgets with the rest of the ``--seeds`` seeds.
+   both budgets with the rest of the ``--seeds`` seeds; a configuration
+   whose round-1 runs all equal a better-placed one's (the same strategy,
+   :func:`finalists`) does not take a finalist's place.
 
 (Until issue 24's fourth tuning round 1 ran at 1,000 evaluations only and
 took three finalists to 5,000, so a setting that pays only at 5,000 could
@@ -72,6 +74,7 @@ __all__ = [
     "TUNING_SEED",
     "VALIDATION_SETS",
     "Config",
+    "finalists",
     "run_from_args",
     "score",
     "tune",
@@ -356,6 +359,39 @@ def score(df: pd.DataFrame) -> pd.DataFrame:
     ).reset_index()
 
 
+def finalists(
+    round1: pd.DataFrame, k: int
+) -> tuple[dict[str, list[int]], dict[tuple[str, int], int]]:
+    """The ``k`` best configurations of each family by round-1 mean rank, repeats left out.
+
+    ``round1`` has :func:`score`'s columns.  A configuration whose every
+    round-1 run gives the same total and certificate as a better-placed one's
+    (the same strategy under another setting, e.g. REFINE's generations per
+    step under IE acceptance) does not take a finalist's place.  Returns the
+    finalists per family and, for each repeat left out, the configuration it
+    repeats, keyed by ``(family, configuration)``.
+    """
+    sc = score(round1)
+    key = ["agent", "scenario", "seed", "budget"]
+    chosen: dict[str, list[int]] = {}
+    same: dict[tuple[str, int], int] = {}
+    for fam in sc["family"].unique():
+        d = round1[round1["family"] == fam].sort_values(key)
+        runs = {
+            int(c): tuple(zip(g["total"], flag_column(g["certified"]), strict=True))
+            for c, g in d.groupby("config")
+        }
+        distinct: list[int] = []  # the first of each strategy, best first
+        for c in sc[sc["family"] == fam].sort_values(["mean_rank", "config"])["config"]:
+            twin = next((p for p in distinct if runs[p] == runs[int(c)]), None)
+            if twin is None:
+                distinct.append(int(c))
+            else:
+                same[(str(fam), int(c))] = twin
+        chosen[str(fam)] = distinct[:k]
+    return chosen, same
+
+
 def _score_table(head: str, scores: pd.DataFrame, space: list[Config]) -> list[str]:
     """Markdown rows of one round's scores (already sorted), one configuration a row."""
     rows = [f"| {head} | configuration | mean rank | feasible | certified |", "| --- " * 5 + "|"]
@@ -399,6 +435,7 @@ def tune(
     n = n_jobs or (os.cpu_count() or 1)
     frames = []
     chosen = {f: list(range(len(SPACES[f][1]))) for f in families}
+    same: dict[tuple[str, int], int] = {}
     screen = min(SCREEN_SEEDS, seeds)
     rounds = (
         range(TUNING_SEED, TUNING_SEED + screen),
@@ -413,11 +450,7 @@ def tune(
         if rows:
             frames.append(pd.DataFrame(rows))
         if rnd == 1:
-            sc = score(frames[0])
-            chosen = {
-                f: list(sc[sc.family == f].nsmallest(FINALISTS, "mean_rank")["config"])
-                for f in families
-            }
+            chosen, same = finalists(frames[0], FINALISTS)
     allrows = pd.concat(frames, ignore_index=True)
     for col in ("feasible", "certified"):
         allrows[col] = flag_column(allrows[col])
@@ -448,11 +481,21 @@ def tune(
         for a in agents:
             winners[a] = space[best][1]
         s1 = r1[r1.family == fam].sort_values("mean_rank")
+        twins = [f"`{space[c][0]}` (as `{space[t][0]}`)" for (f, c), t in same.items() if f == fam]
         lines += [
             f"## {fam} ({len(space)} configurations; agents: {', '.join(agents)})",
             "",
             f"Winner: `{space[best][0]}`.",
             "",
+            *(
+                [
+                    "Same runs as a better-placed one in round 1, not finalists: "
+                    f"{', '.join(twins)}.",
+                    "",
+                ]
+                if twins
+                else []
+            ),
             *_score_table(f"round 2 ({_seeds_text(seeds)}, {budget_txt})", s2, space),
             "",
             *_score_table(f"round 1 ({_seeds_text(screen)}, {budget_txt})", s1, space),
